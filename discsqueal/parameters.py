@@ -1,0 +1,264 @@
+"""Physical parameters as frozen, validated data.
+
+All quantities are SI: metres, pascals, kg/m^3, N/m^3, rad, rad/s.  Angles are
+stored in radians; user-facing layers (CLI, TOML files) take degrees and convert
+with :func:`math.radians`.  Split ``eps`` is in percent only at the interface.
+
+The paper's Table 1 (Seo & Kang, Lubricants 2025, 13, 69) is the preset
+:func:`seo_kang_2025`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+from .errors import (
+    ParameterError,
+    check_choice,
+    check_nonnegative,
+    check_positive,
+    check_range,
+)
+
+EdgeCondition = Literal["clamped", "simply_supported", "free"]
+EDGE_CONDITIONS: tuple[str, ...] = ("clamped", "simply_supported", "free")
+
+
+@dataclass(frozen=True)
+class Material:
+    """Isotropic linear elastic material.
+
+    Parameters
+    ----------
+    youngs_modulus
+        Young's modulus E in Pa.
+    density
+        Density rho in kg/m^3.
+    poisson_ratio
+        Poisson's ratio nu, in (-1, 0.5).
+    name
+        Optional label.
+    """
+
+    youngs_modulus: float
+    density: float
+    poisson_ratio: float
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "youngs_modulus", check_positive("material.youngs_modulus", self.youngs_modulus, "Pa"))
+        object.__setattr__(self, "density", check_positive("material.density", self.density, "kg/m^3"))
+        object.__setattr__(
+            self,
+            "poisson_ratio",
+            check_range("material.poisson_ratio", self.poisson_ratio, -1.0, 0.5, lo_open=True, hi_open=True),
+        )
+
+
+@dataclass(frozen=True)
+class AnnularDisc:
+    """Annular Kirchhoff plate ``inner_radius <= r <= outer_radius``.
+
+    Parameters
+    ----------
+    inner_radius, outer_radius
+        a and b in m, ``0 < a < b``.
+    thickness
+        h in m, thin compared with the radii (``h < b - a``).
+    material
+        :class:`Material`.
+    inner_edge, outer_edge
+        Edge conditions: ``"clamped"``, ``"simply_supported"`` or ``"free"``.
+        The paper's disc is clamped at the hub (inner) and free outside.
+    """
+
+    inner_radius: float
+    outer_radius: float
+    thickness: float
+    material: Material
+    inner_edge: EdgeCondition = "clamped"
+    outer_edge: EdgeCondition = "free"
+
+    def __post_init__(self) -> None:
+        a = check_positive("disc.inner_radius", self.inner_radius, "m")
+        b = check_positive("disc.outer_radius", self.outer_radius, "m")
+        if not a < b:
+            raise ParameterError("disc.inner_radius", a, "m", f"(0, {b:.6g})", "must be below disc.outer_radius")
+        h = check_positive("disc.thickness", self.thickness, "m")
+        if not h < b - a:
+            raise ParameterError("disc.thickness", h, "m", f"(0, {b - a:.6g})", "a plate thinner than its radial width")
+        if not isinstance(self.material, Material):
+            raise ParameterError("disc.material", self.material, "", "a Material instance")
+        check_choice("disc.inner_edge", self.inner_edge, EDGE_CONDITIONS)
+        check_choice("disc.outer_edge", self.outer_edge, EDGE_CONDITIONS)
+        if self.inner_edge == "free" and self.outer_edge == "free":
+            pass  # free-free is allowed: rigid-body modes then have zero frequency
+        object.__setattr__(self, "inner_radius", a)
+        object.__setattr__(self, "outer_radius", b)
+        object.__setattr__(self, "thickness", h)
+
+    @property
+    def flexural_rigidity(self) -> float:
+        """D = E h^3 / (12 (1 - nu^2)) in N m."""
+        m = self.material
+        return m.youngs_modulus * self.thickness**3 / (12.0 * (1.0 - m.poisson_ratio**2))
+
+    @property
+    def mass_per_area(self) -> float:
+        """rho h in kg/m^2."""
+        return self.material.density * self.thickness
+
+    def with_(self, **changes: object) -> "AnnularDisc":
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Annular-sector pad contact on both faces of the disc, fixed in space.
+
+    Parameters
+    ----------
+    inner_radius, outer_radius
+        r_i and r_o of the contact sector in m.
+    angle
+        Contact (span) angle theta_c in rad, in (0, 2 pi).
+    stiffness
+        Contact stiffness k_c per unit area in N/m^3 (pressure per deflection).
+    pre_stress
+        Steady contact pressure p_o in Pa.
+    friction
+        Coulomb friction coefficient mu, >= 0.
+    center
+        Angular position of the sector's centre line in rad (fixed frame).
+    """
+
+    inner_radius: float
+    outer_radius: float
+    angle: float
+    stiffness: float
+    pre_stress: float
+    friction: float
+    center: float = 0.0
+
+    def __post_init__(self) -> None:
+        ri = check_positive("contact.inner_radius", self.inner_radius, "m")
+        ro = check_positive("contact.outer_radius", self.outer_radius, "m")
+        if not ri < ro:
+            raise ParameterError("contact.inner_radius", ri, "m", f"(0, {ro:.6g})", "must be below contact.outer_radius")
+        ang = check_range("contact.angle", self.angle, 0.0, 2 * math.pi, "rad", lo_open=True, hi_open=True)
+        if not 0.0 < ang < 2 * math.pi:  # pragma: no cover - guarded above
+            raise ParameterError("contact.angle", math.degrees(ang), "deg", "(0, 360)")
+        object.__setattr__(self, "inner_radius", ri)
+        object.__setattr__(self, "outer_radius", ro)
+        object.__setattr__(self, "angle", ang)
+        object.__setattr__(self, "stiffness", check_nonnegative("contact.stiffness", self.stiffness, "N/m^3"))
+        object.__setattr__(self, "pre_stress", check_nonnegative("contact.pre_stress", self.pre_stress, "Pa"))
+        object.__setattr__(self, "friction", check_range("contact.friction", self.friction, 0.0, 10.0, why="Coulomb friction coefficient"))
+        object.__setattr__(self, "center", check_range("contact.center", self.center, -2 * math.pi, 2 * math.pi, "rad"))
+
+    @classmethod
+    def from_degrees(cls, *, angle_deg: float, center_deg: float = 0.0, **kw: float) -> "Contact":
+        """Build with angles in degrees (the unit users think in)."""
+        a = check_range("contact.angle_deg", angle_deg, 0.0, 360.0, "deg", lo_open=True, hi_open=True)
+        c = check_range("contact.center_deg", center_deg, -360.0, 360.0, "deg")
+        return cls(angle=math.radians(a), center=math.radians(c), **kw)
+
+    @property
+    def angle_deg(self) -> float:
+        return math.degrees(self.angle)
+
+    def with_(self, **changes: object) -> "Contact":
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Operation:
+    """Operating condition.
+
+    Parameters
+    ----------
+    speed
+        Disc rotation speed Omega in rad/s, > 0 (the moving-mode model divides by it).
+    """
+
+    speed: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "speed", check_positive("operation.speed", self.speed, "rad/s"))
+
+    @property
+    def revolution_period(self) -> float:
+        """2 pi / Omega in s."""
+        return 2 * math.pi / self.speed
+
+
+@dataclass(frozen=True)
+class BrakeSystem:
+    """Disc, pad contact and operating condition, checked against each other."""
+
+    disc: AnnularDisc
+    contact: Contact
+    operation: Operation
+    name: str = field(default="")
+
+    def __post_init__(self) -> None:
+        a, b = self.disc.inner_radius, self.disc.outer_radius
+        c = self.contact
+        if c.inner_radius < a * (1 - 1e-12) or c.inner_radius >= b:
+            raise ParameterError("contact.inner_radius", c.inner_radius, "m", f"[{a:.6g}, {b:.6g})", "the contact must lie on the disc")
+        if c.outer_radius > b * (1 + 1e-12):
+            raise ParameterError("contact.outer_radius", c.outer_radius, "m", f"({c.inner_radius:.6g}, {b:.6g}]", "the contact must lie on the disc")
+
+    def with_(self, **changes: object) -> "BrakeSystem":
+        return replace(self, **changes)
+
+    def with_contact(self, **changes: object) -> "BrakeSystem":
+        return replace(self, contact=replace(self.contact, **changes))
+
+
+#: Braking pressure printed in the paper's Table 1 (8 bar).  The paper uses it
+#: as the contact pre-stress p_o; no pad/piston area ratio is given.
+PAPER_BRAKING_PRESSURE = 8e5
+
+
+def seo_kang_material() -> Material:
+    """Table 1 material: E = 88.9 GPa, rho = 7150 kg/m^3, nu = 0.285 (grey cast iron)."""
+    return Material(youngs_modulus=88.9e9, density=7150.0, poisson_ratio=0.285, name="grey cast iron (Seo & Kang 2025)")
+
+
+def seo_kang_disc() -> AnnularDisc:
+    """Table 1 disc: a = 30 mm, b = 150 mm, h = 28 mm, clamped inside, free outside."""
+    return AnnularDisc(inner_radius=0.030, outer_radius=0.150, thickness=0.028, material=seo_kang_material())
+
+
+def seo_kang_2025(**contact_changes: float) -> BrakeSystem:
+    """The paper's Table 1 as a :class:`BrakeSystem`.
+
+    r_i = 90 mm, r_o = 150 mm, theta_c = 40 deg, k_c = 0.35e11 N/m^3,
+    p_o = 8 bar = 0.8 MPa (taken as contact pre-stress), Omega = 3 rad/s.
+    The friction coefficient is not in Table 1; the preset uses mu = 0.5, the
+    value of the paper's Figs. 5 and 6.  Keyword arguments override contact
+    fields (SI units).
+    """
+    contact = Contact(
+        inner_radius=0.090,
+        outer_radius=0.150,
+        angle=math.radians(40.0),
+        stiffness=0.35e11,
+        pre_stress=PAPER_BRAKING_PRESSURE,
+        friction=0.5,
+    )
+    if contact_changes:
+        contact = replace(contact, **contact_changes)
+    return BrakeSystem(disc=seo_kang_disc(), contact=contact, operation=Operation(speed=3.0), name="seo-kang-2025")
+
+
+PRESETS = {"seo-kang-2025": seo_kang_2025}
+
+
+def preset(name: str) -> BrakeSystem:
+    """Look up a named preset (``discsqueal.parameters.PRESETS``)."""
+    check_choice("preset", name, tuple(PRESETS))
+    return PRESETS[name]()
