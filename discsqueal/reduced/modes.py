@@ -1,0 +1,175 @@
+r"""Mode-shape sets the reduced models are built from.
+
+A mode-shape set is any object with
+
+``omegas``
+    natural frequencies in rad/s, shape ``(m,)``;
+``labels``
+    one label per mode;
+``evaluate(r, phi)``
+    a :class:`ModeValues` with :math:`\Phi_i`, :math:`\partial_r\Phi_i`,
+    :math:`\partial_\varphi\Phi_i`, :math:`\partial_r\partial_\varphi\Phi_i` at
+    material points :math:`(r, \varphi)` (disc frame), arrays of shape
+    ``(m,) + r.shape``;
+``inertia_integrals()``
+    :math:`W^{(1)}_{ij}=\rho h\int\Phi_i\,\partial_\varphi\Phi_j\,dA` and
+    :math:`W^{(2)}_{ij}=\rho h\int\Phi_i\,\partial_\varphi^2\Phi_j\,dA` over the
+    whole disc (for the fixed-frame gyroscopic and softening terms).
+
+The modes are unit-modal-mass: :math:`\rho h\int\Phi_i\Phi_j\,dA=\delta_{ij}`.
+:class:`AnalyticModeShapes` wraps the Bessel modes of :mod:`discsqueal.fem.analytic`;
+the FE-backed set lives with the FE projection.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, Sequence
+
+import numpy as np
+
+from ..errors import ParameterError, check_choice, check_int
+from ..fem.analytic import AnalyticMode, analytic_mode
+from ..parameters import AnnularDisc
+
+
+@dataclass(frozen=True, eq=False)
+class ModeValues:
+    """Mode shapes and derivatives at a set of points, each ``(m,) + points``."""
+
+    w: np.ndarray
+    dr: np.ndarray
+    dphi: np.ndarray
+    drdphi: np.ndarray
+
+
+class ModeShapes(Protocol):
+    omegas: np.ndarray
+    labels: tuple[str, ...]
+
+    def evaluate(self, r: np.ndarray, phi: np.ndarray) -> ModeValues: ...
+
+    def inertia_integrals(self) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+@dataclass(frozen=True, eq=False)
+class AnalyticModeShapes:
+    """Bessel modes :math:`R_{mn}(r)\\cos n\\varphi` / :math:`R_{mn}(r)\\sin n\\varphi`.
+
+    Parameters
+    ----------
+    modes
+        The analytic modes, one per coordinate.
+    kinds
+        ``"cos"`` or ``"sin"`` per coordinate (``"cos"`` for n = 0).
+    """
+
+    modes: tuple[AnalyticMode, ...]
+    kinds: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        if len(self.modes) == 0 or len(self.modes) != len(self.kinds):
+            raise ParameterError("kinds", self.kinds, "", "one 'cos'/'sin' per mode")
+        for i, (md, k) in enumerate(zip(self.modes, self.kinds)):
+            check_choice(f"kinds[{i}]", k, ("cos", "sin"))
+            if md.n == 0 and k == "sin":
+                raise ParameterError(f"kinds[{i}]", k, "", "'cos' for n = 0", "an axisymmetric mode has no sine partner")
+
+    @property
+    def disc(self) -> AnnularDisc:
+        return self.modes[0].disc
+
+    @property
+    def omegas(self) -> np.ndarray:
+        return np.array([md.omega for md in self.modes])
+
+    @property
+    def nodal_diameters(self) -> np.ndarray:
+        return np.array([md.n for md in self.modes])
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return tuple(f"({md.m},{md.n}) {k}" for md, k in zip(self.modes, self.kinds))
+
+    def evaluate(self, r: np.ndarray, phi: np.ndarray) -> ModeValues:
+        r, phi = np.broadcast_arrays(np.asarray(r, float), np.asarray(phi, float))
+        # The radial functions are evaluated once per distinct radius (quadrature
+        # grids are tensor grids), the angular factors in closed form.
+        ru, inv = np.unique(r, return_inverse=True)
+        inv = inv.reshape(r.shape)
+        out = {key: np.empty((len(self.modes),) + r.shape) for key in ("w", "dr", "dphi", "drdphi")}
+        cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        for i, (md, k) in enumerate(zip(self.modes, self.kinds)):
+            key = id(md)
+            if key not in cache:
+                cache[key] = (md.radial(ru)[inv], md.radial(ru, 1)[inv])
+            R, dR = cache[key]
+            n = md.n
+            c, s = np.cos(n * phi), np.sin(n * phi)
+            f, df = (c, -n * s) if k == "cos" else (s, n * c)
+            out["w"][i] = R * f
+            out["dr"][i] = dR * f
+            out["dphi"][i] = R * df
+            out["drdphi"][i] = dR * df
+        return ModeValues(**out)
+
+    def inertia_integrals(self, n_r: int = 64) -> tuple[np.ndarray, np.ndarray]:
+        """Full-disc quadrature (Gauss in r, uniform in phi: exact for the trig part)."""
+        disc = self.disc
+        n_max = int(self.nodal_diameters.max())
+        n_phi = 4 * n_max + 4
+        x, wx = np.polynomial.legendre.leggauss(n_r)
+        a, b = disc.inner_radius, disc.outer_radius
+        r = 0.5 * (b - a) * x + 0.5 * (b + a)
+        wr = 0.5 * (b - a) * wx * r
+        phi = 2 * np.pi * np.arange(n_phi) / n_phi
+        R, P = np.meshgrid(r, phi, indexing="ij")
+        wts = disc.mass_per_area * wr[:, None] * (2 * np.pi / n_phi) * np.ones_like(P)
+        m = len(self.modes)
+        w = np.empty((m,) + R.shape)
+        d1 = np.empty_like(w)
+        d2 = np.empty_like(w)
+        for i, (md, k) in enumerate(zip(self.modes, self.kinds)):
+            w[i] = md.shape(R, P, kind=k)
+            d1[i] = md.shape(R, P, kind=k, dphi=1)
+            d2[i] = md.shape(R, P, kind=k, dphi=2)
+        W1 = np.einsum("ixy,jxy,xy->ij", w, d1, wts)
+        W2 = np.einsum("ixy,jxy,xy->ij", w, d2, wts)
+        return W1, W2
+
+    def mass_matrix(self, n_r: int = 64) -> np.ndarray:
+        """:math:`\\rho h\\int\\Phi_i\\Phi_j dA` by quadrature (identity for unit-mass modes)."""
+        disc = self.disc
+        n_max = int(self.nodal_diameters.max())
+        n_phi = 4 * n_max + 4
+        x, wx = np.polynomial.legendre.leggauss(n_r)
+        a, b = disc.inner_radius, disc.outer_radius
+        r = 0.5 * (b - a) * x + 0.5 * (b + a)
+        wr = 0.5 * (b - a) * wx * r
+        phi = 2 * np.pi * np.arange(n_phi) / n_phi
+        R, P = np.meshgrid(r, phi, indexing="ij")
+        vals = self.evaluate(R, P).w
+        wts = disc.mass_per_area * wr[:, None] * (2 * np.pi / n_phi)
+        return np.einsum("ixy,jxy,xy->ij", vals, vals, wts * np.ones_like(P))
+
+
+def analytic_doublet(disc: AnnularDisc, n: int, m: int = 0) -> AnalyticModeShapes:
+    """The (m, n) doublet ``[R cos n phi, R sin n phi]`` of the axisymmetric disc (n >= 1)."""
+    n = check_int("n", n, 1)
+    md = analytic_mode(disc, n, m)
+    return AnalyticModeShapes(modes=(md, md), kinds=("cos", "sin"))
+
+
+def analytic_mode_set(disc: AnnularDisc, orders: Sequence[tuple[int, int]]) -> AnalyticModeShapes:
+    """Several analytic modes: each ``(n, m)`` gives a doublet (n >= 1) or a singlet (n = 0)."""
+    modes: list[AnalyticMode] = []
+    kinds: list[str] = []
+    for n, m in orders:
+        md = analytic_mode(disc, int(n), int(m))
+        if md.n == 0:
+            modes.append(md)
+            kinds.append("cos")
+        else:
+            modes += [md, md]
+            kinds += ["cos", "sin"]
+    return AnalyticModeShapes(modes=tuple(modes), kinds=tuple(kinds))
