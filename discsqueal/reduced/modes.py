@@ -24,6 +24,7 @@ the FE-backed set lives with the FE projection.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Protocol, Sequence
 
 import numpy as np
@@ -113,11 +114,10 @@ class AnalyticModeShapes:
             out["drdphi"][i] = dR * df
         return ModeValues(**out)
 
-    def inertia_integrals(self, n_r: int = 64) -> tuple[np.ndarray, np.ndarray]:
-        """Full-disc quadrature (Gauss in r, uniform in phi: exact for the trig part)."""
+    def _disc_quadrature(self, n_r: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Full-disc rule: Gauss in r, uniform in phi (exact for the trig factors)."""
         disc = self.disc
-        n_max = int(self.nodal_diameters.max())
-        n_phi = 4 * n_max + 4
+        n_phi = 4 * int(self.nodal_diameters.max()) + 4
         x, wx = np.polynomial.legendre.leggauss(n_r)
         a, b = disc.inner_radius, disc.outer_radius
         r = 0.5 * (b - a) * x + 0.5 * (b + a)
@@ -125,38 +125,33 @@ class AnalyticModeShapes:
         phi = 2 * np.pi * np.arange(n_phi) / n_phi
         R, P = np.meshgrid(r, phi, indexing="ij")
         wts = disc.mass_per_area * wr[:, None] * (2 * np.pi / n_phi) * np.ones_like(P)
-        m = len(self.modes)
-        w = np.empty((m,) + R.shape)
-        d1 = np.empty_like(w)
-        d2 = np.empty_like(w)
-        for i, (md, k) in enumerate(zip(self.modes, self.kinds)):
-            w[i] = md.shape(R, P, kind=k)
-            d1[i] = md.shape(R, P, kind=k, dphi=1)
-            d2[i] = md.shape(R, P, kind=k, dphi=2)
-        W1 = np.einsum("ixy,jxy,xy->ij", w, d1, wts)
-        W2 = np.einsum("ixy,jxy,xy->ij", w, d2, wts)
+        return R, P, wts
+
+    def inertia_integrals(self, n_r: int = 64) -> tuple[np.ndarray, np.ndarray]:
+        """:math:`W^{(1)}`, :math:`W^{(2)}` by full-disc quadrature (:math:`\\partial_\\varphi^2\\Phi=-n^2\\Phi`)."""
+        R, P, wts = self._disc_quadrature(n_r)
+        v = self.evaluate(R, P)
+        d2 = -(self.nodal_diameters.astype(float) ** 2)[:, None, None] * v.w
+        W1 = np.einsum("ixy,jxy,xy->ij", v.w, v.dphi, wts)
+        W2 = np.einsum("ixy,jxy,xy->ij", v.w, d2, wts)
         return W1, W2
 
     def mass_matrix(self, n_r: int = 64) -> np.ndarray:
         """:math:`\\rho h\\int\\Phi_i\\Phi_j dA` by quadrature (identity for unit-mass modes)."""
-        disc = self.disc
-        n_max = int(self.nodal_diameters.max())
-        n_phi = 4 * n_max + 4
-        x, wx = np.polynomial.legendre.leggauss(n_r)
-        a, b = disc.inner_radius, disc.outer_radius
-        r = 0.5 * (b - a) * x + 0.5 * (b + a)
-        wr = 0.5 * (b - a) * wx * r
-        phi = 2 * np.pi * np.arange(n_phi) / n_phi
-        R, P = np.meshgrid(r, phi, indexing="ij")
-        vals = self.evaluate(R, P).w
-        wts = disc.mass_per_area * wr[:, None] * (2 * np.pi / n_phi)
-        return np.einsum("ixy,jxy,xy->ij", vals, vals, wts * np.ones_like(P))
+        R, P, wts = self._disc_quadrature(n_r)
+        w = self.evaluate(R, P).w
+        return np.einsum("ixy,jxy,xy->ij", w, w, wts)
+
+
+@lru_cache(maxsize=256)
+def _cached_mode(disc: AnnularDisc, n: int, m: int) -> AnalyticMode:
+    return analytic_mode(disc, n, m)
 
 
 def analytic_doublet(disc: AnnularDisc, n: int, m: int = 0) -> AnalyticModeShapes:
     """The (m, n) doublet ``[R cos n phi, R sin n phi]`` of the axisymmetric disc (n >= 1)."""
     n = check_int("n", n, 1)
-    md = analytic_mode(disc, n, m)
+    md = _cached_mode(disc, n, int(m))
     return AnalyticModeShapes(modes=(md, md), kinds=("cos", "sin"))
 
 
@@ -165,7 +160,7 @@ def analytic_mode_set(disc: AnnularDisc, orders: Sequence[tuple[int, int]]) -> A
     modes: list[AnalyticMode] = []
     kinds: list[str] = []
     for n, m in orders:
-        md = analytic_mode(disc, int(n), int(m))
+        md = _cached_mode(disc, int(n), int(m))
         if md.n == 0:
             modes.append(md)
             kinds.append("cos")

@@ -1,0 +1,223 @@
+r"""Kirchhoff plate stiffness and mass matrices on a meshed disc.
+
+Weak form of free bending vibration of a plate of variable thickness
+:math:`h(x)`:
+
+.. math::
+
+    \int_\Omega D(x)\,\big[(1-\nu)\, \nabla^2 w : \nabla^2 v
+        + \nu\, \Delta w\, \Delta v\big]\,dA
+    = \omega^2 \Big[\int_\Omega \rho\, h(x)\, w\, v\,dA
+        + \sum_k m_k\, w(x_k)\, v(x_k)\Big],
+    \qquad D(x) = \frac{E\, h(x)^3}{12(1-\nu^2)},
+
+with ``geometry.thickness(x, y)`` evaluated at the quadrature points and point
+masses :math:`m_k` at :math:`x_k` (``geometry.point_masses``).
+
+Edge conditions (``disc.inner_edge`` on boundary ``"inner"``,
+``disc.outer_edge`` on ``"outer"``; hole edges ``"holes"`` are always free,
+i.e. natural) are imposed by eliminating DOFs through a sparse prolongation
+:math:`u = P q`:
+
+Argyris, ``"clamped"``
+    fix :math:`u, u_x, u_y` at the boundary vertices and the edge-midpoint
+    normal derivative :math:`u_n` on the boundary edges.  The second-derivative
+    vertex DOFs stay free: fixing all six vertex DOFs locks the polygonal plate
+    (0.4 % too stiff, O(h) only; fe-notes pitfall 2).
+Argyris, ``"simply_supported"``
+    fix :math:`u` at the boundary vertices and the tangential derivative along
+    the *exact* circle, :math:`\nabla u\cdot\hat\theta = 0` (so
+    :math:`(u_x, u_y) = g\,\hat r`, one DOF :math:`g`); second derivatives and
+    :math:`u_n` free.  Fixing the chord tangents instead would clamp the
+    polygon (Babuska's paradox).
+Morley, ``"clamped"``
+    fix the vertex values and the edge normal derivatives (pitfall 3).
+Morley, ``"simply_supported"``
+    fix the vertex values.
+``"free"``
+    nothing is fixed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import Basis, BilinearForm, asm
+from skfem.helpers import ddot, trace
+
+from ..errors import ParameterError
+from .elements import make_element
+from .evaluate import evaluation_matrix
+
+#: Quadrature orders: exact mass (degree 10) and stiffness (degree 6, times D(x)).
+INTORDER = {"argyris": 10, "morley": 4}
+
+
+@dataclass(frozen=True)
+class PlateSystem:
+    """Assembled plate matrices with the edge conditions as a prolongation.
+
+    Attributes
+    ----------
+    K, M
+        Stiffness (N m) and mass (kg) matrices on all ``basis.N`` DOFs, CSR.
+    P
+        Prolongation (basis.N, n_free): full DOF vector ``u = P q``.
+    basis
+        scikit-fem ``CellBasis`` used for assembly and evaluation.
+    geometry
+        The geometry the matrices were built from.
+    element
+        ``"argyris"`` or ``"morley"``.
+    """
+
+    K: sp.csr_matrix
+    M: sp.csr_matrix
+    P: sp.csr_matrix
+    basis: Any
+    geometry: Any
+    element: str
+
+    @property
+    def ndofs(self) -> int:
+        """Number of DOFs of the basis (before eliminating edge conditions)."""
+        return int(self.basis.N)
+
+    def reduced(self) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+        """``(P^T K P, P^T M P)``, the matrices of the free DOFs."""
+        PT = self.P.T.tocsr()
+        return (PT @ self.K @ self.P).tocsr(), (PT @ self.M @ self.P).tocsr()
+
+
+@BilinearForm
+def _stiffness(u, v, w):
+    return w.D * ((1.0 - w.nu) * ddot(u.hess, v.hess) + w.nu * trace(u.hess) * trace(v.hess))
+
+
+@BilinearForm
+def _mass(u, v, w):
+    return w.rhoh * u * v
+
+
+def plate_basis(mesh, element: str = "argyris", intorder: int | None = None):
+    """A ``CellBasis`` of a fresh local-coordinate element on ``mesh``."""
+    elem = make_element(element)
+    return Basis(mesh, elem, intorder=INTORDER[element] if intorder is None else intorder)
+
+
+def _disc(geometry):
+    return getattr(geometry, "disc", geometry)
+
+
+def _thickness_at(geometry, x: np.ndarray) -> np.ndarray:
+    if hasattr(geometry, "thickness") and callable(geometry.thickness):
+        h = np.asarray(geometry.thickness(x[0], x[1]), dtype=float)
+        h = np.broadcast_to(h, x.shape[1:])
+    else:
+        h = np.full(x.shape[1:], float(_disc(geometry).thickness))
+    if not np.all(h > 0):
+        raise ParameterError("geometry.thickness", float(h.min()), "m", "> 0", "thickness at a quadrature point")
+    return h
+
+
+def _circle_centre(pts: np.ndarray) -> np.ndarray:
+    """Least-squares (Kasa) centre of points on a circle, shape (2, n) -> (2,)."""
+    m = pts.mean(axis=1, keepdims=True)
+    q = pts - m
+    A = np.column_stack([2 * q[0], 2 * q[1], np.ones(q.shape[1])])
+    sol = np.linalg.lstsq(A, (q**2).sum(axis=0), rcond=None)[0]
+    return m[:, 0] + sol[:2]
+
+
+def edge_prolongation(basis, element: str, conditions: dict[str, str]) -> sp.csr_matrix:
+    """Sparse prolongation P (basis.N, n_free) imposing the edge conditions.
+
+    Parameters
+    ----------
+    basis
+        Plate basis.
+    element
+        ``"argyris"`` or ``"morley"``.
+    conditions
+        Boundary name -> ``"clamped" | "simply_supported" | "free"``.
+
+    See the module docstring for the recipe per element.
+    """
+    mesh = basis.mesh
+    N = basis.N
+    fixed: list[np.ndarray] = []
+    combined = []  # (rows (2, k), values (2, k)) columns replacing pairs of DOFs
+    for name, cond in conditions.items():
+        if cond == "free":
+            continue
+        if name not in mesh.boundaries:
+            raise ParameterError("mesh.boundaries", name, "", "a named boundary of the mesh", f"needed for the {cond} edge")
+        facets = mesh.boundaries[name]
+        verts = np.unique(mesh.facets[:, facets])
+        fixed.append(basis.nodal_dofs[0, verts])
+        if cond == "clamped":
+            fixed.append(basis.facet_dofs[0, facets])
+            if element == "argyris":
+                fixed.append(basis.nodal_dofs[1:3, verts].ravel())
+        elif cond == "simply_supported" and element == "argyris":
+            pts = mesh.p[:, verts]
+            r = pts - _circle_centre(pts)[:, None]
+            rhat = r / np.linalg.norm(r, axis=0)
+            rows = basis.nodal_dofs[1:3, verts]
+            fixed.append(rows.ravel())
+            combined.append((rows, rhat))
+    fixed_set = np.unique(np.concatenate(fixed)) if fixed else np.zeros(0, dtype=np.int64)
+    keep = np.setdiff1d(np.arange(N), fixed_set)
+    r_list = [keep]
+    c_list = [np.arange(keep.size)]
+    v_list = [np.ones(keep.size)]
+    col = keep.size
+    for rows, vals in combined:
+        k = rows.shape[1]
+        r_list.append(rows.ravel())
+        c_list.append(np.tile(col + np.arange(k), 2))
+        v_list.append(vals.ravel())
+        col += k
+    return sp.csr_matrix(
+        (np.concatenate(v_list), (np.concatenate(r_list), np.concatenate(c_list))), shape=(N, col)
+    )
+
+
+def assemble_plate(disc_mesh, element: str = "argyris", *, intorder: int | None = None) -> PlateSystem:
+    """Assemble K, M and the edge-condition prolongation for a meshed disc.
+
+    Parameters
+    ----------
+    disc_mesh
+        Object with ``mesh`` (``skfem.MeshTri`` with boundaries ``"inner"``,
+        ``"outer"``) and ``geometry`` (``DiscGeometry``: ``disc``,
+        ``thickness(x, y)``, ``point_masses``), e.g. from
+        :func:`discsqueal.meshes.gmsh_mesh.mesh_disc`.
+    element
+        ``"argyris"`` (C1 quintic, default) or ``"morley"`` (fast, lower bounds).
+    intorder
+        Quadrature order; default :data:`INTORDER`.
+
+    Returns
+    -------
+    PlateSystem
+    """
+    mesh, geometry = disc_mesh.mesh, disc_mesh.geometry
+    disc = _disc(geometry)
+    mat = disc.material
+    basis = plate_basis(mesh, element, intorder)
+    x = basis.global_coordinates().value
+    h = _thickness_at(geometry, x)
+    D = mat.youngs_modulus * h**3 / (12.0 * (1.0 - mat.poisson_ratio**2))
+    K = asm(_stiffness, basis, D=D, nu=mat.poisson_ratio).tocsr()
+    M = asm(_mass, basis, rhoh=mat.density * h).tocsr()
+    masses = tuple(getattr(geometry, "point_masses", ()) or ())
+    if masses:
+        pts = np.array([[pm.x for pm in masses], [pm.y for pm in masses]], dtype=float)
+        E = evaluation_matrix(basis, pts, "value")
+        M = (M + E.T @ sp.diags([float(pm.mass) for pm in masses]) @ E).tocsr()
+    P = edge_prolongation(basis, element, {"inner": disc.inner_edge, "outer": disc.outer_edge})
+    return PlateSystem(K=K, M=M, P=P, basis=basis, geometry=geometry, element=element)

@@ -1,0 +1,493 @@
+"""TOML disc files: read into :class:`~discsqueal.meshes.geometry.DiscGeometry`, write back.
+
+Units in the file are in the key names, so no one confuses them: lengths in
+mm (``*_mm``), angles in degrees (``*_deg``), point masses in grams
+(``mass_g``), material constants in SI (``youngs_modulus_Pa``,
+``density_kg_per_m3``).  Internally everything is SI (m, rad, kg).
+
+Sections::
+
+    [disc]                      inner_radius_mm, outer_radius_mm, thickness_mm,
+                                inner_edge, outer_edge ("clamped", "simply_supported", "free"), name
+    [material]                  youngs_modulus_Pa, density_kg_per_m3, poisson_ratio, name
+    [[bolt_pattern]]            count, hole_radius_mm, pitch_radius_mm, offset_deg,
+                                position_deviations_mm_deg = [[dr_mm, dtheta_deg], ...],
+                                radius_deviations_mm = [dR_mm, ...]
+    [[hole]]                    radius_mm and either x_mm, y_mm or r_mm, theta_deg
+    [[point_mass]]              mass_g and either x_mm, y_mm or r_mm, theta_deg
+    [[thickness_harmonic]]      order, relative_amplitude, phase_deg
+    [mesh]                      size_mm, boundary_size_mm, inner_boundary_size_mm,
+                                outer_boundary_size_mm, hole_boundary_size_mm, grading,
+                                sector_symmetric, axisymmetric_sectors, order   (all optional)
+
+``[contact]`` and ``[operation]`` belong to the analysis; this module keeps them
+as raw tables (:attr:`DiscFile.extra`) without checking them.  Any other
+section or key, a missing key, a wrong type or malformed TOML raises
+:class:`~discsqueal.errors.FileFormatError` naming the file and the key.
+
+:func:`dumps_disc` writes SI values back in file units chosen so that
+``loads_disc(dumps_disc(g)) == g`` exactly.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from decimal import Context, Decimal
+from dataclasses import dataclass, field
+from os import PathLike
+from pathlib import Path
+from typing import Any, Callable
+
+from ..errors import DiscsquealError, FileFormatError
+from ..parameters import EDGE_CONDITIONS, AnnularDisc, Material
+from .geometry import BoltHolePattern, DiscGeometry, Hole, PointMass, ThicknessHarmonic
+from .gmsh_mesh import MeshSettings
+
+#: Sections owned by the analysis layer: accepted and passed through unchecked.
+PASSTHROUGH_SECTIONS = ("contact", "operation")
+
+_SECTIONS = ("disc", "material", "bolt_pattern", "hole", "point_mass", "thickness_harmonic", "mesh")
+_ARRAY_SECTIONS = ("bolt_pattern", "hole", "point_mass", "thickness_harmonic")
+
+
+def _mm(v: Decimal | int) -> float:
+    # exact decimal shift, then one rounding: "30" -> 0.03 exactly as typing 0.03
+    return float(Decimal(v).scaleb(-3))
+
+
+_g = _mm  # grams -> kg, the same shift
+
+
+def _ident(v: Decimal | int) -> float:
+    return float(v)
+
+
+_PI = Decimal("3.14159265358979323846264338327950288419716939937510")
+_CTX = Context(prec=50)
+
+
+def _rad(v: Decimal | int) -> float:
+    # correctly rounded deg -> rad (50-digit pi), so that dumps can always find an exact round trip
+    return float(_CTX.divide(_CTX.multiply(Decimal(v), _PI), 180))
+
+
+@dataclass(frozen=True)
+class DiscFile:
+    """Content of a disc file.
+
+    Parameters
+    ----------
+    geometry
+        The :class:`~discsqueal.meshes.geometry.DiscGeometry`.
+    mesh
+        :class:`~discsqueal.meshes.gmsh_mesh.MeshSettings` from ``[mesh]``, or
+        ``None`` if the file has no ``[mesh]`` section.
+    extra
+        Raw ``[contact]`` / ``[operation]`` tables (unchecked), by section name.
+    source
+        File name (or ``"<string>"``) for messages.
+    """
+
+    geometry: DiscGeometry
+    mesh: MeshSettings | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+    source: str = "<string>"
+
+
+class _Reader:
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, where: str, what: str) -> FileFormatError:
+        return FileFormatError(f"{self.source}: {where}: {what}")
+
+    def table(self, doc: dict[str, Any], name: str, required: bool) -> dict[str, Any] | None:
+        if name not in doc:
+            if required:
+                raise self.fail(f"[{name}]", "missing section")
+            return None
+        t = doc[name]
+        if not isinstance(t, dict):
+            raise self.fail(f"[{name}]", f"must be a table [{name}], got {_type(t)}")
+        return t
+
+    def array(self, doc: dict[str, Any], name: str) -> list[dict[str, Any]]:
+        if name not in doc:
+            return []
+        t = doc[name]
+        if not isinstance(t, list) or not all(isinstance(x, dict) for x in t):
+            raise self.fail(f"[[{name}]]", f"must be an array of tables [[{name}]], got {_type(t)}")
+        return t
+
+    def keys(self, t: dict[str, Any], where: str, allowed: tuple[str, ...]) -> None:
+        for k in t:
+            if k not in allowed:
+                raise self.fail(f"{where}.{k}", "unknown key (allowed: " + ", ".join(allowed) + ")")
+
+    def num(self, t: dict[str, Any], where: str, key: str, conv: Callable[[float], float] = _ident,
+            default: Any = ...) -> Any:
+        if key not in t:
+            if default is ...:
+                raise self.fail(f"{where}.{key}", "missing key")
+            return default
+        v = t[key]
+        if isinstance(v, bool) or not isinstance(v, (int, Decimal)):
+            raise self.fail(f"{where}.{key}", f"must be a number, got {_type(v)} {v!r}")
+        return _finite_or_fail(self, f"{where}.{key}", conv(v))
+
+    def int(self, t: dict[str, Any], where: str, key: str, default: Any = ...) -> Any:
+        if key not in t:
+            if default is ...:
+                raise self.fail(f"{where}.{key}", "missing key")
+            return default
+        v = t[key]
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise self.fail(f"{where}.{key}", f"must be an integer, got {_type(v)} {v!r}")
+        return v
+
+    def str(self, t: dict[str, Any], where: str, key: str, default: Any = ...) -> Any:
+        if key not in t:
+            if default is ...:
+                raise self.fail(f"{where}.{key}", "missing key")
+            return default
+        v = t[key]
+        if not isinstance(v, str):
+            raise self.fail(f"{where}.{key}", f"must be a string, got {_type(v)} {v!r}")
+        return v
+
+    def bool(self, t: dict[str, Any], where: str, key: str, default: Any = ...) -> Any:
+        if key not in t:
+            if default is ...:
+                raise self.fail(f"{where}.{key}", "missing key")
+            return default
+        v = t[key]
+        if not isinstance(v, bool):
+            raise self.fail(f"{where}.{key}", f"must be true or false, got {_type(v)} {v!r}")
+        return v
+
+    def nums(self, t: dict[str, Any], where: str, key: str, conv: Callable[[float], float]) -> tuple[float, ...]:
+        v = t.get(key, [])
+        if not isinstance(v, list):
+            raise self.fail(f"{where}.{key}", f"must be an array of numbers, got {_type(v)}")
+        out = []
+        for i, x in enumerate(v):
+            if isinstance(x, bool) or not isinstance(x, (int, Decimal)):
+                raise self.fail(f"{where}.{key}[{i}]", f"must be a number, got {_type(x)} {x!r}")
+            out.append(_finite_or_fail(self, f"{where}.{key}[{i}]", conv(x)))
+        return tuple(out)
+
+    def pairs(self, t: dict[str, Any], where: str, key: str, conv: tuple[Callable[[float], float], Callable[[float], float]]
+              ) -> tuple[tuple[float, float], ...]:
+        v = t.get(key, [])
+        if not isinstance(v, list):
+            raise self.fail(f"{where}.{key}", f"must be an array of [number, number] pairs, got {_type(v)}")
+        out = []
+        for i, x in enumerate(v):
+            if (not isinstance(x, list) or len(x) != 2
+                    or any(isinstance(y, bool) or not isinstance(y, (int, Decimal)) for y in x)):
+                raise self.fail(f"{where}.{key}[{i}]", f"must be a pair [number, number], got {_show(x)}")
+            w = f"{where}.{key}[{i}]"
+            out.append((_finite_or_fail(self, w, conv[0](x[0])), _finite_or_fail(self, w, conv[1](x[1]))))
+        return tuple(out)
+
+    def position(self, t: dict[str, Any], where: str) -> tuple[float, float]:
+        cart = "x_mm" in t or "y_mm" in t
+        polar = "r_mm" in t or "theta_deg" in t
+        if cart and polar:
+            raise self.fail(where, "give either x_mm, y_mm or r_mm, theta_deg, not both")
+        if polar:
+            r = self.num(t, where, "r_mm", _mm)
+            th = self.num(t, where, "theta_deg", _rad)
+            return r * math.cos(th), r * math.sin(th)
+        if not cart:
+            raise self.fail(f"{where}.x_mm", "missing key (give x_mm, y_mm or r_mm, theta_deg)")
+        return self.num(t, where, "x_mm", _mm), self.num(t, where, "y_mm", _mm)
+
+
+def _type(v: Any) -> str:
+    return {dict: "a table", list: "an array", str: "a string", bool: "a boolean", int: "an integer",
+            Decimal: "a float"}.get(type(v), type(v).__name__)
+
+
+def _show(v: Any) -> str:
+    if isinstance(v, Decimal):
+        return str(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(_show(x) for x in v) + "]"
+    return repr(v)
+
+
+def _finite_or_fail(rd: "_Reader", where: str, x: float) -> float:
+    if not math.isfinite(x):
+        raise rd.fail(where, f"must be a finite number, got {x}")
+    return x
+
+
+def _parse(doc: dict[str, Any], source: str) -> DiscFile:
+    rd = _Reader(source)
+    for k, v in doc.items():
+        if k in PASSTHROUGH_SECTIONS:
+            continue
+        if k not in _SECTIONS:
+            allowed = ", ".join(_SECTIONS + PASSTHROUGH_SECTIONS)
+            raise rd.fail(k, f"unknown section or key (allowed sections: {allowed})")
+    try:
+        d = rd.table(doc, "disc", True)
+        rd.keys(d, "[disc]", ("name", "inner_radius_mm", "outer_radius_mm", "thickness_mm", "inner_edge", "outer_edge"))
+        m = rd.table(doc, "material", True)
+        rd.keys(m, "[material]", ("name", "youngs_modulus_Pa", "density_kg_per_m3", "poisson_ratio"))
+        material = Material(
+            youngs_modulus=rd.num(m, "[material]", "youngs_modulus_Pa"),
+            density=rd.num(m, "[material]", "density_kg_per_m3"),
+            poisson_ratio=rd.num(m, "[material]", "poisson_ratio"),
+            name=rd.str(m, "[material]", "name", ""),
+        )
+        for edge in ("inner_edge", "outer_edge"):
+            val = rd.str(d, "[disc]", edge, None)
+            if val is not None and val not in EDGE_CONDITIONS:
+                raise rd.fail(f"[disc].{edge}", f"{val!r} is not one of " + ", ".join(repr(c) for c in EDGE_CONDITIONS))
+        disc = AnnularDisc(
+            inner_radius=rd.num(d, "[disc]", "inner_radius_mm", _mm),
+            outer_radius=rd.num(d, "[disc]", "outer_radius_mm", _mm),
+            thickness=rd.num(d, "[disc]", "thickness_mm", _mm),
+            material=material,
+            inner_edge=rd.str(d, "[disc]", "inner_edge", "clamped"),
+            outer_edge=rd.str(d, "[disc]", "outer_edge", "free"),
+        )
+        patterns = []
+        for i, t in enumerate(rd.array(doc, "bolt_pattern")):
+            w = f"[[bolt_pattern]][{i}]"
+            rd.keys(t, w, ("count", "hole_radius_mm", "pitch_radius_mm", "offset_deg", "position_deviations_mm_deg",
+                           "radius_deviations_mm"))
+            patterns.append(BoltHolePattern(
+                count=rd.int(t, w, "count"),
+                hole_radius=rd.num(t, w, "hole_radius_mm", _mm),
+                pitch_radius=rd.num(t, w, "pitch_radius_mm", _mm),
+                offset=rd.num(t, w, "offset_deg", _rad, 0.0),
+                position_deviations=rd.pairs(t, w, "position_deviations_mm_deg", (_mm, _rad)),
+                radius_deviations=rd.nums(t, w, "radius_deviations_mm", _mm),
+            ))
+        holes = []
+        for i, t in enumerate(rd.array(doc, "hole")):
+            w = f"[[hole]][{i}]"
+            rd.keys(t, w, ("x_mm", "y_mm", "r_mm", "theta_deg", "radius_mm"))
+            x, y = rd.position(t, w)
+            holes.append(Hole(x=x, y=y, radius=rd.num(t, w, "radius_mm", _mm)))
+        masses = []
+        for i, t in enumerate(rd.array(doc, "point_mass")):
+            w = f"[[point_mass]][{i}]"
+            rd.keys(t, w, ("x_mm", "y_mm", "r_mm", "theta_deg", "mass_g"))
+            x, y = rd.position(t, w)
+            masses.append(PointMass(x=x, y=y, mass=rd.num(t, w, "mass_g", _g)))
+        harmonics = []
+        for i, t in enumerate(rd.array(doc, "thickness_harmonic")):
+            w = f"[[thickness_harmonic]][{i}]"
+            rd.keys(t, w, ("order", "relative_amplitude", "phase_deg"))
+            harmonics.append(ThicknessHarmonic(
+                order=rd.int(t, w, "order"),
+                amplitude=rd.num(t, w, "relative_amplitude"),
+                phase=rd.num(t, w, "phase_deg", _rad, 0.0),
+            ))
+        geometry = DiscGeometry(
+            disc=disc,
+            bolt_patterns=tuple(patterns),
+            holes=tuple(holes),
+            point_masses=tuple(masses),
+            thickness_harmonics=tuple(harmonics),
+            name=rd.str(d, "[disc]", "name", ""),
+        )
+        mesh = None
+        mt = rd.table(doc, "mesh", False)
+        if mt is not None:
+            w = "[mesh]"
+            rd.keys(mt, w, tuple(_MESH_KEYS))
+            kw: dict[str, Any] = {}
+            for key, (attr, kind) in _MESH_KEYS.items():
+                if key not in mt:
+                    continue
+                if kind == "mm":
+                    kw[attr] = rd.num(mt, w, key, _mm)
+                elif kind == "num":
+                    kw[attr] = rd.num(mt, w, key)
+                elif kind == "int":
+                    kw[attr] = rd.int(mt, w, key)
+                else:
+                    kw[attr] = rd.bool(mt, w, key)
+            mesh = MeshSettings(**kw)
+    except FileFormatError:
+        raise
+    except DiscsquealError as e:
+        raise FileFormatError(f"{source}: {e}") from e
+    extra = {k: doc[k] for k in PASSTHROUGH_SECTIONS if k in doc}
+    return DiscFile(geometry=geometry, mesh=mesh, extra=extra, source=source)
+
+
+_MESH_KEYS: dict[str, tuple[str, str]] = {
+    "size_mm": ("size", "mm"),
+    "boundary_size_mm": ("boundary_size", "mm"),
+    "inner_boundary_size_mm": ("inner_boundary_size", "mm"),
+    "outer_boundary_size_mm": ("outer_boundary_size", "mm"),
+    "hole_boundary_size_mm": ("hole_boundary_size", "mm"),
+    "grading": ("grading", "num"),
+    "sector_symmetric": ("sector_symmetric", "bool"),
+    "axisymmetric_sectors": ("axisymmetric_sectors", "int"),
+    "order": ("order", "int"),
+}
+
+
+def _decode(text: str, source: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(text, parse_float=Decimal)
+    except tomllib.TOMLDecodeError as e:
+        raise FileFormatError(f"{source}: malformed TOML: {e}") from None
+
+
+def read_disc(path: str | PathLike[str]) -> DiscFile:
+    """Read a TOML disc file with its optional ``[mesh]`` settings.
+
+    Parameters
+    ----------
+    path
+        File name.
+
+    Returns
+    -------
+    DiscFile
+        Geometry, mesh settings (or ``None``) and the raw analysis sections.
+
+    Raises
+    ------
+    FileFormatError
+        Unreadable file, malformed TOML, unknown/missing keys, wrong types or
+        invalid values; the message names the file and the key.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise FileFormatError(f"{p}: cannot read disc file: {e.__class__.__name__}: {e}") from None
+    return _parse(_decode(text, str(p)), str(p))
+
+
+def reads_disc(text: str, source: str = "<string>") -> DiscFile:
+    """Like :func:`read_disc`, from TOML text."""
+    return _parse(_decode(text, source), source)
+
+
+def load_disc(path: str | PathLike[str]) -> DiscGeometry:
+    """Read the :class:`~discsqueal.meshes.geometry.DiscGeometry` of a TOML disc file (see :func:`read_disc`)."""
+    return read_disc(path).geometry
+
+
+def loads_disc(text: str, source: str = "<string>") -> DiscGeometry:
+    """Read a :class:`~discsqueal.meshes.geometry.DiscGeometry` from TOML text (see :func:`read_disc`)."""
+    return reads_disc(text, source).geometry
+
+
+# ---------------------------------------------------------------------- writing
+class _Raw(str):
+    """Text written verbatim as a TOML number."""
+
+
+def _len(x: float) -> _Raw:
+    """m (or kg) -> mm (or g) as the shortest decimal that reads back to exactly ``x``."""
+    text = format(Decimal(repr(x)).scaleb(3), "f")
+    if "." in text:
+        text = text.rstrip("0")
+        text = text + "0" if text.endswith(".") else text
+    else:
+        text += ".0"
+    return _Raw(text)
+
+
+def _deg(x: float) -> _Raw:
+    """rad -> deg as the shortest decimal (<= 17 digits) that reads back to exactly ``x``."""
+    exact = _CTX.divide(_CTX.multiply(Decimal(x), 180), _PI)
+    for digits in range(1, 18):
+        text = format(Context(prec=digits).plus(exact), "f")
+        if _rad(Decimal(text)) == x:
+            break
+    if "." not in text:
+        text += ".0"
+    return _Raw(text)
+
+
+def _val(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, _Raw):
+        return str(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_val(x) for x in v) + "]"
+    raise TypeError(type(v))  # pragma: no cover
+
+
+def _table(lines: list[str], header: str, items: list[tuple[str, Any]]) -> None:
+    lines.append("")
+    lines.append(header)
+    lines.extend(f"{k} = {_val(v)}" for k, v in items)
+
+
+def dumps_disc(geometry: DiscGeometry, mesh: MeshSettings | None = None) -> str:
+    """Write a geometry (and optional mesh settings) as TOML disc-file text.
+
+    ``loads_disc(dumps_disc(g)) == g`` holds exactly.
+
+    Parameters
+    ----------
+    geometry
+        The :class:`~discsqueal.meshes.geometry.DiscGeometry`.
+    mesh
+        Optional :class:`~discsqueal.meshes.gmsh_mesh.MeshSettings` for a ``[mesh]`` section.
+
+    Returns
+    -------
+    str
+        TOML text (lengths in mm, angles in degrees, masses in g).
+    """
+    d, m = geometry.disc, geometry.disc.material
+    lines = ["# discsqueal disc file: lengths in mm, angles in degrees, masses in g, material in SI"]
+    _table(lines, "[disc]", [("name", geometry.name), ("inner_radius_mm", _len(d.inner_radius)),
+                             ("outer_radius_mm", _len(d.outer_radius)), ("thickness_mm", _len(d.thickness)),
+                             ("inner_edge", d.inner_edge), ("outer_edge", d.outer_edge)])
+    _table(lines, "[material]", [("name", m.name), ("youngs_modulus_Pa", m.youngs_modulus),
+                                 ("density_kg_per_m3", m.density), ("poisson_ratio", m.poisson_ratio)])
+    for bp in geometry.bolt_patterns:
+        items: list[tuple[str, Any]] = [("count", bp.count), ("hole_radius_mm", _len(bp.hole_radius)),
+                                        ("pitch_radius_mm", _len(bp.pitch_radius)), ("offset_deg", _deg(bp.offset))]
+        if bp.position_deviations:
+            items.append(("position_deviations_mm_deg", [[_len(dr), _deg(dt)] for dr, dt in bp.position_deviations]))
+        if bp.radius_deviations:
+            items.append(("radius_deviations_mm", [_len(x) for x in bp.radius_deviations]))
+        _table(lines, "[[bolt_pattern]]", items)
+    for h in geometry.holes:
+        _table(lines, "[[hole]]", [("x_mm", _len(h.x)), ("y_mm", _len(h.y)), ("radius_mm", _len(h.radius))])
+    for pm in geometry.point_masses:
+        _table(lines, "[[point_mass]]", [("x_mm", _len(pm.x)), ("y_mm", _len(pm.y)),
+                                         ("mass_g", _len(pm.mass))])
+    for th in geometry.thickness_harmonics:
+        _table(lines, "[[thickness_harmonic]]", [("order", th.order), ("relative_amplitude", th.amplitude),
+                                                 ("phase_deg", _deg(th.phase))])
+    if mesh is not None:
+        items = [("size_mm", _len(mesh.size)), ("boundary_size_mm", _len(mesh.boundary_size))]
+        for key in ("inner_boundary_size", "outer_boundary_size", "hole_boundary_size"):
+            v = getattr(mesh, key)
+            if v is not None:
+                items.append((f"{key}_mm", _len(v)))
+        items += [("grading", mesh.grading), ("sector_symmetric", mesh.sector_symmetric),
+                  ("axisymmetric_sectors", mesh.axisymmetric_sectors), ("order", mesh.order)]
+        _table(lines, "[mesh]", items)
+    return "\n".join(lines) + "\n"
+
+
+def dump_disc(geometry: DiscGeometry, path: str | PathLike[str], mesh: MeshSettings | None = None) -> None:
+    """Write :func:`dumps_disc` text to ``path``."""
+    Path(path).write_text(dumps_disc(geometry, mesh), encoding="utf-8")
