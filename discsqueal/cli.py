@@ -20,7 +20,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse that reports a usage error in one line (exit 2)."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(2, f"discsqueal {self.prog.split()[-1]}: error: {message}\n")
+        self.exit(2, f"{self.prog}: error: {message}\n")
 
 
 def _stderr_progress(label: str, quiet: bool):
@@ -143,6 +143,8 @@ def cmd_stability(args: argparse.Namespace) -> int:
         "readings": readings.name,
         "steps": st.steps,
         "method": st.method,
+        "spectral_radius": float(res.spectral_radius),
+        "log_spectral_radius": float(res.log_spectral_radius),
         **res.to_dict(),
     }
     if args.json:
@@ -273,7 +275,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # usage errors (2) and --help (0), as return codes for main([...])
+        return int(exc.code or 0)
     try:
         return int(args.func(args) or 0)
     except DiscsquealError as exc:

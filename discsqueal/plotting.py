@@ -43,8 +43,10 @@ def plot_stability_map(smap: Any, ax: Any = None, boundary: Any = None) -> Any:
     vmax = float(np.nanmax(np.abs(E))) or 1.0
     pc = ax.pcolormesh(X, Y, E, cmap="RdBu_r", vmin=-vmax, vmax=vmax, shading="auto")
     ax.figure.colorbar(pc, ax=ax, label="largest Floquet exponent [1/s]")
-    if np.any(E > 0) and np.any(E <= 0) and min(E.shape) > 1:
-        ax.contour(X, Y, E, levels=[0.0], colors="k", linewidths=1.2)
+    U = smap.unstable.astype(float)
+    if U.any() and not U.all() and min(E.shape) > 1:
+        # contour the verdict (exponent above the round-off threshold), not the raw zero level
+        ax.contour(X, Y, U, levels=[0.5], colors="k", linewidths=1.2)
     if boundary is not None:
         ax.plot(boundary.split, boundary.critical, "y--", lw=1.5, label="root-found boundary")
         ax.legend(loc="best", fontsize=8)

@@ -192,7 +192,7 @@ def test_shape_angular_factor_and_broadcasting():
 # --------------------------------------------------------------------------- roots
 
 
-def _brute_force_lambdas(disc: AnnularDisc, n: int, lam_max: float, step: float = 1e-2) -> np.ndarray:
+def _brute_force_lambdas(disc: AnnularDisc, n: int, lam_max: float, step: float = 2e-2) -> np.ndarray:
     """Independent root scan: unscaled Bessel functions, scipy's derivative routines."""
     alpha, nu = disc.inner_radius / disc.outer_radius, disc.material.poisson_ratio
 

@@ -124,6 +124,7 @@ def shift_invert_modes(
     *,
     n_modes: int | None = None,
     band: tuple[float, float] | None = None,
+    sigma: float | None = None,
     seed: int = 0,
     on_stage: Callable[[str], None] | None = None,
 ) -> EigenSolution:
@@ -134,10 +135,14 @@ def shift_invert_modes(
     K, M
         Symmetric stiffness and (positive definite) mass matrices.
     n_modes
-        Number of lowest modes (shift :math:`\sigma` just below zero).
+        Number of lowest modes.
     band
         ``(omega_min, omega_max)`` in rad/s; the shift sits at the band centre
         in :math:`\omega^2` and the request grows until the band is covered.
+    sigma
+        Shift in rad^2/s^2.  Default: 0 for ``n_modes`` (pass a small negative
+        value if K is singular, e.g. a free-free plate), the band centre in
+        :math:`\omega^2` for ``band``.
     seed
         Seed of the fixed ARPACK start vector.
     on_stage
@@ -159,11 +164,11 @@ def shift_invert_modes(
         hi = check_nonnegative("band_max", band[1], "rad/s")
         if not hi > lo:
             raise ParameterError("band_max", hi, "rad/s", f"> {lo:.6g}")
-        sigma = 0.5 * (lo**2 + hi**2)
+        sigma = 0.5 * (lo**2 + hi**2) if sigma is None else float(sigma)
         half = 0.5 * (hi**2 - lo**2)
     else:
         k = check_int("n_modes", n_modes, 1, n - 2)
-        sigma = -1e-6 * float(np.median(d / dm))  # just below zero: the lowest modes are nearest
+        sigma = 0.0 if sigma is None else float(sigma)
     stage("factorisation")
     lu = sla.splu(Ks - sigma * Ms)
     op = sla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
@@ -172,7 +177,7 @@ def shift_invert_modes(
     k = n_modes if band is None else min(n - 2, 12)
     while True:
         lam, Y = sla.eigsh(Ks, k=k, M=Ms, sigma=sigma, which="LM", OPinv=op, v0=v0)
-        if band is None or np.max(np.abs(lam - sigma)) > half or k >= n - 2:
+        if band is None or np.max(np.abs(lam - sigma)) > half + abs(sigma - 0.5 * (lo**2 + hi**2)) or k >= n - 2:
             break
         k = min(n - 2, 2 * k)
     if band is not None:
@@ -231,7 +236,10 @@ def solve_modes(
         ps = system if system is not None else assemble_plate(disc_mesh, element)
         Kr, Mr = ps.reduced()
         band = None if band_hz is None else (2 * math.pi * band_hz[0], 2 * math.pi * band_hz[1])
-        sol = shift_invert_modes(Kr, Mr, n_modes=n_modes, band=band, on_stage=start)
+        disc = getattr(ps.geometry, "disc", ps.geometry)
+        # free-free: rigid-body modes make K singular; shift just below (2 pi 1 Hz)^2 below zero
+        sigma = -((2 * math.pi) ** 2) if (disc.inner_edge, disc.outer_edge) == ("free", "free") and band is None else None
+        sol = shift_invert_modes(Kr, Mr, n_modes=n_modes, band=band, sigma=sigma, on_stage=start)
     finally:
         close()
     V = ps.P @ sol.vectors

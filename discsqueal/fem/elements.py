@@ -143,12 +143,12 @@ class _LocalPowerElement(ElementGlobal):
 
     # -- evaluation --------------------------------------------------------
     def tables(self, mapping, X, tind=None) -> dict[str, np.ndarray]:
-        """All basis functions and derivatives at reference points ``X``.
+        """All basis functions and global derivatives at reference points ``X``.
 
-        Returns a dict with keys ``value, dx, dy, dxx, dxy, dyy``, each of shape
-        (n_elements, n_points, Nbfun) (global derivatives).  The last result is
-        cached (by identity of ``X`` and ``tind``), so the per-function calls
-        of scikit-fem's ``gbasis`` share one evaluation.
+        Returns a dict with ``value`` (Nbfun, n_el, n_pt), ``grad`` (Nbfun, 2,
+        n_el, n_pt) and ``hess`` (Nbfun, 2, 2, n_el, n_pt).  The last result
+        is cached (by identity of ``X`` and ``tind``): scikit-fem's per-function
+        ``gbasis`` calls share one evaluation and get views, not copies.
         """
         mesh = mapping.mesh
         if self._mesh is not mesh:
@@ -163,21 +163,27 @@ class _LocalPowerElement(ElementGlobal):
         M = np.moveaxis(_monomials(self._exps, xi), 0, -1)  # (nel_t, nq, N)
         C = self._coef[tind]  # (nel_t, N, Nbfun)
         s = self._scale[tind, None, None]
-        out = {}
-        for name, d, k in (("value", (0, 0), 0), ("dx", (1, 0), 1), ("dy", (0, 1), 1),
-                           ("dxx", (2, 0), 2), ("dxy", (1, 1), 2), ("dyy", (0, 2), 2)):
-            Md = M if k == 0 else M @ self._D[d]  # derivative of each monomial, in monomials
-            out[name] = np.matmul(Md, C) / s**k if k else np.matmul(Md, C)
+
+        def ev(d: tuple[int, int]) -> np.ndarray:  # (Nbfun, nel_t, nq)
+            Md = M @ self._D[d] if d != (0, 0) else M  # derivative of each monomial
+            return np.moveaxis(np.matmul(Md, C) / s ** sum(d), -1, 0)
+
+        nb = C.shape[-1]
+        value = np.ascontiguousarray(ev((0, 0)))
+        grad = np.empty((nb, 2) + value.shape[1:])
+        grad[:, 0], grad[:, 1] = ev((1, 0)), ev((0, 1))
+        hess = np.empty((nb, 2, 2) + value.shape[1:])
+        hess[:, 0, 0], hess[:, 1, 1] = ev((2, 0)), ev((0, 2))
+        hess[:, 0, 1] = ev((1, 1))
+        hess[:, 1, 0] = hess[:, 0, 1]
+        out = {"value": value, "grad": grad, "hess": hess}
         self._mcache = (X, tind, out)
         return out
 
     # -- skfem interface ---------------------------------------------------
     def gbasis(self, mapping, X, i, tind=None):
         T = self.tables(mapping, X, tind)
-        grad = np.array([T["dx"][..., i], T["dy"][..., i]])
-        hxy = T["dxy"][..., i]
-        hess = np.array([[T["dxx"][..., i], hxy], [hxy, T["dyy"][..., i]]])
-        return (DiscreteField(value=T["value"][..., i], grad=grad, hess=hess),)
+        return (DiscreteField(value=T["value"][i], grad=T["grad"][i], hess=T["hess"][i]),)
 
     def _nbfun(self) -> int:
         return 3 * self.nodal_dofs + 3 * self.facet_dofs

@@ -45,8 +45,7 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-from skfem import Basis, BilinearForm, asm
-from skfem.helpers import ddot, trace
+from skfem import Basis
 
 from ..errors import ParameterError
 from .elements import make_element
@@ -92,14 +91,39 @@ class PlateSystem:
         return (PT @ self.K @ self.P).tocsr(), (PT @ self.M @ self.P).tocsr()
 
 
-@BilinearForm
-def _stiffness(u, v, w):
-    return w.D * ((1.0 - w.nu) * ddot(u.hess, v.hess) + w.nu * trace(u.hess) * trace(v.hess))
+def _scatter(basis, Ke: np.ndarray) -> sp.csr_matrix:
+    """Global sparse matrix from element matrices Ke (n_el, Nbfun, Nbfun)."""
+    dofs = basis.element_dofs  # (Nbfun, n_el)
+    nb = dofs.shape[0]
+    rows = np.broadcast_to(dofs.T[:, :, None], Ke.shape).ravel()
+    cols = np.broadcast_to(dofs.T[:, None, :], Ke.shape).ravel()
+    return sp.coo_matrix((Ke.ravel(), (rows, cols)), shape=(basis.N, basis.N)).tocsr()
 
 
-@BilinearForm
-def _mass(u, v, w):
-    return w.rhoh * u * v
+def element_matrices(basis, D: np.ndarray, nu: float, rhoh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r"""Element stiffness and mass matrices, each (n_el, Nbfun, Nbfun).
+
+    With :math:`H = \nabla^2\varphi` at the quadrature points,
+    :math:`(1-\nu) H_i\!:\!H_j + \nu\,\operatorname{tr}H_i\operatorname{tr}H_j
+    = H^i_{xx}H^j_{xx} + H^i_{yy}H^j_{yy} + \nu(H^i_{xx}H^j_{yy} + H^i_{yy}H^j_{xx})
+    + 2(1-\nu)H^i_{xy}H^j_{xy}`, summed by batched matrix products (the
+    same integrand as a scikit-fem ``BilinearForm``, without its 441 kernel
+    calls per element type).
+    """
+    T = basis.elem.tables(basis.mapping, basis.X, basis.tind)
+    H = T["hess"]  # (Nb, 2, 2, n_el, nq)
+    wD = basis.dx * D  # (n_el, nq)
+
+    def gram(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
+        # sum_q a[i, e, q] w[e, q] b[j, e, q] -> (e, i, j)
+        return np.matmul(np.moveaxis(a, 0, -2), np.moveaxis(b * w, 0, -1))
+
+    hxx, hyy, hxy = H[:, 0, 0], H[:, 1, 1], H[:, 0, 1]
+    cross = gram(hxx, hyy, wD)
+    Ke = gram(hxx, hxx, wD) + gram(hyy, hyy, wD) + nu * (cross + np.swapaxes(cross, 1, 2))
+    Ke += 2.0 * (1.0 - nu) * gram(hxy, hxy, wD)
+    Me = gram(T["value"], T["value"], basis.dx * rhoh)
+    return Ke, Me
 
 
 def plate_basis(mesh, element: str = "argyris", intorder: int | None = None):
@@ -212,8 +236,9 @@ def assemble_plate(disc_mesh, element: str = "argyris", *, intorder: int | None 
     x = basis.global_coordinates().value
     h = _thickness_at(geometry, x)
     D = mat.youngs_modulus * h**3 / (12.0 * (1.0 - mat.poisson_ratio**2))
-    K = asm(_stiffness, basis, D=D, nu=mat.poisson_ratio).tocsr()
-    M = asm(_mass, basis, rhoh=mat.density * h).tocsr()
+    Ke, Me = element_matrices(basis, D, mat.poisson_ratio, mat.density * h)
+    K, M = _scatter(basis, Ke), _scatter(basis, Me)
+    del Ke, Me
     masses = tuple(getattr(geometry, "point_masses", ()) or ())
     if masses:
         pts = np.array([[pm.x for pm in masses], [pm.y for pm in masses]], dtype=float)

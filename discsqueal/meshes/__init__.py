@@ -18,10 +18,13 @@ from .geometry import (
     ThicknessHarmonic,
 )
 from .gmsh_mesh import DiscMesh, MeshSettings, classify_boundaries, mesh_disc, mesh_symmetry
+from .discfile import DiscFile, dump_disc, dumps_disc, load_disc, loads_disc, read_disc, reads_disc
+from .io import load_mesh, save_mesh
 
 __all__ = [
     "MIN_LIGAMENT",
     "BoltHolePattern",
+    "DiscFile",
     "DiscGeometry",
     "DiscMesh",
     "GeometryError",
@@ -30,6 +33,14 @@ __all__ = [
     "PointMass",
     "ThicknessHarmonic",
     "classify_boundaries",
+    "dump_disc",
+    "dumps_disc",
+    "load_disc",
+    "load_mesh",
+    "loads_disc",
     "mesh_disc",
     "mesh_symmetry",
+    "read_disc",
+    "reads_disc",
+    "save_mesh",
 ]

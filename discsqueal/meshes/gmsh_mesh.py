@@ -151,8 +151,8 @@ class DiscMesh:
 
     @property
     def n_nodes(self) -> int:
-        """Number of mesh vertices."""
-        return int(self.mesh.p.shape[1])
+        """Number of mesh vertices (triangle corners)."""
+        return int(self.mesh.nvertices)
 
     @property
     def n_elements(self) -> int:
@@ -478,6 +478,7 @@ def _order2(mesh: "skfem.MeshTri", geometry: DiscGeometry) -> "skfem.MeshTri2":
 
     m2 = MeshTri2.from_mesh(mesh)
     doflocs = m2.doflocs.copy()
+    doflocs[:, : mesh.nvertices] = mesh.p  # exact vertices (from_mesh re-maps them with round-off)
     for name, xc, yc, r in _circles(geometry):
         facets = mesh.boundaries[name]
         if facets.size == 0:

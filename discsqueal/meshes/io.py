@@ -17,6 +17,8 @@ lies on.
 
 from __future__ import annotations
 
+import contextlib
+import io as _io
 from os import PathLike
 from pathlib import Path
 from typing import Any
@@ -54,7 +56,7 @@ def _cells(mesh: Any) -> tuple[np.ndarray, str, np.ndarray]:
     from skfem import MeshTri2
 
     if isinstance(mesh, MeshTri2):
-        nv = mesh.p.shape[1]
+        nv = mesh.nvertices
         pts = mesh.doflocs.T
         mids = nv + mesh.t2f  # P2 facet dofs follow the vertices; edges (0,1), (1,2), (0,2)
         conn = np.vstack([mesh.t, mids[0], mids[1], mids[2]]).T
@@ -203,10 +205,16 @@ def load_mesh(path: str | PathLike[str], geometry: DiscGeometry | None = None, *
     path = Path(path)
     if not path.is_file():
         raise FileFormatError(f"{path}: no such mesh file")
+    fmt = "gmsh" if path.suffix == ".msh" else None  # not ANSYS, which shares the suffix
+    chatter = _io.StringIO()
     try:
-        m = meshio.read(path)
+        with contextlib.redirect_stdout(chatter), contextlib.redirect_stderr(chatter):
+            m = meshio.read(path, file_format=fmt)
+    except SystemExit:  # meshio exits when no reader accepts the file
+        raise FileFormatError(f"{path}: cannot read mesh: not a readable mesh file") from None
     except Exception as e:  # meshio raises ReadError, KeyError, ValueError, ...
-        raise FileFormatError(f"{path}: cannot read mesh: {e.__class__.__name__}: {e}") from None
+        msg = str(e).strip().splitlines()[0] if str(e).strip() else ""
+        raise FileFormatError(f"{path}: cannot read mesh: {e.__class__.__name__}: {msg}") from None
     tri = [np.asarray(c.data) for c in m.cells if c.type == "triangle"]
     tri6 = [np.asarray(c.data) for c in m.cells if c.type == "triangle6"]
     if not tri and not tri6:
@@ -250,6 +258,10 @@ def load_mesh(path: str | PathLike[str], geometry: DiscGeometry | None = None, *
     holes = [v for k, v in boundaries.items() if k.startswith("hole_")]
     if holes and "holes" not in boundaries:
         boundaries["holes"] = np.unique(np.concatenate(holes))
+    std = ["inner", "outer", "holes"] + sorted((k for k in boundaries if k.startswith("hole_") and k[5:].isdigit()),
+                                                 key=lambda k: int(k[5:]))
+    names = [k for k in std if k in boundaries] + [k for k in boundaries if k not in std]
+    boundaries = {k: boundaries[k] for k in names}
     mesh = mesh.with_boundaries(boundaries) if boundaries else mesh
     if tri6:
         mesh = _with_midpoints(mesh, MeshTri2, conn, xy, new)
@@ -268,6 +280,7 @@ def _with_midpoints(mesh: Any, cls: Any, conn: np.ndarray, xy: np.ndarray, new: 
     f = np.sort(mesh.facets, axis=0)
     fk = (f[0].astype(np.int64) * n + f[1]).tolist()
     doflocs = m2.doflocs.copy()
+    doflocs[:, :n] = mesh.p  # exact vertices (from_mesh re-maps them with round-off)
     doflocs[:, n + np.arange(len(fk))] = xy[[mid[k] for k in fk]].T
     from dataclasses import replace
 
