@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy import optimize, special
@@ -47,34 +48,47 @@ from ..parameters import AnnularDisc
 __all__ = ["AnalyticMode", "analytic_mode", "analytic_modes", "frequency_roots"]
 
 
+_C1 = np.array([-1.0, -1.0, 1.0, -1.0])  # Z_n' = (n/x) Z_n + c1 Z_{n+1}
+_EPS = np.array([-1.0, -1.0, 1.0, 1.0])  # Z_n'' = -Z_n'/x + (n^2/x^2 + eps) Z_n
+
+
 def _basis(n: int, lam: np.ndarray | float, s: np.ndarray | float, alpha: float, kmax: int) -> np.ndarray:
-    """Derivatives 0..kmax in ``s = r/b`` of the scaled basis.
+    """Derivatives 0..kmax (<= 3) in ``s = r/b`` of the scaled basis.
 
     ``lam`` and ``s`` broadcast to a shape S; the result has shape
     ``(kmax + 1,) + S + (4,)``.  Columns: ``J_n(lam s)``, ``Y_n(lam s)``,
-    ``I_n(lam s) e^{-lam}``, ``K_n(lam s) e^{lam alpha}``, differentiated with
-    ``Z_n^{(k)}(x) = 2^{-k} sum_j c_j C(k, j) Z_{n-k+2j}(x)``, where
-    ``c_j = (-1)^j`` for J and Y, 1 for I and ``(-1)^k`` for K.
+    ``I_n(lam s) e^{-lam}``, ``K_n(lam s) e^{lam alpha}``; the scale factors
+    are constant in ``s``, so the Bessel relations hold for them unchanged.
+    With ``x = lam s``:
+
+    .. math::
+
+        Z_n' = \\frac{n}{x} Z_n + c Z_{n+1}, \\qquad
+        Z_n'' = -\\frac{Z_n'}{x} + \\Big(\\frac{n^2}{x^2} + \\epsilon\\Big) Z_n,
+
+        Z_n''' = -\\frac{Z_n''}{x} + \\frac{Z_n'}{x^2} - \\frac{2 n^2}{x^3} Z_n
+                 + \\Big(\\frac{n^2}{x^2} + \\epsilon\\Big) Z_n',
+
+    with ``c = +1`` for I and ``-1`` otherwise, ``epsilon = -1`` for J, Y and
+    ``+1`` for I, K (Bessel's equation and its derivative).
     """
     lam, s = np.broadcast_arrays(np.asarray(lam, dtype=float), np.asarray(s, dtype=float))
-    x, ls = (lam * s)[..., None], lam[..., None]
-    orders = np.arange(n - kmax, n + kmax + 1)  # index i <-> order n - kmax + i
-    Z = np.stack(
-        [
-            special.jv(orders, x),
-            special.yv(orders, x),
-            special.ive(orders, x) * np.exp(ls * (s[..., None] - 1.0)),
-            special.kve(orders, x) * np.exp(-ls * (s[..., None] - alpha)),
-        ],
-        axis=-1,
-    )  # S + (orders, 4)
-    out = np.zeros((kmax + 1,) + x.shape[:-1] + (4,))
-    for k in range(kmax + 1):
-        for j in range(k + 1):
-            sign = np.array([(-1.0) ** j, (-1.0) ** j, 1.0, (-1.0) ** k])
-            out[k] += math.comb(k, j) * sign * Z[..., kmax - k + 2 * j, :]
-        out[k] *= ((lam / 2.0) ** k)[..., None]
-    return out
+    x = (lam * s)[..., None]
+    grow = np.exp((lam * (s - 1.0))[..., None])  # ive -> I e^{-lam}
+    decay = np.exp((-lam * (s - alpha))[..., None])  # kve -> K e^{lam alpha}
+
+    def z(v: int) -> np.ndarray:
+        return np.concatenate(
+            [special.jv(v, x), special.yn(v, x), special.ive(v, x) * grow, special.kve(v, x) * decay], axis=-1
+        )
+
+    Z0, Z1 = z(n), z(n + 1)
+    q = n * n / x**2 + _EPS
+    d1 = n / x * Z0 + _C1 * Z1
+    d2 = -d1 / x + q * Z0
+    d3 = -d2 / x + d1 / x**2 - 2.0 * n * n / x**3 * Z0 + q * d1
+    ls = lam[..., None]
+    return np.stack([Z0, d1 * ls, d2 * ls**2, d3 * ls**3][: kmax + 1])
 
 
 def _edge_rows(n: int, lam: np.ndarray, s: float, alpha: float, edge: str, nu: float) -> np.ndarray:
@@ -276,6 +290,11 @@ def _radial(disc: AnnularDisc, n: int, beta: float, scaled: np.ndarray, r: np.nd
     return _basis(n, beta * b, s, a / b, k)[k] @ scaled / b**k
 
 
+@lru_cache(maxsize=16)
+def _gauss_legendre(n_points: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.polynomial.legendre.leggauss(n_points)
+
+
 def _mode(disc: AnnularDisc, n: int, m: int, lam: float) -> AnalyticMode:
     """Unit-mass, sign-fixed mode at the root ``lam`` of the frequency determinant."""
     a, b = disc.inner_radius, disc.outer_radius
@@ -283,7 +302,7 @@ def _mode(disc: AnnularDisc, n: int, m: int, lam: float) -> AnalyticMode:
     A, cols = _bc_matrix(disc, n, lam)
     v = np.linalg.svd(A)[2][-1] / cols  # null vector in the scaled basis
 
-    x, w = np.polynomial.legendre.leggauss(max(64, int(4 * lam)))
+    x, w = _gauss_legendre(max(64, 8 * (int(lam) // 2)))
     r = 0.5 * (b - a) * x + 0.5 * (b + a)
     R = _radial(disc, n, beta, v, r, 0)
     mass = disc.mass_per_area * (2.0 if n == 0 else 1.0) * math.pi * 0.5 * (b - a) * np.sum(w * R**2 * r)

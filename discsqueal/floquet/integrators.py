@@ -112,6 +112,10 @@ def magnus6(system: PeriodicSystem, h: float, form: str, sample: str) -> Stepper
         C_2 = -\tfrac1{60}[\alpha_1, 2\alpha_3 + C_1],\\
         \Omega_j = \alpha_1 + \tfrac1{12}\alpha_3
         + \tfrac1{240}[-20\alpha_1 - \alpha_3 + C_1,\ \alpha_2 + C_2].
+
+    The nested commutators grow like :math:`(\|A\|h)^k`: with
+    :math:`\omega h\sim 80` (doublet, 720 steps) the method diverges, and it
+    only overtakes ``magnus4`` once :math:`\omega h \lesssim 10`.
     """
     d = math.sqrt(15.0) / 10.0
 

@@ -39,6 +39,15 @@ The coefficients do not depend on the step, so every step costs one
 :math:`O(h^5)` per step with constants set by the slow part, and the fast
 rotation is exact: for constant coefficients the method is exact.
 
+Limitation (measured on the brake doublet): the constant coupling (skew
+follower force, ~1e7 s^-2) becomes, in this picture, terms oscillating at
+the sum frequency :math:`2\omega` whose third-order averaging effect,
+:math:`\sim T|A_1|^3/\omega^2`, is dropped with :math:`\Omega_3`; the exponent
+then plateaus near 1e-4..1e-5 relative until :math:`\omega h` is resolved,
+and ``magnus4`` (which treats the frozen matrix exactly) is far cheaper there.
+The method pays off when the time-varying part is small against the
+constant one and converges at order 4 on smooth systems (tests).
+
 Where the eigenvector matrix of :math:`A_0` is ill-conditioned (a defective
 mean, e.g. at a coalescence), that batch entry uses :math:`A_0 = 0`, i.e.
 Magnus with exact Fourier moments in the original picture.

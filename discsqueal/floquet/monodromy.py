@@ -130,7 +130,10 @@ def monodromy(
         ``"magnus4"`` (4th-order Magnus, two Gauss points), ``"magnus6"``
         (6th order, three Gauss points) or
         ``"interaction"`` (4th-order exponential integrator in the interaction
-        picture of the mean state matrix; best for fast oscillation).
+        picture of the mean state matrix).  On the brake doublet ``magnus4``
+        is the cheapest to 1e-6 (benchmarks/bench_floquet_integrators.py);
+        ``magnus6`` and ``interaction`` need ``|A| h`` resolved (see their
+        docstrings).
     sample
         ``"left"`` (:math:`t_j = jh`, order 1) or ``"midpoint"``
         (:math:`t_j=(j+\tfrac12)h`, order 2); only used by ``"piecewise"``.

@@ -57,7 +57,10 @@ class FloquetResult:
     log_multipliers
         Complex, shape ``batch + (N,)``: principal :math:`\ln\rho_i` of the
         revolution-period multipliers, least stable first; finite even where
-        :math:`\rho_i` overflows.
+        :math:`\rho_i` overflows.  Multipliers far below the largest (ratio
+        under about 1e-16, i.e. roughly 37/T 1/s apart for a non-normal
+        monodromy) are not resolved by the eigenvalues of one product; the
+        least stable ones, which decide stability, always are.
     period
         Revolution period T in s.
     steps
@@ -72,7 +75,10 @@ class FloquetResult:
         Shape ``batch``, 1/s: step-halving estimate of the discretisation
         error of :attr:`floquet_exponent`,
         :math:`|x(k)-x(k/2)|/(2^p-1)` with p the method's order; ``None``
-        when not requested.
+        when not requested.  For ``piecewise``/``left`` p = 1 (the order of
+        the matrix), while the multipliers converge at order 2 (the leading
+        error is a commutator with the monodromy), so the estimate is then
+        conservative by about 3.
     sample, form, power
         As in :class:`~discsqueal.floquet.monodromy.Monodromy`.
     order

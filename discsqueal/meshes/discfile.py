@@ -26,7 +26,9 @@ section or key, a missing key, a wrong type or malformed TOML raises
 :class:`~discsqueal.errors.FileFormatError` naming the file and the key.
 
 :func:`dumps_disc` writes SI values back in file units chosen so that
-``loads_disc(dumps_disc(g)) == g`` exactly.
+``loads_disc(dumps_disc(g)) == g`` exactly: numbers are read as decimals,
+mm -> m and g -> kg are exact decimal shifts rounded once (``30`` mm gives
+exactly ``0.03``), and degrees -> rad uses a 50-digit pi, rounded once.
 """
 
 from __future__ import annotations

@@ -256,8 +256,9 @@ def load_mesh(path: str | PathLike[str], geometry: DiscGeometry | None = None, *
         for k, v in geo.items():
             boundaries.setdefault(k, v)
     holes = [v for k, v in boundaries.items() if k.startswith("hole_")]
-    if holes and "holes" not in boundaries:
-        boundaries["holes"] = np.unique(np.concatenate(holes))
+    if "holes" not in boundaries and (holes or "inner" in boundaries):
+        # discsqueal names: "holes" always exists (empty for a disc without holes)
+        boundaries["holes"] = np.unique(np.concatenate(holes)).astype(np.int64) if holes else np.zeros(0, np.int64)
     std = ["inner", "outer", "holes"] + sorted((k for k in boundaries if k.startswith("hole_") and k[5:].isdigit()),
                                                  key=lambda k: int(k[5:]))
     names = [k for k in std if k in boundaries] + [k for k in boundaries if k not in std]
