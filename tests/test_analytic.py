@@ -198,14 +198,20 @@ def test_shape_angular_factor_and_broadcasting():
 
 def _brute_force_brackets(disc: AnnularDisc, n: int, lam_max: float, step: float = 2e-2) -> np.ndarray:
     """Independent scan: sign changes of the determinant built from unscaled Bessel
-    functions and scipy's derivative routines on a grid 5x finer than the
+    functions and the difference formula for their derivatives on a grid 5x finer than the
     module's; returns the ``(k, 2)`` brackets in lambda."""
     alpha, nu = disc.inner_radius / disc.outer_radius, disc.material.poisson_ratio
 
     def rows(lam: np.ndarray, s: float, edge: str) -> list[np.ndarray]:
-        x = lam * s
-        Z = [np.stack([f(n, x, k) for f in (special.jvp, special.yvp, special.ivp, special.kvp)], -1) * lam[:, None] ** k for k in range(4)]
-        R, R1, R2, R3 = Z
+        x = (lam * s)[:, None]
+        v = np.arange(n - 3, n + 4)  # orders n-3..n+3; Z^(k) = 2^-k sum_j c_j C(k,j) Z_{n-k+2j}
+        F = [special.jv(v, x), special.yv(v, x), special.iv(v, x), special.kv(v, x)]
+        signs = [lambda j, k: (-1) ** j, lambda j, k: (-1) ** j, lambda j, k: 1, lambda j, k: (-1) ** k]
+        R, R1, R2, R3 = (
+            np.stack([sum(sg(j, k) * math.comb(k, j) * f[:, 3 - k + 2 * j] for j in range(k + 1)) for f, sg in zip(F, signs)], -1)
+            * (lam[:, None] / 2) ** k
+            for k in range(4)
+        )
         M = R2 + nu * (R1 / s - n * n * R / s**2)
         V = R3 + R2 / s - R1 / s**2 - (2 - nu) * n * n * R1 / s**2 + (3 - nu) * n * n * R / s**3
         return {"clamped": [R, R1], "simply_supported": [R, M], "free": [M, V]}[edge]

@@ -137,7 +137,7 @@ def _is_root(disc: AnnularDisc, n: int, lam: float, step: float, rtol: float) ->
     return bool(s0 <= rtol and s0 <= 1e-3 * min(left, right))
 
 
-def _lambda_roots(disc: AnnularDisc, n: int, count: int, *, per_spacing: int = 40, rtol: float = 1e-7) -> np.ndarray:
+def _lambda_roots(disc: AnnularDisc, n: int, count: int, *, per_spacing: int = 1, rtol: float = 1e-7) -> np.ndarray:
     """First ``count`` positive roots ``lambda = beta b`` of the frequency determinant."""
     alpha = disc.inner_radius / disc.outer_radius
     spacing = math.pi / (1.0 - alpha)  # asymptotic root spacing in lambda

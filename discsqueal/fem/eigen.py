@@ -118,6 +118,27 @@ def _start_vector(n: int, seed: int) -> np.ndarray:
     return np.random.default_rng(seed).standard_normal(n)
 
 
+#: SuperLU options: symmetric mode (diagonal pivots, minimum degree on A^T + A).
+#: On the scaled 56k-DOF disc: 1.2e7 nonzeros in L+U and 0.8 s, against 2.6e7
+#: and 4.3 s for the default COLAMD with partial pivoting (fe-notes 7 measured
+#: MMD_AT_PLUS_A *with* partial pivoting: more fill).
+LU_OPTIONS: dict[str, Any] = {"permc_spec": "MMD_AT_PLUS_A", "diag_pivot_thresh": 0.0, "options": {"SymmetricMode": True}}
+
+
+def _factorise(A: sp.csc_matrix, seed: int, rtol: float = 1e-8) -> Any:
+    """Sparse LU of the shifted matrix; falls back to SuperLU defaults if the
+    symmetric-mode factors fail a residual check on a fixed random vector."""
+    b = _start_vector(A.shape[0], seed + 1)
+    try:
+        lu = sla.splu(A, **LU_OPTIONS)
+        x = lu.solve(b)
+        if np.all(np.isfinite(x)) and np.linalg.norm(A @ x - b) <= rtol * np.linalg.norm(b):
+            return lu
+    except RuntimeError:
+        pass
+    return sla.splu(A)
+
+
 def shift_invert_modes(
     K: sp.spmatrix,
     M: sp.spmatrix,
@@ -170,7 +191,7 @@ def shift_invert_modes(
         k = check_int("n_modes", n_modes, 1, n - 2)
         sigma = 0.0 if sigma is None else float(sigma)
     stage("factorisation")
-    lu = sla.splu(Ks - sigma * Ms)
+    lu = _factorise((Ks - sigma * Ms).tocsc(), seed)
     op = sla.LinearOperator((n, n), matvec=lu.solve, dtype=float)
     stage("eigensolve")
     v0 = _start_vector(n, seed)
