@@ -137,7 +137,7 @@ def _is_root(disc: AnnularDisc, n: int, lam: float, step: float, rtol: float) ->
     return bool(s0 <= rtol and s0 <= 1e-3 * min(left, right))
 
 
-def _lambda_roots(disc: AnnularDisc, n: int, count: int, *, per_spacing: int = 1, rtol: float = 1e-7) -> np.ndarray:
+def _lambda_roots(disc: AnnularDisc, n: int, count: int, *, per_spacing: int = 40, rtol: float = 1e-7) -> np.ndarray:
     """First ``count`` positive roots ``lambda = beta b`` of the frequency determinant."""
     alpha = disc.inner_radius / disc.outer_radius
     spacing = math.pi / (1.0 - alpha)  # asymptotic root spacing in lambda
@@ -199,8 +199,15 @@ def frequency_roots(disc: AnnularDisc, n: int, count: int) -> np.ndarray:
     40 points per asymptotic root spacing ``pi / (1 - a/b)`` in ``lambda``;
     every sign change is refined with :func:`scipy.optimize.brentq` and kept
     only if the matrix is singular there (smallest over largest singular value
-    below 1e-7).  Grid dips of ``|det|`` without a sign change are resampled
-    finely so that two close roots are not missed.
+    below 1e-7, and 1000 times below its value half a grid step away, which
+    rejects round-off sign flips).  Grid dips of ``|det|`` without a sign change
+    are resampled finely so that two close roots are not missed.  Very small
+    holes (``a/b`` below about 1e-6) make the boundary matrix ill conditioned.
+
+    Raises
+    ------
+    ParameterError
+        If ``n`` or ``count`` is not an integer in range.
     """
     n = check_int("n", n, 0)
     count = check_int("count", count, 1)
@@ -216,7 +223,9 @@ class AnalyticMode:
     disc
         The plate.
     n, m
-        Nodal diameters and nodal circles (``m = 0``: lowest root for ``n``).
+        Nodal diameters and root index for that ``n`` (``m = 0`` lowest); ``m``
+        is the number of nodal circles for the usual edge conditions.  The
+        zero-frequency rigid modes of a free-free disc are not counted.
     omega
         Natural angular frequency in rad/s.
     beta
@@ -227,7 +236,14 @@ class AnalyticMode:
 
         .. math:: \\rho h \\int_0^{2\\pi}\\!\\int_a^b w^2 \\, r\\,dr\\,d\\varphi = 1.
 
-        The sign makes ``R`` positive just inside the outer edge.
+        The sign makes ``R`` positive just inside the outer edge.  Evaluation
+        uses them rescaled by ``e^{beta b}`` and ``e^{-beta a}``, which is
+        representable for ``beta b`` below about 700.
+
+    Notes
+    -----
+    ``eq=False``: modes compare and hash by identity (the coefficient array
+    has no scalar truth value).
     """
 
     disc: AnnularDisc
@@ -329,7 +345,8 @@ def analytic_mode(disc: AnnularDisc, n: int, m: int = 0) -> AnalyticMode:
     n
         Nodal diameters, >= 0.
     m
-        Index of the root for this ``n`` (0 is the lowest), >= 0.
+        Index of the root for this ``n`` (0 is the lowest), >= 0.  Rigid
+        (zero-frequency) modes of a free-free disc are skipped.
 
     Returns
     -------
@@ -340,6 +357,11 @@ def analytic_mode(disc: AnnularDisc, n: int, m: int = 0) -> AnalyticMode:
 
             \\rho h \\, \\pi \\int_a^b R_n^2 \\, r\\,dr = 1 \\; (n \\ge 1), \\qquad
             \\rho h \\, 2\\pi \\int_a^b R_0^2 \\, r\\,dr = 1.
+
+    Raises
+    ------
+    ParameterError
+        If ``n`` or ``m`` is not a non-negative integer.
     """
     n = check_int("n", n, 0)
     m = check_int("m", m, 0)

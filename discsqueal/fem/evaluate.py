@@ -168,3 +168,27 @@ def evaluation_matrix(basis, points: np.ndarray, derivative: str = "value") -> s
     if len(comps) == 1:
         return mats[comps[0]]
     return sp.vstack([mats[c] for c in comps], format="csr")
+
+
+def nodal_diameters(basis, vectors: np.ndarray, radius: float, n_points: int = 256) -> np.ndarray:
+    r"""Dominant circumferential harmonic ``n`` of each mode on the circle ``r = radius``.
+
+    The mode values :math:`w(r, \varphi_j)` at ``n_points`` equally spaced
+    angles are Fourier transformed; the harmonic of largest amplitude is
+    returned (0 for axisymmetric modes).
+
+    Parameters
+    ----------
+    basis
+        Plate basis of the modes.
+    vectors
+        DOF vectors, shape (basis.N, n_modes).
+    radius
+        Radius of the sampling circle in m (centred at the origin).
+    n_points
+        Number of sample angles.
+    """
+    phi = np.linspace(0.0, 2.0 * np.pi, n_points, endpoint=False)
+    E = evaluation_matrix(basis, radius * np.array([np.cos(phi), np.sin(phi)]))
+    W = E @ np.asarray(vectors).reshape(basis.N, -1)
+    return np.argmax(np.abs(np.fft.rfft(W, axis=0)), axis=0)

@@ -51,8 +51,10 @@ from ..errors import ParameterError
 from .elements import make_element
 from .evaluate import evaluation_matrix
 
-#: Quadrature orders: exact mass (degree 10) and stiffness (degree 6, times D(x)).
-INTORDER = {"argyris": 10, "morley": 4}
+#: Quadrature orders.  Argyris: degree 6 is exact for the stiffness at constant
+#: thickness; 8 leaves room for D(x) and changes the frequencies by 1e-11 against
+#: the exact-mass order 10 (measured on the paper disc).
+INTORDER = {"argyris": 8, "morley": 4}
 
 
 @dataclass(frozen=True)

@@ -106,12 +106,24 @@ def expm_scaled(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         s = np.ceil(np.log2(np.where(norm > 0, norm, 1.0) / _THETA[13]))
     s = np.maximum(s, 0).astype(int)
     E = _pade(X * np.exp2(-s)[..., None, None], 13)
+    smax = int(np.max(s, initial=0))
+    uniform = bool(np.all(s == smax))
+    if nmax < 600.0:
+        # ||e^X|| <= e^||X|| < e^600: the squarings cannot overflow, so
+        # normalise once at the end instead of after every squaring.
+        for j in range(smax):
+            E2 = E @ E
+            E = E2 if uniform else np.where((s > j)[..., None, None], E2, E)
+        return normalise(E)
     E, log_scale = normalise(E)
-    for j in range(int(np.max(s, initial=0))):
-        sq = (s > j)[..., None, None]
+    for j in range(smax):
         E2, l2 = normalise(E @ E)
-        E = np.where(sq, E2, E)
-        log_scale = np.where(sq[..., 0, 0], 2.0 * log_scale + l2, log_scale)
+        if uniform:
+            E, log_scale = E2, 2.0 * log_scale + l2
+        else:
+            sq = (s > j)[..., None, None]
+            E = np.where(sq, E2, E)
+            log_scale = np.where(sq[..., 0, 0], 2.0 * log_scale + l2, log_scale)
     return E, log_scale
 
 
