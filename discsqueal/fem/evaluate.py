@@ -127,7 +127,7 @@ def evaluation_matrices(basis, points: np.ndarray, components: tuple[str, ...] =
         f = basis.elem.gbasis(basis.mapping, X, i, tind=cells)[0]
         for c in components:
             if c == "value":
-                v = f.value
+                v = np.asarray(f)
             elif c in ("dx", "dy"):
                 v = f.grad[0 if c == "dx" else 1]
             else:

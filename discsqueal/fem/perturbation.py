@@ -57,6 +57,10 @@ from .analytic import AnalyticMode, analytic_mode
 from .identify import orientation_deg
 
 
+#: Hole models of :func:`hole_matrices`.
+HOLE_MODELS: tuple[str, ...] = ("removed", "polarized")
+
+
 @dataclass(frozen=True)
 class SplitEstimate:
     """First-order split of one doublet.
@@ -120,27 +124,36 @@ def _fields(mode: AnalyticMode, r: np.ndarray, th: np.ndarray) -> tuple[np.ndarr
     return np.stack(vals), np.stack(curv)
 
 
-def _bending(curv: np.ndarray, nu: float) -> np.ndarray:
-    """B(Phi_i, Phi_j) at the points, shape (2, 2, ...)."""
+def _bending(curv: np.ndarray, nu: float, polarized: bool = False) -> np.ndarray:
+    """B(Phi_i, Phi_j) at the points, shape (2, 2, ...); or the free-hole polarised form.
+
+    ``B = (1 - nu) dev:dev + (1 + nu) tr tr / 2``; polarised, the two parts are
+    scaled by ``c_d = 4 / (3 + nu)`` and ``c_m = 2 / (1 - nu)`` (see :func:`hole_matrices`).
+    """
     rr, tt, rt = curv[:, 0], curv[:, 1], curv[:, 2]
     tr = rr + tt
     full = (rr[:, None] * rr[None] + tt[:, None] * tt[None] + 2.0 * rt[:, None] * rt[None])
-    return (1.0 - nu) * full + nu * tr[:, None] * tr[None]
+    trtr = tr[:, None] * tr[None]
+    dev = full - 0.5 * trtr
+    cd, cm = (4.0 / (3.0 + nu), 2.0 / (1.0 - nu)) if polarized else (1.0, 1.0)
+    return cd * (1.0 - nu) * dev + cm * 0.5 * (1.0 + nu) * trtr
 
 
-def _area_integrals(mode: AnalyticMode, x: np.ndarray, y: np.ndarray, wD: np.ndarray, wM: np.ndarray) -> PairMatrices:
+def _area_integrals(mode: AnalyticMode, x: np.ndarray, y: np.ndarray, wD: np.ndarray, wM: np.ndarray,
+                    polarized: bool = False) -> PairMatrices:
     """sum_q wD_q B(Phi_i, Phi_j)(x_q) and sum_q wM_q Phi_i Phi_j (x_q)."""
     r = np.hypot(x, y)
     th = np.arctan2(y, x)
     vals, curv = _fields(mode, r, th)
-    B = _bending(curv, mode.disc.material.poisson_ratio)
+    B = _bending(curv, mode.disc.material.poisson_ratio, polarized)
     dK = np.einsum("ijq,q->ij", B.reshape(2, 2, -1), wD.ravel())
     dM = np.einsum("iq,jq,q->ij", vals.reshape(2, -1), vals.reshape(2, -1), wM.ravel())
     return PairMatrices(dK, dM)
 
 
-def hole_matrices(mode: AnalyticMode, hole: Any, *, n_radial: int = 12, n_angular: int = 48) -> PairMatrices:
-    """Remove stiffness and mass over a circular hole (polar Gauss quadrature on the hole disc).
+def hole_matrices(mode: AnalyticMode, hole: Any, *, model: str = "removed", n_radial: int = 12,
+                  n_angular: int = 48) -> PairMatrices:
+    r"""Stiffness and mass change of a circular free-edged hole (polar Gauss quadrature on the hole).
 
     Parameters
     ----------
@@ -148,9 +161,34 @@ def hole_matrices(mode: AnalyticMode, hole: Any, *, n_radial: int = 12, n_angula
         The analytic (n, m) mode (cos and sin parts are used).
     hole
         :class:`~discsqueal.meshes.geometry.Hole` (``x``, ``y``, ``radius`` in m).
+    model
+        ``"removed"``: remove the bending energy and mass over the hole (the
+        plain first-order estimate).  ``"polarized"``: also the relaxation of
+        the field around the free edge, to leading order in R: with
+        :math:`\kappa = \kappa_m I + \kappa_{dev}`, the removed energy density
+        :math:`D[(1-
+u)\kappa_{dev}:\kappa_{dev} + 2(1+
+u)\kappa_m^2]` becomes
+        :math:`D[c_d(1-
+u)\kappa_{dev}:\kappa_{dev} + c_m 2(1+
+u)\kappa_m^2]`,
+        :math:`c_m = 2/(1-
+u)`, :math:`c_d = 4/(3+
+u)`, from the exact
+        solution for a free circular hole in a uniformly bent infinite plate
+        (decaying corrections :math:`C\ln r` and
+        :math:`(A + B r^{-2})\cos 2	heta`; their energy is
+        :math:`(1+
+u)/(1-
+u)` and :math:`(1-
+u)/(3+
+u)` times the removed
+        mean and deviatoric energy).
     n_radial, n_angular
         Gauss-Legendre points in the hole radius and equally spaced angles.
     """
+    if model not in HOLE_MODELS:
+        raise ParameterError("model", model, "", " or ".join(repr(m) for m in HOLE_MODELS))
     disc = mode.disc
     s, ws = np.polynomial.legendre.leggauss(n_radial)
     rho = 0.5 * hole.radius * (s + 1.0)
@@ -160,7 +198,8 @@ def hole_matrices(mode: AnalyticMode, hole: Any, *, n_radial: int = 12, n_angula
     w = np.broadcast_to(wrho[:, None] * (2.0 * math.pi / n_angular), P.shape)
     x = hole.x + P * np.cos(A)
     y = hole.y + P * np.sin(A)
-    return _area_integrals(mode, x, y, -disc.flexural_rigidity * w, -disc.mass_per_area * w)
+    return _area_integrals(mode, x, y, -disc.flexural_rigidity * w, -disc.mass_per_area * w,
+                           polarized=(model == "polarized"))
 
 
 def point_mass_matrices(mode: AnalyticMode, mass: Any) -> PairMatrices:
@@ -186,11 +225,11 @@ def thickness_matrices(mode: AnalyticMode, harmonic: Any, *, n_radial: int = 48)
     return _area_integrals(mode, x, y, 3.0 * amp * disc.flexural_rigidity * w, amp * disc.mass_per_area * w)
 
 
-def pair_matrices(geometry: Any, mode: AnalyticMode) -> PairMatrices:
+def pair_matrices(geometry: Any, mode: AnalyticMode, hole_model: str = "removed") -> PairMatrices:
     """Sum of the contributions of all holes, point masses and thickness harmonics of ``geometry``."""
     total = _zero()
     for h in geometry.all_holes():
-        total = total + hole_matrices(mode, h)
+        total = total + hole_matrices(mode, h, model=hole_model)
     for pm in geometry.point_masses:
         total = total + point_mass_matrices(mode, pm)
     for th in geometry.thickness_harmonics:
@@ -212,7 +251,7 @@ def split_from_matrices(mode: AnalyticMode, pm: PairMatrices) -> SplitEstimate:
                          f_low_hz=float(f[0]), f_high_hz=float(f[1]))
 
 
-def estimate_split(geometry: Any, n: int, m: int = 0) -> SplitEstimate:
+def estimate_split(geometry: Any, n: int, m: int = 0, *, hole_model: str = "removed") -> SplitEstimate:
     """First-order split of the (n, m) doublet of a :class:`~discsqueal.meshes.geometry.DiscGeometry`.
 
     Parameters
@@ -224,6 +263,9 @@ def estimate_split(geometry: Any, n: int, m: int = 0) -> SplitEstimate:
         Nodal diameters, >= 1.
     m
         Nodal circles, >= 0.
+    hole_model
+        ``"removed"`` (default, energy and mass over the hole removed) or
+        ``"polarized"`` (with the free-edge relaxation); see :func:`hole_matrices`.
 
     Returns
     -------
@@ -234,4 +276,4 @@ def estimate_split(geometry: Any, n: int, m: int = 0) -> SplitEstimate:
     if not hasattr(geometry, "disc"):
         raise ParameterError("geometry", geometry, "", "a DiscGeometry instance")
     mode = analytic_mode(geometry.disc, n, m)
-    return split_from_matrices(mode, pair_matrices(geometry, mode))
+    return split_from_matrices(mode, pair_matrices(geometry, mode, hole_model))

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..parameters import Contact
-from .contact import ContactTerms, contact_terms, default_n_time, sector_quadrature
+from .contact import ContactQuadrature, ContactTerms, contact_terms, default_n_time, sector_quadrature
 from .modes import ModeShapes
 from .periodic import PeriodicSystem
 from .readings import DEFAULT, ModelReadings
@@ -83,11 +83,15 @@ def build_reduced_model(
     max_order: int | None = None,
     doublet_n: int | None = None,
     doublet_RR: float | None = None,
+    quadrature: ContactQuadrature | None = None,
 ) -> ReducedModel:
     """Quadrature of the contact terms and inertia integrals for ``shapes``.
 
     ``n_time`` defaults to :func:`default_n_time` of ``max_order`` (the highest
     angular order in the set, taken from ``shapes.nodal_diameters`` when present).
+    ``quadrature`` defaults to the Gauss rule of :func:`sector_quadrature`
+    (``n_r`` by ``n_theta`` points); tabulated (FE) mode sets pass the grid rule
+    of :func:`discsqueal.reduced.polar.grid_sector_quadrature`.
     """
     if n_time is None:
         if max_order is None:
@@ -96,7 +100,7 @@ def build_reduced_model(
                 raise ParameterError("max_order", None, "", "an integer >= 0", "needed when shapes carry no nodal_diameters")
             max_order = int(np.max(nd))
         n_time = default_n_time(max_order)
-    quad = sector_quadrature(contact, n_r=n_r, n_theta=n_theta)
+    quad = sector_quadrature(contact, n_r=n_r, n_theta=n_theta) if quadrature is None else quadrature
     terms = contact_terms(shapes, quad, speed, thickness, n_time)
     W1, W2 = shapes.inertia_integrals()
     return ReducedModel(

@@ -1,0 +1,254 @@
+"""FE plate modes against the Bessel solution, and the invariants of the solver.
+
+Coarse meshes only (the whole file runs in well under a minute).  Numbers quoted
+in comments were measured on this machine with scikit-fem 12.0.2 / gmsh 4.15.2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from skfem import MeshTri
+
+from discsqueal.fem.analytic import analytic_mode
+from discsqueal.fem.eigen import FEModes, shift_invert_modes, solve_modes
+from discsqueal.fem.elements import ElementTriArgyrisLocal, make_element
+from discsqueal.fem.evaluate import evaluation_matrices, evaluation_matrix, locate_points, nodal_diameters
+from discsqueal.fem.plate import assemble_plate
+from discsqueal.meshes import DiscGeometry, MeshSettings, PointMass, ThicknessHarmonic, mesh_disc
+from discsqueal.parameters import seo_kang_disc
+
+DISC = seo_kang_disc()
+N_MAX = 8
+N_MODES = 26  # n = 0..8 (m = 0) and the m = 1 modes in between, up to 17.3 kHz
+COARSE = MeshSettings(size=0.03, boundary_size=0.006)  # 9.8k DOFs, sector mesh
+
+
+def _ref(disc=DISC, n_max=N_MAX) -> np.ndarray:
+    return np.array([analytic_mode(disc, n).frequency_hz for n in range(n_max + 1)])
+
+
+def per_diameter(modes: FEModes, n_max: int = N_MAX) -> tuple[np.ndarray, np.ndarray]:
+    """Mean frequency (Hz) and relative split of the lowest mode(s) of each n."""
+    nd = nodal_diameters(modes.basis, modes.vectors, 0.13)
+    f = modes.frequency_hz
+    mean, split = np.zeros(n_max + 1), np.zeros(n_max + 1)
+    for n in range(n_max + 1):
+        i = np.flatnonzero(nd == n)
+        if n == 0:
+            mean[n] = f[i[0]]
+        else:
+            assert i.size >= 2, f"n = {n}: doublet not found in {modes.n_modes} modes"
+            mean[n] = 0.5 * (f[i[0]] + f[i[1]])
+            split[n] = (f[i[1]] - f[i[0]]) / mean[n]
+    return mean, split
+
+
+@pytest.fixture(scope="module")
+def coarse():
+    dm = mesh_disc(DiscGeometry(DISC), COARSE)
+    return dm, solve_modes(dm, n_modes=N_MODES)
+
+
+# ---------------------------------------------------------------- accuracy
+
+
+def test_argyris_matches_bessel_on_coarse_mesh(coarse):
+    _, modes = coarse
+    mean, _ = per_diameter(modes)
+    err = mean / _ref() - 1
+    # measured: max 5.2e-4 (n = 1); polygonal boundary dominates
+    assert np.max(np.abs(err)) < 1e-3
+
+
+def test_argyris_converges_with_boundary_edge_length(coarse):
+    hb = np.array([0.006, 0.004, 0.003])
+    errs = []
+    for b in hb:
+        if b == COARSE.boundary_size:
+            modes = coarse[1]
+        else:
+            modes = solve_modes(mesh_disc(DiscGeometry(DISC), MeshSettings(size=5 * b, boundary_size=b)), n_modes=N_MODES)
+        errs.append(np.max(np.abs(per_diameter(modes)[0] / _ref() - 1)))
+    rate = np.polyfit(np.log(hb), np.log(errs), 1)[0]
+    # measured errors 5.2e-4, 1.0e-4, 6.1e-5: rate ~3 here (interior refined too);
+    # the boundary alone gives O(h_b^2) once the interior is resolved
+    assert rate > 1.8, (errs, rate)
+    assert errs[-1] < 1e-4
+
+
+def test_morley_gives_lower_bounds_and_converges():
+    ref = _ref()
+    errs = []
+    for s in (MeshSettings(size=0.02, boundary_size=0.006), MeshSettings(size=0.01, boundary_size=0.004)):
+        modes = solve_modes(mesh_disc(DiscGeometry(DISC), s), element="morley", n_modes=N_MODES)
+        e = per_diameter(modes)[0] / ref - 1
+        assert np.all(e < 0), e  # lower bounds
+        errs.append(np.max(np.abs(e)))
+    assert errs[1] < 0.6 * errs[0], errs  # measured 1.5e-2 -> 7e-3 ... converging
+
+
+def test_simply_supported_inner_edge():
+    disc = DISC.with_(inner_edge="simply_supported")
+    modes = solve_modes(mesh_disc(DiscGeometry(disc), COARSE), n_modes=N_MODES)
+    e = per_diameter(modes, 6)[0] / _ref(disc, 6) - 1
+    # measured 2.8e-3 max (n = 1), O(h_b^2): 7e-4 at 3 mm, 1.8e-4 at 1.5 mm
+    assert np.max(np.abs(e)) < 5e-3
+
+
+# ----------------------------------------------------- pitfalls of fe-notes
+
+
+def test_spurious_split_at_floor_on_unstructured_mesh():
+    dm = mesh_disc(DiscGeometry(DISC), COARSE.with_(sector_symmetric=False))
+    _, split = per_diameter(solve_modes(dm, n_modes=N_MODES))
+    # measured max 6.5e-6 (6.5e-4 %) on this coarse unstructured mesh
+    assert np.max(np.abs(split[1:])) < 3e-5
+
+
+def test_spurious_split_is_round_off_on_sector_mesh(coarse):
+    _, split = per_diameter(coarse[1])
+    assert np.max(np.abs(split[1:])) < 1e-9  # measured ~1e-11
+
+
+def test_shift_invariance(coarse):
+    """Pitfall 1: a mesh moved by (0.5 m, 0.3 m) gives the same frequencies."""
+    dm, modes = coarse
+    m = dm.mesh
+    moved = MeshTri(m.p + np.array([[0.5], [0.3]]), m.t).with_boundaries(dict(m.boundaries))
+    assert np.array_equal(moved.t, m.t)
+    shifted = solve_modes(replace(dm, mesh=moved), n_modes=N_MODES)
+    assert np.max(np.abs(shifted.omega / modes.omega - 1)) < 1e-9
+    # local Vandermonde matrices stay well conditioned wherever the mesh sits
+    cond = ElementTriArgyrisLocal().condition_numbers(moved)
+    assert cond.max() < 1e6
+
+
+def test_clamp_recipe_neither_locks_nor_leaks(coarse):
+    """Pitfall 2: fixing all six vertex DOFs locks the plate; leaving u_n free leaks."""
+    dm, _ = coarse
+    ps = assemble_plate(dm)
+    b, mesh = ps.basis, dm.mesh
+    f = mesh.boundaries["inner"]
+    v = np.unique(mesh.facets[:, f])
+    ref = analytic_mode(DISC, 1).frequency_hz
+
+    def lowest(fixed):
+        P = sp.eye(b.N, format="csr")[:, np.setdiff1d(np.arange(b.N), fixed)]
+        return shift_invert_modes(P.T @ ps.K @ P, P.T @ ps.M @ P, n_modes=1).omega[0] / (2 * math.pi) / ref - 1
+
+    recipe = lowest(np.r_[b.nodal_dofs[:3, v].ravel(), b.facet_dofs[0, f]])
+    locked = lowest(np.r_[b.nodal_dofs[:, v].ravel(), b.facet_dofs[0, f]])
+    leaky = lowest(b.nodal_dofs[:3, v].ravel())
+    # measured: recipe -5.2e-4, all six fixed +6.5e-3, u_n free -1.6e-2
+    assert abs(recipe) < 1e-3
+    assert locked > 3e-3 and leaky < -5e-3
+    # the library's prolongation is the recipe
+    P = ps.P
+    assert P.shape[1] == b.N - v.size * 3 - f.size
+
+
+def test_element_instances_are_per_mesh(coarse):
+    e1, e2 = make_element("argyris"), make_element("argyris")
+    assert e1 is not e2
+
+
+# ------------------------------------------------------------ invariants
+
+
+def test_unit_modal_mass_sorted_deterministic():
+    dm = mesh_disc(DiscGeometry(DISC), MeshSettings(size=0.04, boundary_size=0.01))
+    a = solve_modes(dm, n_modes=8)
+    b = solve_modes(dm, n_modes=8)
+    assert np.array_equal(a.omega, b.omega) and np.array_equal(a.vectors, b.vectors)
+    ps = assemble_plate(dm)
+    G = a.vectors.T @ (ps.M @ a.vectors)
+    assert np.max(np.abs(G - np.eye(8))) < 1e-10
+    assert np.all(np.diff(a.omega) >= 0)
+    Kq = a.vectors.T @ (ps.K @ a.vectors)
+    assert np.max(np.abs(Kq - np.diag(a.omega**2))) < 1e-8 * a.omega[-1] ** 2
+
+
+def test_band_selects_modes_in_band(coarse):
+    dm, modes = coarse
+    f = modes.frequency_hz
+    band = solve_modes(dm, band_hz=(2000.0, 8000.0))
+    inside = f[(f >= 2000.0) & (f <= 8000.0)]
+    assert band.n_modes == inside.size
+    assert np.allclose(band.frequency_hz, inside, rtol=1e-10)
+
+
+def test_progress_callback_sees_stages():
+    dm = mesh_disc(DiscGeometry(DISC), MeshSettings(size=0.04, boundary_size=0.01))
+    seen = []
+    solve_modes(dm, n_modes=2, progress=lambda stage, t: seen.append(stage))
+    assert seen == ["assembly", "factorisation", "eigensolve", "done"]
+
+
+def test_point_mass_lowers_singlet_by_rayleigh_amount(coarse):
+    dm, modes = coarse
+    n0 = int(np.flatnonzero(nodal_diameters(modes.basis, modes.vectors, 0.13) == 0)[0])
+    x0 = np.array([[0.1], [0.05]])
+    w0 = (evaluation_matrix(modes.basis, x0) @ modes.vectors[:, n0])[0]
+    mass = 2e-3  # kg, against 13.6 kg of disc
+    geo = DiscGeometry(DISC, point_masses=(PointMass(x=0.1, y=0.05, mass=mass),))
+    loaded = solve_modes(replace(dm, geometry=geo), n_modes=N_MODES)
+    j = int(np.flatnonzero(nodal_diameters(loaded.basis, loaded.vectors, 0.13) == 0)[0])
+    shift = (loaded.omega[j] / modes.omega[n0]) ** 2 - 1
+    predicted = -mass * w0**2
+    assert predicted < -1e-5
+    assert abs(shift / predicted - 1) < 1e-2  # second order: O(m w^2) ~ 1e-4 here
+
+
+def test_uniform_thickness_scales_frequencies(coarse):
+    dm, modes = coarse
+    a = 0.07
+    thick = replace(dm, geometry=DiscGeometry(DISC.with_(thickness=DISC.thickness * (1 + a))))
+    scaled = solve_modes(thick, n_modes=N_MODES)
+    assert np.max(np.abs(scaled.omega / modes.omega / (1 + a) - 1)) < 1e-9
+
+
+def test_thickness_harmonic_splits_only_matching_doublets(coarse):
+    """h(theta) with cos(6 theta) splits n = 3 and 6; the others stay degenerate."""
+    dm, _ = coarse
+    geo = DiscGeometry(DISC, thickness_harmonics=(ThicknessHarmonic(order=6, amplitude=0.02),))
+    _, split = per_diameter(solve_modes(replace(dm, geometry=geo), n_modes=N_MODES))
+    assert split[3] > 1e-4 and split[6] > 1e-5
+    others = split[[1, 2, 4, 5, 7, 8]]
+    assert np.max(np.abs(others)) < 1e-9
+
+
+# ------------------------------------------------------------ evaluation
+
+
+def test_evaluation_matches_bessel_mode_and_gradient(coarse):
+    dm, modes = coarse
+    n0 = int(np.flatnonzero(nodal_diameters(modes.basis, modes.vectors, 0.13) == 0)[0])
+    exact = analytic_mode(DISC, 0)
+    r = np.linspace(0.035, 0.15, 40)  # r = 0.15: on/just outside the chords
+    phi = np.linspace(0, 2 * np.pi, 40, endpoint=False) + 0.1
+    pts = np.array([r * np.cos(phi), r * np.sin(phi)])
+    E = evaluation_matrices(modes.basis, pts, ("value", "dx", "dy"))
+    w = E["value"] @ modes.vectors[:, n0]
+    w_exact = exact.radial(r)
+    sign = np.sign(w @ w_exact)
+    scale = np.max(np.abs(w_exact))
+    assert np.max(np.abs(sign * w - w_exact)) < 2e-3 * scale  # unit modal mass on both sides
+    dwdr = (E["dx"] @ modes.vectors[:, n0]) * np.cos(phi) + (E["dy"] @ modes.vectors[:, n0]) * np.sin(phi)
+    assert np.max(np.abs(sign * dwdr - exact.radial(r, 1))) < 1e-2 * np.max(np.abs(exact.radial(r, 1)))
+    H = evaluation_matrix(modes.basis, pts, "hess")
+    assert H.shape == (3 * pts.shape[1], modes.ndofs)
+
+
+def test_points_outside_chords_are_extrapolated(coarse):
+    dm, _ = coarse
+    b = DISC.outer_radius
+    phi = np.linspace(0, 2 * np.pi, 400, endpoint=False) + 1e-3
+    loc = locate_points(dm.mesh, b * np.array([np.cos(phi), np.sin(phi)]))
+    assert loc.extrapolated.any()  # most points on the circle lie outside the polygon
+    inner = locate_points(dm.mesh, 0.1 * np.array([np.cos(phi), np.sin(phi)]))
+    assert not inner.extrapolated.any()
