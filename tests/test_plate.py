@@ -66,18 +66,25 @@ def test_argyris_matches_bessel_on_coarse_mesh(coarse):
 
 
 def test_argyris_converges_with_boundary_edge_length(coarse):
-    hb = np.array([0.006, 0.004, 0.003])
-    errs = []
-    for b in hb:
-        if b == COARSE.boundary_size:
-            modes = coarse[1]
-        else:
-            modes = solve_modes(mesh_disc(DiscGeometry(DISC), MeshSettings(size=5 * b, boundary_size=b)), n_modes=N_MODES)
+    """Error O(h_b^2), h_b the boundary edge length (the polygon, not the element, limits).
+
+    The sector mesh puts a whole number of edges on each of the 36 sectors, so
+    boundary sizes are chosen as (inner sector arc) / k: both circles then get
+    edges of exactly that length, and the interior size (0.03 m) is irrelevant
+    (measured: 0.012 to 0.03 m change the errors by < 1e-7).
+    """
+    arc = 2 * math.pi * DISC.inner_radius / 36
+    errs, hb = [], []
+    for k in (1, 2, 3):
+        s = COARSE.with_(boundary_size=arc / k * (1 + 1e-6))
+        dm = coarse[0] if k == 1 else mesh_disc(DiscGeometry(DISC), s)
+        modes = coarse[1] if k == 1 else solve_modes(dm, n_modes=N_MODES)
+        hb.append(max(dm.boundary_edge_lengths("inner").max(), dm.boundary_edge_lengths("outer").max()))
         errs.append(np.max(np.abs(per_diameter(modes)[0] / _ref() - 1)))
     rate = np.polyfit(np.log(hb), np.log(errs), 1)[0]
-    # measured errors 5.2e-4, 1.0e-4, 6.1e-5: rate ~3 here (interior refined too);
-    # the boundary alone gives O(h_b^2) once the interior is resolved
-    assert rate > 1.8, (errs, rate)
+    # measured: h_b = 5.2, 2.6, 1.7 mm (9.8k, 19k, 29k DOFs) -> max error 5.2e-4,
+    # 1.5e-4, 6.8e-5: rate 1.85
+    assert 1.7 < rate < 2.5, (hb, errs, rate)
     assert errs[-1] < 1e-4
 
 
@@ -89,7 +96,7 @@ def test_morley_gives_lower_bounds_and_converges():
         e = per_diameter(modes)[0] / ref - 1
         assert np.all(e < 0), e  # lower bounds
         errs.append(np.max(np.abs(e)))
-    assert errs[1] < 0.6 * errs[0], errs  # measured 1.5e-2 -> 7e-3 ... converging
+    assert errs[1] < 0.7 * errs[0], errs  # measured 2.7e-2 -> 1.5e-2 (4k -> 7k DOFs)
 
 
 def test_simply_supported_inner_edge():
@@ -112,7 +119,7 @@ def test_spurious_split_at_floor_on_unstructured_mesh():
 
 def test_spurious_split_is_round_off_on_sector_mesh(coarse):
     _, split = per_diameter(coarse[1])
-    assert np.max(np.abs(split[1:])) < 1e-9  # measured ~1e-11
+    assert np.max(np.abs(split[1:])) < 1e-9  # measured 8e-12
 
 
 def test_shift_invariance(coarse):
@@ -122,10 +129,11 @@ def test_shift_invariance(coarse):
     moved = MeshTri(m.p + np.array([[0.5], [0.3]]), m.t).with_boundaries(dict(m.boundaries))
     assert np.array_equal(moved.t, m.t)
     shifted = solve_modes(replace(dm, mesh=moved), n_modes=N_MODES)
+    # measured 9e-12; scikit-fem's global ElementTriArgyris: 4.8e-6 and fake splits
     assert np.max(np.abs(shifted.omega / modes.omega - 1)) < 1e-9
     # local Vandermonde matrices stay well conditioned wherever the mesh sits
     cond = ElementTriArgyrisLocal().condition_numbers(moved)
-    assert cond.max() < 1e6
+    assert cond.max() < 1e6  # measured 1.5e4, the same at the origin
 
 
 def test_clamp_recipe_neither_locks_nor_leaks(coarse):
@@ -201,7 +209,7 @@ def test_point_mass_lowers_singlet_by_rayleigh_amount(coarse):
     shift = (loaded.omega[j] / modes.omega[n0]) ** 2 - 1
     predicted = -mass * w0**2
     assert predicted < -1e-5
-    assert abs(shift / predicted - 1) < 1e-2  # second order: O(m w^2) ~ 1e-4 here
+    assert abs(shift / predicted - 1) < 1e-2  # measured 1.8e-3 (second-order terms)
 
 
 def test_uniform_thickness_scales_frequencies(coarse):
@@ -217,9 +225,9 @@ def test_thickness_harmonic_splits_only_matching_doublets(coarse):
     dm, _ = coarse
     geo = DiscGeometry(DISC, thickness_harmonics=(ThicknessHarmonic(order=6, amplitude=0.02),))
     _, split = per_diameter(solve_modes(replace(dm, geometry=geo), n_modes=N_MODES))
-    assert split[3] > 1e-4 and split[6] > 1e-5
+    assert split[3] > 1e-4 and split[6] > 1e-5  # measured 4.2e-3 and 3.0e-4
     others = split[[1, 2, 4, 5, 7, 8]]
-    assert np.max(np.abs(others)) < 1e-9
+    assert np.max(np.abs(others)) < 1e-9  # measured <= 1.4e-11
 
 
 # ------------------------------------------------------------ evaluation
@@ -237,9 +245,9 @@ def test_evaluation_matches_bessel_mode_and_gradient(coarse):
     w_exact = exact.radial(r)
     sign = np.sign(w @ w_exact)
     scale = np.max(np.abs(w_exact))
-    assert np.max(np.abs(sign * w - w_exact)) < 2e-3 * scale  # unit modal mass on both sides
+    assert np.max(np.abs(sign * w - w_exact)) < 2e-3 * scale  # measured 3e-4; unit modal mass both sides
     dwdr = (E["dx"] @ modes.vectors[:, n0]) * np.cos(phi) + (E["dy"] @ modes.vectors[:, n0]) * np.sin(phi)
-    assert np.max(np.abs(sign * dwdr - exact.radial(r, 1))) < 1e-2 * np.max(np.abs(exact.radial(r, 1)))
+    assert np.max(np.abs(sign * dwdr - exact.radial(r, 1))) < 1e-2 * np.max(np.abs(exact.radial(r, 1)))  # 1.5e-3
     H = evaluation_matrix(modes.basis, pts, "hess")
     assert H.shape == (3 * pts.shape[1], modes.ndofs)
 

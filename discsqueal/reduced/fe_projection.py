@@ -1,0 +1,160 @@
+r"""FE mode shapes projected into the moving-mode reduced model.
+
+The FE modes (unit modal mass, in the disc frame) are evaluated once on a
+polar grid over the contact radii (:mod:`discsqueal.reduced.polar`): value and
+Cartesian first and second derivatives through sparse evaluation matrices of
+the FE basis, converted to :math:`\Phi, \partial_r\Phi, \partial_\varphi\Phi,
+\partial_r\partial_\varphi\Phi`, and zeroed inside holes.  The reduced model is
+then built by exactly the same code as for the analytic modes
+(:func:`discsqueal.reduced.model.build_reduced_model`).
+
+The disc inertia integrals of the fixed-frame reading are assembled with
+scikit-fem over the whole FE disc (holes and thickness variation included):
+
+.. math::
+
+    W^{(1)}_{ij} = \int\rho h\,\Phi_i\,\partial_\varphi\Phi_j\,dA,\qquad
+    W^{(2)}_{ij} = \int\rho h\,\Phi_i\,\partial_\varphi^2\Phi_j\,dA,
+
+with :math:`\partial_\varphi = x\partial_y - y\partial_x` and
+:math:`\partial_\varphi^2 = x^2\partial_{yy} - 2xy\,\partial_{xy} + y^2\partial_{xx}
+- x\partial_x - y\partial_y`.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..parameters import BrakeSystem
+from .contact import default_n_time
+from .model import ReducedModel, build_reduced_model
+from .polar import PolarGrid, PolarModeValues, contact_polar_grid, grid_sector_quadrature, material_mask, polar_derivatives
+
+COMPONENTS = ("value", "dx", "dy", "dxx", "dxy", "dyy")
+
+
+def fe_inertia_integrals(fe_modes: Any, indices: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    """:math:`W^{(1)}, W^{(2)}` of the selected FE modes by scikit-fem assembly."""
+    from skfem import BilinearForm
+
+    geometry = fe_modes.geometry
+    rho = geometry.disc.material.density if geometry is not None else None
+    if rho is None:
+        raise ParameterError("fe_modes.geometry", None, "", "a DiscGeometry", "needed for rho h")
+
+    def rhoh(x: np.ndarray) -> np.ndarray:
+        return rho * geometry.thickness(x[0], x[1])
+
+    @BilinearForm
+    def w1(u, v, w):  # v: Phi_i (test), u: Phi_j (trial)
+        x, y = w.x
+        return rhoh(w.x) * v * (x * u.grad[1] - y * u.grad[0])
+
+    @BilinearForm
+    def w2(u, v, w):
+        x, y = w.x
+        H = u.hess
+        d2 = x * x * H[1, 1] - 2 * x * y * H[0, 1] + y * y * H[0, 0] - x * u.grad[0] - y * u.grad[1]
+        return rhoh(w.x) * v * d2
+
+    basis = fe_modes.basis
+    V = fe_modes.vectors[:, list(indices)]
+    A1 = w1.assemble(basis)
+    A2 = w2.assemble(basis)
+    return V.T @ (A1 @ V), V.T @ (A2 @ V)
+
+
+def tabulate_fe(fe_modes: Any, indices: Sequence[int], grid: PolarGrid, *, labels: Sequence[str] | None = None,
+                nodal_diameters: Sequence[int] | None = None, omegas: np.ndarray | None = None) -> PolarModeValues:
+    """Evaluate FE modes ``indices`` on ``grid`` (material frame), holes masked."""
+    from ..fem.evaluate import evaluation_matrices
+
+    idx = list(int(i) for i in indices)
+    if not idx:
+        raise ParameterError("indices", idx, "", "at least one mode index")
+    if max(idx) >= fe_modes.n_modes or min(idx) < 0:
+        raise ParameterError("indices", idx, "", f"mode indices in [0, {fe_modes.n_modes - 1}]")
+    E = evaluation_matrices(fe_modes.basis, grid.points(), COMPONENTS)
+    V = fe_modes.vectors[:, idx]
+    shape = (len(idx), grid.r.size, grid.n_phi)
+    cart = {c: np.ascontiguousarray((E[c] @ V).T).reshape(shape) for c in COMPONENTS}
+    pol = polar_derivatives(grid, cart)
+    holes = fe_modes.geometry.all_holes() if fe_modes.geometry is not None else ()
+    mask = material_mask(grid, holes)
+    W1, W2 = fe_inertia_integrals(fe_modes, idx)
+    return PolarModeValues(
+        grid=grid,
+        w=pol["w"] * mask,
+        dr=pol["dr"] * mask,
+        dphi=pol["dphi"] * mask,
+        drdphi=pol["drdphi"] * mask,
+        omegas=np.asarray(fe_modes.omega[idx] if omegas is None else omegas, float),
+        labels=tuple(labels) if labels is not None else tuple(f"FE mode {i}" for i in idx),
+        W1=W1,
+        W2=W2,
+        nodal_diameters=None if nodal_diameters is None else np.asarray(nodal_diameters, int),
+    )
+
+
+def fe_reduced_model(
+    fe_modes: Any,
+    indices: Sequence[int],
+    system: BrakeSystem,
+    *,
+    max_order: int,
+    n_r: int = 16,
+    min_points: int = 1440,
+    labels: Sequence[str] | None = None,
+    nodal_diameters: Sequence[int] | None = None,
+    doublet_n: int | None = None,
+) -> ReducedModel:
+    """Reduced model of the FE modes ``indices`` under ``system.contact``.
+
+    Parameters
+    ----------
+    max_order
+        Highest angular harmonic to resolve in the products of mode shapes
+        (sets the number of time samples per revolution,
+        :func:`~discsqueal.reduced.contact.default_n_time`); FE modes of a
+        perturbed disc carry harmonics beyond their nominal n.
+    """
+    n_time = default_n_time(max_order)
+    grid = contact_polar_grid(system.contact, n_time, n_r=n_r, min_points=min_points)
+    shapes = tabulate_fe(fe_modes, indices, grid, labels=labels, nodal_diameters=nodal_diameters)
+    quad = grid_sector_quadrature(system.contact, grid)
+    return build_reduced_model(
+        shapes,
+        system.contact,
+        system.operation.speed,
+        system.disc.thickness,
+        n_time=n_time,
+        quadrature=quad,
+        doublet_n=doublet_n,
+    )
+
+
+def align_pair(values: PolarModeValues, reference: PolarModeValues) -> np.ndarray:
+    """Orthogonal 2x2 (or m x m) Q with ``Q @ values ~ reference`` on the grid (Procrustes).
+
+    For a degenerate FE pair any rotation within the pair is an equally valid
+    basis; aligning it with the analytic cos/sin pair makes coefficients
+    comparable term by term.  Not meaningful for a genuinely split pair.
+    """
+    a = values.w.reshape(values.w.shape[0], -1)
+    b = reference.w.reshape(reference.w.shape[0], -1)
+    C = b @ a.T
+    U, _, Vt = np.linalg.svd(C)
+    return U @ Vt
+
+
+def rotated(values: PolarModeValues, Q: np.ndarray) -> PolarModeValues:
+    """Mode set ``Q @ values`` (a new basis of the same modal subspace)."""
+    f = lambda A: np.einsum("ij,jkl->ikl", Q, A)  # noqa: E731
+    return PolarModeValues(
+        grid=values.grid, w=f(values.w), dr=f(values.dr), dphi=f(values.dphi), drdphi=f(values.drdphi),
+        omegas=values.omegas, labels=values.labels, W1=Q @ values.W1 @ Q.T, W2=Q @ values.W2 @ Q.T,
+        nodal_diameters=values.nodal_diameters,
+    )
