@@ -228,6 +228,52 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_analyse(args: argparse.Namespace) -> int:
+    import sys as _sys
+
+    from .conditions import parse_conditions, read_conditions
+    from .meshes.discfile import read_disc
+    from .output import save_figure, write_json, write_netcdf
+    from .pipeline import analyse
+
+    df = read_disc(args.disc)
+    if args.conditions is not None:
+        cond = read_conditions(args.conditions)
+    else:
+        if "contact" not in df.extra:
+            raise ParameterError("conditions", None, "", "a [contact] section in the disc file or a second TOML file")
+        cond = parse_conditions(df.extra, str(args.disc))
+    quiet = args.quiet or args.json
+    say = None if quiet else (lambda msg: print(f"  {msg} ...", file=_sys.stderr, flush=True))
+    res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=say)
+    out = Path(args.out)
+    stem = out / (Path(args.disc).stem)
+    nc = write_netcdf(stem.with_suffix(".nc"), res.to_xarray())
+    summary = res.summary()
+    summary["results_file"] = str(nc)
+    from .plotting import plot_verdicts
+
+    fig = plot_verdicts(res).figure
+    summary["figure"] = str(save_figure(out / f"{Path(args.disc).stem}_verdicts.png", fig))
+    write_json(out / f"{Path(args.disc).stem}_summary.json", summary)
+    if args.json:
+        print(dumps_json(summary))
+        return 0
+    c = res.system.contact
+    print(f"{res.name}: {res.dofs} DOFs, mu = {c.friction}, readings = {res.settings.readings.name}, "
+          f"{len(res.verdicts)} doublets in {res.settings.band_hz[0]:g}..{res.settings.band_hz[1]:g} Hz")
+    hdr = f"{'n':>2} {'m':>2} {'f_low [Hz]':>11} {'split [%]':>10} {'estimate [%]':>12} {'exponent [1/s]':>14} {'zeta':>10} {'verdict':>9} {'mu_crit':>8} {'mu_crit paper-model':>19}"
+    print(hdr)
+    for v in res.verdicts:
+        print(f"{v.n:>2} {v.m:>2} {v.f_low_hz:>11.2f} {v.split_percent:>10.4f} {v.split_estimate_percent:>12.4f} "
+              f"{v.floquet_exponent:>14.4g} {v.damping_ratio:>10.3g} {('stable' if v.stable else 'UNSTABLE'):>9} "
+              f"{v.critical_friction:>8.4f} {v.analytic_critical_friction:>19.4f}")
+    if res.n_mode_dominant:
+        print(f"N-mode model: largest exponent {res.n_mode_exponent:.4g} 1/s, dominated by {res.n_mode_dominant}")
+    print(f"wrote {nc}, {summary['figure']}; total {res.timings.get('total', float('nan')):.1f} s")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="discsqueal", description="Brake squeal of slightly asymmetric rotating discs.")
     sub = p.add_subparsers(dest="command", parser_class=_Parser, required=True)
@@ -263,6 +309,14 @@ def build_parser() -> argparse.ArgumentParser:
     mp.add_argument("--json", action="store_true")
     mp.add_argument("--quiet", action="store_true")
     mp.set_defaults(func=cmd_map)
+
+    a = sub.add_parser("analyse", help="geometry to squeal verdict: FE modes, splits, reduced models, Floquet")
+    a.add_argument("disc", help="disc TOML file (may carry [contact], [operation], [analysis])")
+    a.add_argument("conditions", nargs="?", help="TOML file with [contact], [operation], [analysis] (if not in the disc file)")
+    a.add_argument("--out", default="results", help="output folder (netCDF, JSON, PNG)")
+    a.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    a.add_argument("--quiet", action="store_true", help="no progress output")
+    a.set_defaults(func=cmd_analyse)
 
     r = sub.add_parser("reproduce", help="the paper's Table 2, Fig. 3 and Figs. 4-6 into a folder")
     r.add_argument("--out", default="reproduction")

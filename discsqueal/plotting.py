@@ -71,6 +71,38 @@ def plot_boundaries(boundaries: Sequence[Any], ax: Any = None) -> Any:
     return ax
 
 
+def plot_verdicts(result: Any, ax: Any = None) -> Any:
+    """Split and largest Floquet exponent of every analysed doublet (``discsqueal analyse``)."""
+    if ax is None:
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        fig, (ax0, ax) = plt.subplots(2, 1, figsize=(6, 5.5), layout="constrained", sharex=True)
+    else:
+        ax0 = None
+    vs = result.verdicts
+    labels = [f"({v.m},{v.n})" for v in vs]
+    x = np.arange(len(vs))
+    if ax0 is not None:
+        ax0.bar(x - 0.2, [v.split_percent for v in vs], 0.4, label="FE")
+        ax0.bar(x + 0.2, [v.split_estimate_percent for v in vs], 0.4, label="first-order estimate")
+        ax0.set_ylabel("split [%]")
+        ax0.set_yscale("symlog", linthresh=1e-4)
+        ax0.legend(fontsize=8)
+        ax0.set_title(f"{result.name}: mu = {result.system.contact.friction}")
+    colors = ["tab:red" if not v.stable else "tab:blue" for v in vs]
+    ax.bar(x - 0.2, [v.floquet_exponent for v in vs], 0.4, color=colors, label="FE 2x2 model")
+    ax.bar(x + 0.2, [v.analytic_floquet_exponent for v in vs], 0.4, color="0.6", label="paper model, FE split")
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xticks(x, labels)
+    ax.set_xlabel("doublet (m, n)")
+    ax.set_ylabel("largest Floquet exponent [1/s]")
+    ax.legend(fontsize=8)
+    return ax
+
+
 def plot_convergence(steps: np.ndarray, values: dict[str, np.ndarray], ax: Any = None, ylabel: str = "spectral radius") -> Any:
     """Convergence of a Floquet quantity with the number of steps per revolution."""
     ax = _axes(ax)
@@ -81,4 +113,105 @@ def plot_convergence(steps: np.ndarray, values: dict[str, np.ndarray], ax: Any =
     ax.set_ylabel(ylabel)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
+    return ax
+
+
+# -- FE modes and doublet splits ------------------------------------------------------------
+
+def plot_mode_shape(fe_modes: Any, index: int, ax: Any = None, title: str | None = None) -> Any:
+    """Deflection of FE mode ``index`` (w at the mesh vertices), colour map on the mesh in mm."""
+    ax = _axes(ax, figsize=(4.5, 4.0))
+    import matplotlib.tri as mtri
+
+    from .fem.export import vertex_values
+
+    mesh = fe_modes.basis.mesh
+    w = vertex_values(fe_modes)[:, index]
+    vmax = float(np.max(np.abs(w))) or 1.0
+    tri = mtri.Triangulation(mesh.p[0] * 1e3, mesh.p[1] * 1e3, mesh.t.T)
+    pc = ax.tripcolor(tri, w, shading="gouraud", cmap="RdBu_r", vmin=-vmax, vmax=vmax)
+    ax.tricontour(tri, w, levels=[0.0], colors="k", linewidths=0.8)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.figure.colorbar(pc, ax=ax, shrink=0.8, label=r"w [kg$^{-1/2}$]")
+    ax.set_title(title if title is not None else f"mode {index}: {fe_modes.frequency_hz[index]:.1f} Hz")
+    return ax
+
+
+def plot_splits(table: Any, ax: Any = None, floor: float | None = None) -> Any:
+    """Bar chart of the doublet splits (percent, log scale) per nodal-diameter count n.
+
+    ``table`` is a :class:`~discsqueal.fem.identify.ModeTable`; doublets with
+    m > 0 are drawn next to the m = 0 bars.  ``floor`` (percent) draws the
+    numerical floor.
+    """
+    ax = _axes(ax)
+    ds = list(table.doublets)
+    ms = sorted({d.m for d in ds}) or [0]
+    width = 0.8 / len(ms)
+    for j, m in enumerate(ms):
+        sel = [d for d in ds if d.m == m]
+        x = np.array([d.n for d in sel], dtype=float) + (j - (len(ms) - 1) / 2) * width
+        y = np.array([max(d.split_percent, 1e-12) for d in sel])
+        ax.bar(x, y, width=width, label=f"m = {m}")
+    if floor is not None:
+        ax.axhline(floor, color="k", ls=":", lw=1, label="numerical floor")
+    ax.set_yscale("log")
+    ax.set_xlabel("nodal diameters n")
+    ax.set_ylabel(_LABELS["split"])
+    if ds:
+        ax.set_xticks(sorted({d.n for d in ds}))
+        ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, axis="y")
+    return ax
+
+
+def plot_fe_doublets(fe_modes: Any, table: Any, axes: Any = None) -> Any:
+    """Both shapes of the most-split doublet and the bar chart of splits (three axes).
+
+    Returns the array of the three axes (created in one figure if ``axes`` is None).
+    """
+    if axes is None:
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+
+        _, axes = plt.subplots(1, 3, figsize=(14.0, 4.2), layout="constrained")
+    axes = np.asarray(axes).ravel()
+    d = table.most_split()
+    if d is None:
+        for ax in axes[:2]:
+            ax.set_axis_off()
+            ax.text(0.5, 0.5, "no doublets", ha="center", va="center", transform=ax.transAxes)
+    else:
+        psi = "" if not np.isfinite(d.orientation_deg) else rf", $\psi$ = {d.orientation_deg:.1f}$^\circ$"
+        plot_mode_shape(fe_modes, d.low, axes[0], f"(n, m) = ({d.n}, {d.m}) low: {d.f_low_hz:.1f} Hz{psi}")
+        plot_mode_shape(fe_modes, d.high, axes[1],
+                        f"high: {d.f_high_hz:.1f} Hz (split {d.split_percent:.3g} %)")
+    plot_splits(table, axes[2])
+    axes[2].set_title("doublet splits")
+    return axes
+
+
+def plot_split_comparison(comparison: Any, ax: Any = None) -> Any:
+    """FE split and first-order estimates versus imperfection size (log-log).
+
+    ``comparison`` is a :class:`~discsqueal.fem.perturbation.SplitComparison`.
+    """
+    ax = _axes(ax)
+    rows = comparison.rows
+    x = np.array([r.size for r in rows])
+    ax.plot(x, [r.fe_split_percent for r in rows], "ko-", label="FE (Argyris)")
+    ax.plot(x, [r.removed_percent for r in rows], "s--", label="first order, energy removed")
+    if any(r.polarized_percent != r.removed_percent for r in rows):
+        ax.plot(x, [r.polarized_percent for r in rows], "^--", label="first order, free-edge polarised")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(comparison.label)
+    ax.set_ylabel(_LABELS["split"])
+    ax.set_title(f"(n, m) = ({comparison.n}, {comparison.m})")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
     return ax

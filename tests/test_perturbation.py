@@ -78,12 +78,12 @@ def test_harmonic_selection_first_order():
 
 def test_hole_models_agree_on_mass():
     mode = analytic_mode(DISC, 2)
-    h = Hole.polar(0.11, 0.0, 0.004)
+    h = Hole.polar(0.11, 0.0, 0.001)
     rem, pol = hole_matrices(mode, h), hole_matrices(mode, h, model="polarized")
     np.testing.assert_allclose(rem.dM, pol.dM)
     # mass removed: trace of dM = -rho h int_hole R^2 dA (cos^2 + sin^2 = 1)
     expected = -DISC.mass_per_area * h.area * float(mode.radial(0.11)) ** 2
-    assert np.trace(rem.dM) == pytest.approx(expected, rel=1e-3)
+    assert np.trace(rem.dM) == pytest.approx(expected, rel=5e-4)  # R(r)^2 varies over the hole
 
 
 # ------------------------------------------------------------------ against FE

@@ -327,7 +327,7 @@ def orientation_deg(n: int, x: np.ndarray) -> float:
     period = 180.0 / n
     psi = math.degrees(math.atan2(float(x[1]), float(x[0]))) / n
     psi = psi % period
-    return 0.0 if math.isclose(psi, period) else psi
+    return 0.0 if period - psi < 1e-6 * period else psi  # wrap round-off below the period to 0
 
 
 def _pair(ids: list[ModeId], coeffs: dict[int, np.ndarray], floor: float) -> tuple[list[Doublet], set[int]]:

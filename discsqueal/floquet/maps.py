@@ -261,6 +261,60 @@ class StabilityBoundary:
         return float(self.split[k]), float(self.critical[k])
 
 
+def critical_value(
+    systems: Callable[[np.ndarray], PeriodicSystem],
+    *,
+    upper: float,
+    threshold: float,
+    scan: int = 41,
+    xtol: float = 1e-6,
+    settings: FloquetSettings = PAPER_METHOD,
+    form: str = "exact",
+    batch: int = 1,
+    progress: Progress | None = None,
+) -> np.ndarray:
+    """Smallest parameter value in ``[0, upper]`` with exponent above ``threshold``.
+
+    ``systems(values)`` maps an array of shape ``(batch, k)`` of parameter
+    values to a batched :class:`PeriodicSystem` of that shape (row ``b`` is the
+    ``b``-th independent problem, e.g. one split).  A vectorised scan over
+    ``scan`` values brackets the first crossing of every row; vectorised
+    bisection refines it to ``xtol * upper``.  NaN where no crossing exists.
+    """
+    scan = check_int("scan", scan, 3, 10**5)
+    upper = check_positive("upper", upper)
+
+    def expo(vals: np.ndarray) -> np.ndarray:
+        ps = systems(vals)
+        return floquet_analysis(ps, settings.steps, method=settings.method, sample=settings.sample,
+                                form=form, over=settings.over).floquet_exponent
+
+    grid = np.linspace(0.0, upper, scan)
+    E = expo(np.broadcast_to(grid, (batch, scan)))
+    crit = np.full(batch, np.nan)
+    pos = E > threshold
+    has = pos.any(axis=1)
+    first = np.argmax(pos, axis=1)
+    crit[has & (first == 0)] = 0.0
+    idx = np.flatnonzero(has & (first > 0))
+    if idx.size:
+        a = grid[first[idx] - 1].copy()
+        b = grid[first[idx]].copy()
+        n_iter = int(np.ceil(np.log2(max((grid[1] - grid[0]) / (xtol * upper), 1.0))))
+        full = np.zeros((batch, 1))
+        for it in range(n_iter):
+            c = 0.5 * (a + b)
+            full[idx, 0] = c
+            fc = expo(full)[idx, 0]
+            up = fc > threshold
+            b = np.where(up, c, b)
+            a = np.where(up, a, c)
+            if progress is not None:
+                progress(it + 1, n_iter)
+        crit[idx] = 0.5 * (a + b)
+    return crit
+
+
 def critical_boundary(
     system: BrakeSystem,
     n: int,
@@ -278,41 +332,20 @@ def critical_boundary(
 
     A vectorised scan over ``scan`` values in ``[0, upper]`` brackets the first
     sign change of the largest exponent for every split; bisection
-    (vectorised over splits) then refines it to ``xtol * upper``.
+    (vectorised over splits) then refines it to ``xtol * upper``
+    (:func:`critical_value`).
     """
     check_choice("parameter", parameter, ("friction", "stiffness"))
     if upper is None:
         upper = PAPER_RANGES[parameter][1]
     upper = check_positive("upper", upper, AXES[parameter][0])
-    scan = check_int("scan", scan, 3, 10**5)
     splits = np.asarray(splits, float).reshape(-1)
     model = doublet_reduced_model(system, n)
-    grid = np.linspace(0.0, upper, scan)
+    om = split_omegas(model.omegas[0], splits, readings.split_on)[:, None, :]
 
-    def expo(split: np.ndarray, val: np.ndarray) -> np.ndarray:
-        return exponents_on_grid(system, n, {"split": split, parameter: val}, readings=readings, settings=settings, model=model)[0]
+    def systems(vals: np.ndarray) -> PeriodicSystem:
+        return periodic_system(model, omegas=om, readings=readings, **{parameter: vals})
 
-    thr = ROUNDOFF * model.omegas[0]
-    E = expo(splits[:, None], grid[None, :])
-    crit = np.full(splits.size, np.nan)
-    pos = E > thr
-    has = pos.any(axis=1)
-    first = np.argmax(pos, axis=1)
-    at_zero = has & (first == 0)
-    crit[at_zero] = 0.0
-    idx = np.flatnonzero(has & (first > 0))
-    if idx.size:
-        a = grid[first[idx] - 1].copy()
-        b = grid[first[idx]].copy()
-        # vectorised bisection: robust for any shape of the exponent curve
-        n_iter = int(np.ceil(np.log2(max((grid[1] - grid[0]) / (xtol * upper), 1.0))))
-        for it in range(n_iter):
-            c = 0.5 * (a + b)
-            fc = expo(splits[idx], c)
-            up = fc > thr
-            b = np.where(up, c, b)
-            a = np.where(up, a, c)
-            if progress is not None:
-                progress(it + 1, n_iter)
-        crit[idx] = 0.5 * (a + b)
+    crit = critical_value(systems, upper=upper, threshold=ROUNDOFF * model.omegas[0], scan=scan, xtol=xtol,
+                          settings=settings, form=readings.state_form, batch=splits.size, progress=progress)
     return StabilityBoundary(n=n, split=splits, parameter=parameter, critical=crit, upper=upper, readings=readings, settings=settings)

@@ -1,0 +1,283 @@
+"""Geometry to squeal verdict: mesh -> FE modes -> doublets and splits -> reduced models -> Floquet.
+
+:func:`analyse` runs the whole chain for one disc geometry and one set of
+contact and operating conditions and returns an :class:`AnalysisResult`
+(frozen, plain data).  For every doublet whose two frequencies lie in the
+analysis band it reports
+
+- the FE split and its orientation, and the first-order perturbation estimate
+  of the split from the analytic modes;
+- the verdict of the FE-backed 2x2 model (the real, perturbed FE pair with
+  its real split): largest Floquet exponent at the operating point, equivalent
+  damping ratio, stable or not, and the critical friction coefficient;
+- the verdict of the paper's analytic model with the FE split imposed;
+- with the N-mode model (all FE modes in the band in one periodic system):
+  the exponent of the least stable Floquet mode dominated by that doublet.
+
+The same inputs give the same numbers (deterministic meshing and start vectors).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from .conditions import AnalysisSettings, Conditions
+from .errors import ParameterError
+from .parameters import BrakeSystem
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class DoubletVerdict:
+    """Everything discsqueal says about one doublet (SI units, split in %)."""
+
+    n: int
+    m: int
+    f_low_hz: float
+    f_high_hz: float
+    split_percent: float
+    orientation_deg: float
+    split_estimate_percent: float
+    floquet_exponent: float
+    damping_ratio: float
+    stable: bool
+    critical_friction: float
+    analytic_floquet_exponent: float
+    analytic_critical_friction: float
+    n_mode_floquet_exponent: float = float("nan")
+
+
+@dataclass(frozen=True, eq=False)
+class AnalysisResult:
+    """Result of :func:`analyse`."""
+
+    name: str
+    system: BrakeSystem
+    settings: AnalysisSettings
+    frequencies_hz: np.ndarray
+    mode_n: np.ndarray
+    mode_m: np.ndarray
+    verdicts: tuple[DoubletVerdict, ...]
+    n_mode_exponent: float
+    n_mode_dominant: str
+    dofs: int
+    timings: dict = field(default_factory=dict)
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+        return {
+            "disc": self.name,
+            "dofs": self.dofs,
+            "friction": self.system.contact.friction,
+            "readings": self.settings.readings.name,
+            "modes": [
+                {"n": int(n), "m": int(m), "frequency_hz": float(f)}
+                for f, n, m in zip(self.frequencies_hz, self.mode_n, self.mode_m)
+            ],
+            "doublets": [asdict(v) for v in self.verdicts],
+            "n_mode": {"floquet_exponent": self.n_mode_exponent, "dominant": self.n_mode_dominant},
+            "timings_s": self.timings,
+        }
+
+    def to_xarray(self):  # noqa: ANN201
+        import xarray as xr
+
+        vs = self.verdicts
+        dv = {k: ("doublet", np.array([getattr(v, k) for v in vs])) for k in DoubletVerdict.__dataclass_fields__}
+        units = {"f_low_hz": "Hz", "f_high_hz": "Hz", "split_percent": "%", "orientation_deg": "deg",
+                 "split_estimate_percent": "%", "floquet_exponent": "1/s", "analytic_floquet_exponent": "1/s",
+                 "n_mode_floquet_exponent": "1/s"}
+        ds = xr.Dataset(
+            {k: (d, np.asarray(v, dtype="i1") if v.dtype == bool else v, {"units": units.get(k, "1")}) for k, (d, v) in dv.items()},
+        )
+        ds["frequency_hz"] = ("mode", self.frequencies_hz, {"units": "Hz"})
+        ds["mode_n"] = ("mode", self.mode_n)
+        ds["mode_m"] = ("mode", self.mode_m)
+        c = self.system.contact
+        ds.attrs.update({
+            "disc": self.name, "dofs": self.dofs, "readings": self.settings.readings.name,
+            "friction": c.friction, "contact_angle_deg": c.angle_deg, "contact_stiffness_N_m3": c.stiffness,
+            "pre_stress_Pa": c.pre_stress, "contact_inner_radius_m": c.inner_radius, "contact_outer_radius_m": c.outer_radius,
+            "contact_center_deg": math.degrees(c.center), "speed_rad_s": self.system.operation.speed,
+            "steps": self.settings.floquet.steps, "method": self.settings.floquet.method,
+            "n_mode_floquet_exponent": self.n_mode_exponent, "n_mode_dominant": self.n_mode_dominant,
+            "band_low_hz": self.settings.band_hz[0], "band_high_hz": self.settings.band_hz[1],
+        })
+        return ds
+
+
+def _max_order(n: int) -> int:
+    """Angular harmonics resolved for doublet n: the products of perturbed modes carry n +- 8."""
+    return 2 * n + 8
+
+
+def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None, progress: Progress | None = None) -> AnalysisResult:
+    """Run the pipeline for ``geometry`` under ``conditions``.
+
+    Parameters
+    ----------
+    geometry
+        :class:`~discsqueal.meshes.geometry.DiscGeometry`.
+    conditions
+        Contact, operation and analysis settings (:mod:`discsqueal.conditions`).
+    mesh_settings
+        :class:`~discsqueal.meshes.gmsh_mesh.MeshSettings` (default: the
+        package default).
+    progress
+        Called with a short message at each stage (e.g. print to stderr).
+    """
+    from .fem.analytic import analytic_mode
+    from .fem.eigen import solve_modes
+    from .fem.identify import identify_modes
+    from .fem.perturbation import estimate_split
+    from .floquet import floquet_analysis
+    from .floquet.maps import ROUNDOFF, critical_value
+    from .meshes.gmsh_mesh import MeshSettings, mesh_disc
+    from .reduced.contact import default_n_time
+    from .reduced.doublet import doublet_system
+    from .reduced.fe_projection import tabulate_fe
+    from .reduced.model import build_reduced_model, periodic_system
+    from .reduced.polar import contact_polar_grid, grid_sector_quadrature
+
+    say = progress or (lambda msg: None)
+    st = conditions.analysis
+    system = BrakeSystem(disc=geometry.disc, contact=conditions.contact, operation=conditions.operation, name=geometry.name)
+    rd = st.readings
+    fs = st.floquet
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+
+    say("meshing")
+    dm = mesh_disc(geometry, mesh_settings or MeshSettings())
+    timings["mesh"] = time.perf_counter() - t0
+    lo, hi = st.band_hz
+    say(f"FE modes in {lo:g}..{hi:g} Hz")
+    t1 = time.perf_counter()
+    # a slightly wider band so that both halves of a doublet at the band edge are found
+    fm = solve_modes(dm, element=st.element, band_hz=(max(0.0, lo * 0.97), hi * 1.03))
+    timings["fe_modes"] = time.perf_counter() - t1
+    if fm.n_modes == 0:
+        raise ParameterError("analysis.band_hz", [lo, hi], "Hz", "a band containing at least one mode")
+    table = identify_modes(fm)
+    doublets = [d for d in table.doublets if lo <= d.f_low_hz and d.f_high_hz <= hi]
+
+    say(f"projecting {fm.n_modes} modes onto the contact")
+    t1 = time.perf_counter()
+    n_max = max([md.n for md in table.modes] + [1])
+    n_time = default_n_time(_max_order(n_max))
+    grid = contact_polar_grid(system.contact, n_time)
+    labels = [f"({md.m},{md.n}) #{md.index}" for md in table.modes]
+    allv = tabulate_fe(fm, list(range(fm.n_modes)), grid, labels=labels, nodal_diameters=[md.n for md in table.modes])
+    quad = grid_sector_quadrature(system.contact, grid)
+    timings["projection"] = time.perf_counter() - t1
+
+    def model_of(idx: list[int], doublet_n: int | None = None):
+        return build_reduced_model(allv.subset(idx), system.contact, system.operation.speed, system.disc.thickness,
+                                   n_time=n_time, quadrature=quad, doublet_n=doublet_n)
+
+    def run(ps):
+        return floquet_analysis(ps, fs.steps, method=fs.method, sample=fs.sample, form=rd.state_form, over="minimal")
+
+    t1 = time.perf_counter()
+    verdicts = []
+    for d in doublets:
+        say(f"doublet n={d.n}, m={d.m}: Floquet")
+        idx = [d.low, d.high]
+        model = model_of(idx, doublet_n=d.n)
+        res = run(periodic_system(model, readings=rd))
+        thr = ROUNDOFF * float(np.mean(model.omegas))
+        crit = float("nan")
+        if st.critical_friction:
+            crit = float(critical_value(lambda v: periodic_system(model, friction=v, readings=rd), upper=st.friction_max,
+                                        threshold=thr, scan=21, xtol=1e-4, settings=fs, form=rd.state_form)[0])
+        # the paper's analytic model with the FE split imposed
+        amode = analytic_mode(geometry.disc, d.n, d.m)
+        aps = doublet_system(system, d.n, d.split_percent, readings=rd, m=d.m)
+        ares = run(aps)
+        acrit = float("nan")
+        if st.critical_friction:
+            from .reduced.doublet import doublet_reduced_model, split_omegas
+
+            amodel = doublet_reduced_model(system, d.n, d.m)
+            om = split_omegas(amode.omega, d.split_percent, rd.split_on)
+            acrit = float(critical_value(lambda v: periodic_system(amodel, friction=v, omegas=om, readings=rd),
+                                         upper=st.friction_max, threshold=ROUNDOFF * amode.omega, scan=21, xtol=1e-4,
+                                         settings=fs, form=rd.state_form)[0])
+        est = estimate_split(geometry, d.n, d.m).split_percent
+        verdicts.append(DoubletVerdict(
+            n=d.n, m=d.m, f_low_hz=d.f_low_hz, f_high_hz=d.f_high_hz, split_percent=d.split_percent,
+            orientation_deg=d.orientation_deg, split_estimate_percent=float(est),
+            floquet_exponent=float(res.floquet_exponent), damping_ratio=float(res.damping_ratio),
+            stable=bool(res.floquet_exponent <= thr), critical_friction=crit,
+            analytic_floquet_exponent=float(ares.floquet_exponent), analytic_critical_friction=acrit,
+        ))
+    timings["doublets"] = time.perf_counter() - t1
+
+    n_mode_exp, dominant = float("nan"), ""
+    if st.n_mode and fm.n_modes >= 2:
+        say(f"N-mode model ({fm.n_modes} modes)")
+        t1 = time.perf_counter()
+        nm = model_of(list(range(fm.n_modes)))
+        expo, groups, per_group = _n_mode(nm, rd, fs, table)
+        n_mode_exp = float(expo[0])
+        dominant = groups[int(np.argmax(per_group[0]))] if per_group.size else ""
+        best = _doublet_exponents(expo, per_group, groups)
+        verdicts = [_with(v, n_mode_floquet_exponent=best.get((v.n, v.m), float("nan"))) for v in verdicts]
+        timings["n_mode"] = time.perf_counter() - t1
+    timings["total"] = time.perf_counter() - t0
+    return AnalysisResult(
+        name=geometry.name or "disc", system=system, settings=st, frequencies_hz=fm.frequency_hz,
+        mode_n=np.array([md.n for md in table.modes]), mode_m=np.array([md.m for md in table.modes]),
+        verdicts=tuple(verdicts), n_mode_exponent=n_mode_exp, n_mode_dominant=dominant, dofs=int(fm.ndofs),
+        timings={k: round(v, 3) for k, v in timings.items()},
+    )
+
+
+def _with(v: DoubletVerdict, **kw: Any) -> DoubletVerdict:
+    from dataclasses import replace
+
+    return replace(v, **kw)
+
+
+def _n_mode(model, rd, fs, table):
+    """Floquet exponents of the N-mode model and the participation of each (n, m) group in each Floquet mode.
+
+    Returns ``(exponents, groups, per_group)``: exponents (1/s) of all Floquet
+    modes, least stable first; group names ``"n=4,m=0"``; ``per_group[j, g]``
+    the share of group g in Floquet mode j (from the monodromy eigenvector in
+    the scaled state ``[q, qdot/omega_s]``, summing to 1).
+    """
+    from .floquet.monodromy import monodromy
+    from .reduced.model import periodic_system
+
+    ps = periodic_system(model, readings=rd)
+    mono = monodromy(ps, fs.steps, method=fs.method, sample=fs.sample, form=rd.state_form, over="minimal")
+    lam, vec = np.linalg.eig(mono.matrix)
+    with np.errstate(divide="ignore"):
+        expo = (np.log(np.abs(lam)) + float(mono.log_scale)) / mono.period
+    order = np.argsort(-expo)
+    expo, vec = expo[order], vec[:, order]
+    m = model.n_modes
+    energy = np.abs(vec[:m]) ** 2 + np.abs(vec[m:]) ** 2
+    keys = [(md.n, md.m) for md in table.modes]
+    groups = sorted(set(keys))
+    per_group = np.array([[energy[[i for i, k in enumerate(keys) if k == g], j].sum() for g in groups]
+                          for j in range(energy.shape[1])])
+    per_group /= per_group.sum(axis=1, keepdims=True)
+    return expo, [f"n={g[0]},m={g[1]}" for g in groups], per_group
+
+
+def _doublet_exponents(expo, per_group, groups) -> dict[tuple[int, int], float]:
+    """Largest exponent among the Floquet modes dominated by each group."""
+    out: dict[tuple[int, int], float] = {}
+    for j in range(per_group.shape[0]):
+        g = groups[int(np.argmax(per_group[j]))]
+        n, m = (int(x.split("=")[1]) for x in g.split(","))
+        out[(n, m)] = max(out.get((n, m), -np.inf), float(expo[j]))
+    return out
