@@ -5,6 +5,10 @@ hole-free disc meshed with the same settings (the baseline of the same run, with
 the ratio) its error against the Bessel frequencies n = 0..8 (m = 0) and the
 spurious doublet split.  ``--scan`` repeats this for candidate default settings.
 
+Wall times on the shared 2-core machine vary 2-5x with other load (OpenBLAS
+threads contend); the CPU time printed beside them is steadier, and
+``OPENBLAS_NUM_THREADS=1`` costs nothing here.
+
 Run::
 
     python benchmarks/bench_fe.py                 # current MeshSettings defaults
@@ -38,6 +42,7 @@ class Run:
     ndofs: int
     stages: dict[str, float]
     total: float
+    cpu: float
     peak_mb: float
     mean_hz: np.ndarray
     split: np.ndarray
@@ -63,12 +68,12 @@ def per_diameter(modes, n_max: int = N_MAX) -> tuple[np.ndarray, np.ndarray]:
 
 
 def run(label: str, geometry: DiscGeometry, settings: MeshSettings) -> Run:
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     dm = mesh_disc(geometry, settings)
     t_mesh = time.perf_counter() - t0
     marks: dict[str, float] = {}
     modes = solve_modes(dm, n_modes=N_MODES, progress=lambda s, t: marks.__setitem__(s, t))
-    total = time.perf_counter() - t0
+    total, cpu = time.perf_counter() - t0, time.process_time() - c0
     stages = {
         "mesh": t_mesh,
         "assembly": marks["factorisation"] - marks["assembly"],
@@ -76,7 +81,7 @@ def run(label: str, geometry: DiscGeometry, settings: MeshSettings) -> Run:
         "eigensolve": marks["done"] - marks["eigensolve"],
     }
     mean, split = per_diameter(modes)
-    return Run(label, modes.ndofs, stages, total, _peak_mb(), mean, split)
+    return Run(label, modes.ndofs, stages, total, cpu, _peak_mb(), mean, split)
 
 
 def report(settings: MeshSettings) -> tuple[float, float]:
@@ -89,7 +94,7 @@ def report(settings: MeshSettings) -> tuple[float, float]:
           f"grading={settings.grading}, sector_symmetric={settings.sector_symmetric})")
     for r in (base, holed):
         st = "  ".join(f"{k} {v:5.2f}s" for k, v in r.stages.items())
-        print(f"  {r.label:9s} DOFs {r.ndofs:6d}  {st}  total {r.total:5.2f}s  peak RSS {r.peak_mb:6.0f} MB")
+        print(f"  {r.label:9s} DOFs {r.ndofs:6d}  {st}  total {r.total:5.2f}s (cpu {r.cpu:5.2f}s)  peak RSS {r.peak_mb:6.0f} MB")
     print(f"  ratio 5 holes / hole-free: time {holed.total / base.total:.2f}, DOFs {holed.ndofs / base.ndofs:.2f}")
     err = base.mean_hz / ref - 1
     print("  hole-free rel. error n=0..8: " + " ".join(f"{e:+.1e}" for e in err))

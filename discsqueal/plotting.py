@@ -215,3 +215,61 @@ def plot_split_comparison(comparison: Any, ax: Any = None) -> Any:
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
     return ax
+
+
+_AGREEMENT_COLOURS = ("#d9d9d9", "#b2182b", "#fdb863", "#2166ac")
+
+
+def plot_cea_floquet(cmap: Any, ax: Any = None) -> Any:
+    """Categorical map of frozen CEA versus Floquet (a :class:`CeaFloquetMap`), with a legend.
+
+    Colours: both stable (grey), both unstable (red), CEA alarm that Floquet
+    clears (orange), Floquet instability that CEA misses (blue).
+    """
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+    from matplotlib.patches import Patch
+
+    from .floquet.frozen import AGREEMENT
+
+    ax = _axes(ax)
+    X, Y = np.meshgrid(cmap.x_values, cmap.y_values)
+    cm = ListedColormap(_AGREEMENT_COLOURS)
+    norm = BoundaryNorm(np.arange(-0.5, len(AGREEMENT) + 0.5), cm.N)
+    ax.pcolormesh(X, Y, cmap.agreement, cmap=cm, norm=norm, shading="auto")
+    frac = cmap.fractions()
+    handles = [Patch(facecolor=c, edgecolor="k", lw=0.3, label=f"{name} ({100 * frac[name]:.0f} %)")
+               for c, name in zip(_AGREEMENT_COLOURS, AGREEMENT)]
+    ax.legend(handles=handles, loc="lower right", fontsize=7, framealpha=0.85)
+    ax.set_xlabel(_LABELS.get(cmap.x_name, cmap.x_name))
+    ax.set_ylabel(_LABELS.get(cmap.y_name, cmap.y_name))
+    ax.set_title(f"n = {cmap.n}: frozen CEA vs Floquet ({cmap.readings.name})")
+    return ax
+
+
+def plot_growth_rate(growth: Any, floquet_exponent: float | None = None, ax: Any = None, response: Any = None) -> Any:
+    """Norm envelope of free responses (a :class:`GrowthRate`) with the fitted and Floquet slopes.
+
+    ``response`` (a :class:`TimeResponse` of the same system) adds the densely
+    sampled log norm, showing the periodic modulation that sampling at whole
+    periods removes.
+    """
+    ax = _axes(ax)
+    if response is not None:
+        ax.plot(response.t, response.log_norm, "-", color="0.6", lw=0.7, label="ln|state|, dense")
+    t = growth.times
+    ln = np.asarray(growth.log_norm)
+    rates = np.asarray(growth.rates)
+    b = np.asarray(growth.intercept)
+    for j in range(ln.shape[0]):
+        (line,) = ax.plot(t, ln[j], "o", ms=4, label=f"IC {j}: fit {rates[j]:.4g} 1/s")
+        ax.plot(t, b[j] + rates[j] * t, "--", color=line.get_color(), lw=1)
+    if floquet_exponent is not None:
+        k = growth.discard
+        b0 = float(np.mean(ln[:, k:] - floquet_exponent * t[k:]))
+        ax.plot(t, b0 + floquet_exponent * t, "k:", lw=1.5, label=f"Floquet {floquet_exponent:.4g} 1/s")
+    ax.axvspan(t[0], t[growth.discard], color="0.9", zorder=0, label="transient (not fitted)")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel(r"$\ln\|[q,\ \dot q/\omega_s]\|$")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    return ax

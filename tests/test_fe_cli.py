@@ -137,3 +137,27 @@ def test_missing_file_and_bad_band(tmp_path, capsys, disc_file):
     assert "--band-hz" in err and len(err.strip().splitlines()) == 1
     assert main(["modes", str(disc_file), "--element", "hermite", "--json"]) == 2
     assert "element" in capsys.readouterr().err
+
+
+def test_export_formats(tmp_path, disc_file):
+    from discsqueal.errors import FileFormatError, OptionalDependencyError
+    from discsqueal.fem.eigen import solve_modes
+    from discsqueal.fem.export import vertex_values, write_modes
+    from discsqueal.meshes import mesh_disc, read_disc
+
+    df = read_disc(disc_file)
+    fm = solve_modes(mesh_disc(df.geometry, df.mesh), n_modes=4)
+    with pytest.raises(FileFormatError):
+        write_modes(tmp_path / "modes.txt", fm)
+    try:
+        import h5py  # noqa: F401
+    except ImportError:
+        with pytest.raises(OptionalDependencyError):
+            write_modes(tmp_path / "modes.xdmf", fm)
+        assert not list(tmp_path.iterdir())
+    import meshio
+
+    write_modes(tmp_path / "modes.vtu", fm)
+    m = meshio.read(tmp_path / "modes.vtu")
+    np.testing.assert_array_equal(m.point_data["mode_002"], vertex_values(fm)[:, 2])  # exact round trip
+    np.testing.assert_array_equal(m.points[:, :2], fm.basis.mesh.p.T)

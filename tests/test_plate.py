@@ -107,6 +107,16 @@ def test_simply_supported_inner_edge():
     assert np.max(np.abs(e)) < 5e-3
 
 
+def test_free_free_plate_has_three_rigid_modes():
+    disc = DISC.with_(inner_edge="free")
+    modes = solve_modes(mesh_disc(DiscGeometry(disc), MeshSettings(size=0.04, boundary_size=0.01)), n_modes=6)
+    f = modes.frequency_hz
+    assert np.all(f[:3] < 1.0)  # measured <= 4e-3 Hz
+    ref = analytic_mode(disc, 2).frequency_hz  # lowest elastic doublet
+    assert np.max(np.abs(f[3:5] / ref - 1)) < 2e-3  # measured 7.4e-4
+    assert abs(f[4] / f[3] - 1) < 1e-9
+
+
 # ----------------------------------------------------- pitfalls of fe-notes
 
 

@@ -258,8 +258,12 @@ def solve_modes(
         Kr, Mr = ps.reduced()
         band = None if band_hz is None else (2 * math.pi * band_hz[0], 2 * math.pi * band_hz[1])
         disc = getattr(ps.geometry, "disc", ps.geometry)
-        # free-free: rigid-body modes make K singular; shift just below (2 pi 1 Hz)^2 below zero
-        sigma = -((2 * math.pi) ** 2) if (disc.inner_edge, disc.outer_edge) == ("free", "free") and band is None else None
+        sigma = None
+        if (disc.inner_edge, disc.outer_edge) == ("free", "free") and band is None:
+            # rigid-body modes make K singular: shift below zero by the plate's
+            # frequency scale D / (rho h b^4), a few per cent of the first elastic
+            # eigenvalue, so that the rigid modes do not swamp the operator
+            sigma = -disc.flexural_rigidity / (disc.mass_per_area * disc.outer_radius**4)
         sol = shift_invert_modes(Kr, Mr, n_modes=n_modes, band=band, sigma=sigma, on_stage=start)
     finally:
         close()
