@@ -246,38 +246,33 @@ def _with(v: DoubletVerdict, **kw: Any) -> DoubletVerdict:
 
 
 def _n_mode(model, rd, fs, table):
-    """Floquet exponents of the N-mode model and the participation of each (n, m) group in each Floquet mode.
+    """All Floquet exponents of the N-mode model and the (n, m) group owning each.
 
     Returns ``(exponents, groups, per_group)``: exponents (1/s) of all Floquet
-    modes, least stable first; group names ``"n=4,m=0"``; ``per_group[j, g]``
-    the share of group g in Floquet mode j (from the monodromy eigenvector in
-    the scaled state ``[q, qdot/omega_s]``, summing to 1).
+    modes, least stable first (:func:`~discsqueal.floquet.spectrum.floquet_spectrum`,
+    which resolves the whole spectrum, not only the least stable multipliers);
+    group names ``"n=4,m=0"``; ``per_group[j, g]`` the share of group g in
+    Floquet mode j (rows sum to 1).
     """
-    from .floquet.monodromy import monodromy
+    from .floquet.spectrum import floquet_spectrum
     from .reduced.model import periodic_system
 
     ps = periodic_system(model, readings=rd)
-    mono = monodromy(ps, fs.steps, method=fs.method, sample=fs.sample, form=rd.state_form, over="minimal")
-    lam, vec = np.linalg.eig(mono.matrix)
-    with np.errstate(divide="ignore"):
-        expo = (np.log(np.abs(lam)) + float(mono.log_scale)) / mono.period
-    order = np.argsort(-expo)
-    expo, vec = expo[order], vec[:, order]
-    m = model.n_modes
-    energy = np.abs(vec[:m]) ** 2 + np.abs(vec[m:]) ** 2
+    spec = floquet_spectrum(ps, fs.steps, method=fs.method, sample=fs.sample, form=rd.state_form)
     keys = [(md.n, md.m) for md in table.modes]
-    groups = sorted(set(keys))
-    per_group = np.array([[energy[[i for i, k in enumerate(keys) if k == g], j].sum() for g in groups]
-                          for j in range(energy.shape[1])])
-    per_group /= per_group.sum(axis=1, keepdims=True)
-    return expo, [f"n={g[0]},m={g[1]}" for g in groups], per_group
+    groups = {f"n={g[0]},m={g[1]}": [i for i, k in enumerate(keys) if k == g] for g in sorted(set(keys))}
+    names, per_group = spec.participation(groups)
+    return spec.exponents, list(names), per_group
 
 
 def _doublet_exponents(expo, per_group, groups) -> dict[tuple[int, int], float]:
-    """Largest exponent among the Floquet modes dominated by each group."""
+    """Largest exponent among the Floquet modes dominated by each group (pairs averaged)."""
     out: dict[tuple[int, int], float] = {}
-    for j in range(per_group.shape[0]):
-        g = groups[int(np.argmax(per_group[j]))]
+    owner = np.argmax(per_group, axis=1)
+    for gi, g in enumerate(groups):
+        e = expo[owner == gi]
+        if e.size == 0:
+            continue
         n, m = (int(x.split("=")[1]) for x in g.split(","))
-        out[(n, m)] = max(out.get((n, m), -np.inf), float(expo[j]))
+        out[(n, m)] = float(max(e[j:j + 2].mean() for j in range(0, e.size, 2)))
     return out

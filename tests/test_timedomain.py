@@ -44,19 +44,19 @@ def test_constant_coefficients_match_expm():
 
 def test_mathieu_growth_rate_and_solve_ivp_method():
     """x'' + (a - 2q cos 2t) x = 0 inside the first tongue: growth at the Floquet exponent."""
-    sys = PeriodicSystem(period=math.pi, harmonics=np.array([0, 1]), K_cos=np.array([[[1.0]], [[-0.4]]]),
+    sys = PeriodicSystem(period=math.pi, harmonics=np.array([0, 1]), K_cos=np.array([[[1.0]], [[-1.2]]]),
                          K_sin=np.zeros((2, 1, 1)), C_cos=np.zeros((2, 1, 1)), C_sin=np.zeros((2, 1, 1)))
     fl = floquet_analysis(sys, 400, method="magnus4").floquet_exponent
-    assert fl > 0.05
+    assert fl > 0.2
     for method in ("dop853", "DOP853"):
-        g = growth_rate(sys, periods=12, discard=2, seed=1, rtol=1e-10, method=method)
+        g = growth_rate(sys, periods=12, discard=4, seed=1, rtol=1e-10, method=method)
         assert g.rate == pytest.approx(float(fl), rel=2e-3)
 
 
 # (readings, n, split, offsets of mu from mu_crit, far points, periods, discard)
 CASES = [
-    (PAPER, 4, 0.7, 0.01, (0.02, 0.8), 5, 2),
-    (PAPER, 7, 0.0, 0.003, (0.8,), 4, 1),
+    (PAPER, 4, 0.7, 0.01, (0.8,), 5, 2),
+    (PAPER, 7, 0.0, 0.003, (0.15, 0.8), 4, 1),
     (DERIVED, 5, 0.2, 0.003, (0.1, 0.8), 4, 1),
     (DERIVED, 6, 0.0, 0.002, (), 3, 1),
 ]

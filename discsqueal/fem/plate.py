@@ -36,6 +36,12 @@ Morley, ``"simply_supported"``
     fix the vertex values.
 ``"free"``
     nothing is fixed.
+
+Straight-edged meshes (``MeshSettings.order = 1``) are the tested case.  The
+elements also run on ``order = 2`` meshes (isoparametric mapping): curved free
+edges then lose their polygon error (n = 8: 3e-9 instead of 2e-4 at 6 mm
+edges), but the clamp above, imposed at vertices and chord midpoints, leaks on
+a curved edge (n = 1: -2.5e-3 instead of -5.2e-4).  Do not clamp curved edges.
 """
 
 from __future__ import annotations

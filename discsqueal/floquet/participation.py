@@ -33,7 +33,7 @@ __all__ = ["Participation", "default_groups", "participation"]
 
 @dataclass(frozen=True, eq=False)
 class Participation:
-    """Floquet exponents and group participations of one periodic system.
+    r"""Floquet exponents and group participations of one periodic system.
 
     Attributes
     ----------
