@@ -117,7 +117,53 @@ def _max_order(n: int) -> int:
     return 2 * n + 8
 
 
-def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None, progress: Progress | None = None) -> AnalysisResult:
+@dataclass(frozen=True, eq=False)
+class FEStage:
+    """FE modes of one geometry and their identification (reusable across contact conditions)."""
+
+    fe_modes: Any
+    table: Any
+    key: str
+    timings: dict
+
+
+def geometry_key(geometry: Any, mesh_settings: Any, band_hz: tuple[float, float], element: str) -> str:
+    """SHA-256 of everything the FE stage depends on (geometry, mesh settings, band, element)."""
+    import hashlib
+
+    from .meshes.discfile import dumps_disc
+    from .meshes.gmsh_mesh import MeshSettings
+
+    text = dumps_disc(geometry, mesh_settings or MeshSettings()) + f"\nband={band_hz!r}\nelement={element}\n"
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, float] = (0.0, 15000.0),
+             element: str = "argyris", progress: Progress | None = None) -> FEStage:
+    """Mesh, FE modes in the band (3 % margin each side) and their identification."""
+    from .fem.eigen import solve_modes
+    from .fem.identify import identify_modes
+    from .meshes.gmsh_mesh import MeshSettings, mesh_disc
+
+    say = progress or (lambda msg: None)
+    t0 = time.perf_counter()
+    say("meshing")
+    dm = mesh_disc(geometry, mesh_settings or MeshSettings())
+    t1 = time.perf_counter()
+    lo, hi = band_hz
+    say(f"FE modes in {lo:g}..{hi:g} Hz")
+    fm = solve_modes(dm, element=element, band_hz=(max(0.0, lo * 0.97), hi * 1.03))
+    t2 = time.perf_counter()
+    if fm.n_modes == 0:
+        raise ParameterError("analysis.band_hz", [lo, hi], "Hz", "a band containing at least one mode")
+    table = identify_modes(fm)
+    t3 = time.perf_counter()
+    return FEStage(fe_modes=fm, table=table, key=geometry_key(geometry, mesh_settings, band_hz, element),
+                   timings={"mesh": round(t1 - t0, 3), "fe_modes": round(t2 - t1, 3), "identify": round(t3 - t2, 3)})
+
+
+def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None, progress: Progress | None = None,
+            fe: FEStage | None = None) -> AnalysisResult:
     """Run the pipeline for ``geometry`` under ``conditions``.
 
     Parameters
@@ -131,14 +177,14 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         package default).
     progress
         Called with a short message at each stage (e.g. print to stderr).
+    fe
+        A precomputed :class:`FEStage` of this geometry (e.g. from a cache keyed
+        by :func:`geometry_key`): the FE solve is skipped.
     """
     from .fem.analytic import analytic_mode
-    from .fem.eigen import solve_modes
-    from .fem.identify import identify_modes
     from .fem.perturbation import estimate_split
     from .floquet import floquet_analysis
     from .floquet.maps import ROUNDOFF, critical_value
-    from .meshes.gmsh_mesh import MeshSettings, mesh_disc
     from .reduced.contact import default_n_time
     from .reduced.doublet import doublet_system
     from .reduced.fe_projection import tabulate_fe
@@ -153,18 +199,11 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
 
-    say("meshing")
-    dm = mesh_disc(geometry, mesh_settings or MeshSettings())
-    timings["mesh"] = time.perf_counter() - t0
+    if fe is None:
+        fe = fe_stage(geometry, mesh_settings=mesh_settings, band_hz=st.band_hz, element=st.element, progress=say)
+    timings.update(fe.timings)
+    fm, table = fe.fe_modes, fe.table
     lo, hi = st.band_hz
-    say(f"FE modes in {lo:g}..{hi:g} Hz")
-    t1 = time.perf_counter()
-    # a slightly wider band so that both halves of a doublet at the band edge are found
-    fm = solve_modes(dm, element=st.element, band_hz=(max(0.0, lo * 0.97), hi * 1.03))
-    timings["fe_modes"] = time.perf_counter() - t1
-    if fm.n_modes == 0:
-        raise ParameterError("analysis.band_hz", [lo, hi], "Hz", "a band containing at least one mode")
-    table = identify_modes(fm)
     doublets = [d for d in table.doublets if lo <= d.f_low_hz and d.f_high_hz <= hi]
 
     say(f"projecting {fm.n_modes} modes onto the contact")

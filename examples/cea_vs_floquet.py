@@ -90,6 +90,13 @@ def time_domain_table() -> list[dict]:
     return rows
 
 
+def _mu(v: float) -> str:
+    """Critical mu for the tables: 4 decimals, or '< 1e-4' (alarm for any friction), '> 1' (none)."""
+    if not np.isfinite(v):
+        return "> 1"
+    return "< 1e-4" if v < 1e-4 else f"{v:.4f}"
+
+
 def _figures(maps: dict, out: Path) -> None:
     import matplotlib
 
@@ -144,7 +151,7 @@ if __name__ == "__main__":
             cmax = cea_critical(n, splits, rd, "max")
             cmean = cea_critical(n, splits, rd, "mean")
             for s, a, b, c in zip(splits, fl, cmax, cmean):
-                print(f"| {n} | {s:.2f} | {a:.4f} | {b:.4f} | {c:.4f} |")
+                print(f"| {n} | {s:.2f} | {_mu(a)} | {_mu(b)} | {_mu(c)} |")
     rows = time_domain_table()
     print("\ntime domain vs Floquet (magnus4 5760, exact form); fitted = mean over 3 random initial states")
     print("| readings | n | split % | mu | mu - mu_crit | Floquet 1/s | fitted 1/s | difference 1/s | spread over ICs 1/s |")

@@ -117,3 +117,13 @@ def test_bad_arguments_raise_parameter_error():
         cea_floquet_map(SYSTEM, 4, ("split", [0.1]), ("friction", [0.5]), n_angles=-1)
     with pytest.raises(ParameterError):
         cea_floquet_map(SYSTEM, 4, ("split", [0.1]), ("split", [0.5]))
+
+
+def test_example_headline():
+    """examples/cea_vs_floquet.py: n = 4, paper readings, 15 x 15 grid: CEA alarms where Floquet clears on 14 %."""
+    import runpy
+    from pathlib import Path
+
+    ns = runpy.run_path(str(Path(__file__).resolve().parents[1] / "examples" / "cea_vs_floquet.py"))
+    assert ns["HEADLINE"] == pytest.approx(32 / 225, abs=1e-12)
+    assert all(f["Floquet unstable, CEA stable"] == 0.0 for f in ns["FRACTIONS"].values())

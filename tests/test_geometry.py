@@ -306,7 +306,7 @@ def test_polar_and_cartesian_positions():
         (MINIMAL + "[mesh]\nsize = 8\n", r"\[mesh\]\.size: unknown key"),
         (MINIMAL + "[mesh]\nsector_symmetric = 1\n", r"\[mesh\]\.sector_symmetric: must be true or false"),
         (MINIMAL + "[[hole]]\nx_mm = 148\ny_mm = 0\nradius_mm = 5\n", r"<string>: holes\[0\] .* cuts the outer edge"),
-        (MINIMAL + "[mesh]\nboundary_size_mm = 20\n", r"<string>: mesh.boundary_size = 0.02 m is invalid"),
+        (MINIMAL + "[mesh]\nboundary_size_mm = 30\n", r"<string>: mesh.boundary_size = 0.03 m is invalid"),
         (MINIMAL + "this is not toml\n", r"<string>: malformed TOML"),
         ("[material]\nyoungs_modulus_Pa = 1e9\n", r"<string>: \[disc\]: missing section"),
     ],

@@ -83,9 +83,9 @@ def boundary_nodes(m, name):
     [
         ({"size": 0.0}, "mesh.size"),
         ({"boundary_size": -1e-3}, "mesh.boundary_size"),
-        ({"boundary_size": 0.01}, "mesh.boundary_size"),
+        ({"boundary_size": 0.03}, "mesh.boundary_size"),
         ({"inner_boundary_size": 0.0}, "mesh.inner_boundary_size"),
-        ({"hole_boundary_size": 0.02}, "mesh.hole_boundary_size"),
+        ({"hole_boundary_size": 0.03}, "mesh.hole_boundary_size"),
         ({"grading": 0.0}, "mesh.grading"),
         ({"order": 3}, "mesh.order"),
         ({"axisymmetric_sectors": 0}, "mesh.axisymmetric_sectors"),

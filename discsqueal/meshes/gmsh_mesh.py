@@ -70,8 +70,8 @@ class MeshSettings:
         (``MeshTri2``, boundary edge midpoints on the exact circles).
     """
 
-    size: float = 0.008
-    boundary_size: float = 0.001
+    size: float = 0.02
+    boundary_size: float = 0.002
     inner_boundary_size: float | None = None
     hole_boundary_size: float | None = None
     grading: float = 0.3
