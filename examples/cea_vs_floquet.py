@@ -90,6 +90,22 @@ def time_domain_table() -> list[dict]:
     return rows
 
 
+def tongue_search(readings, n: int, orders=(1, 2, 3), half_width: float = 0.004, points: int = 41,
+                  frictions=(0.0, 0.002, 0.01, 0.03)) -> dict:
+    """Look for parametric (difference-combination) tongues at eps_k = k 2 n Omega / omega_n (in %).
+
+    Returns eps_1, the number of grid points where Floquet is unstable and CEA stable, and the
+    largest Floquet exponent found (magnus4, 5760 steps) on splits eps_k +- half_width.
+    """
+    omega = float(doublet_reduced_model(SYSTEM, n).omegas[0])
+    eps1 = 2 * n * SYSTEM.operation.speed / omega * 100.0
+    sp = np.concatenate([np.linspace(k * eps1 - half_width, k * eps1 + half_width, points) for k in orders])
+    m = cea_floquet_map(SYSTEM, n, ("split", sp), ("friction", np.array(frictions)), readings=readings,
+                        settings=FloquetSettings(steps=5760, method="magnus4"), n_angles=32)
+    return {"eps1": eps1, "missed": int(np.sum(m.agreement == 3)), "max_exponent": float(np.max(m.floquet_exponent)),
+            "points": int(m.agreement.size)}
+
+
 def _mu(v: float) -> str:
     """Critical mu for the tables: 4 decimals, or '< 1e-4' (alarm for any friction), '> 1' (none)."""
     if not np.isfinite(v):
@@ -131,6 +147,8 @@ def _figures(maps: dict, out: Path) -> None:
 
 if __name__ == "__main__":
     print(f"module-level grid 15 x 15, paper readings: HEADLINE (n = 4, CEA alarm / Floquet stable) = {HEADLINE:.4f}")
+    print("  CEA alarm / Floquet stable, 15 x 15, n = 4..7: "
+          + ", ".join(f"{FRACTIONS[n]['CEA alarm, Floquet stable']:.3f}" for n in NS))
     fine = {}
     for rd in (PAPER, DERIVED):
         fine[rd.name] = agreement_maps(31, rd)
@@ -141,6 +159,11 @@ if __name__ == "__main__":
             fr = m.fractions()
             agree_mean = float(np.mean(m.cea_mean_unstable == m.floquet_unstable))
             print(f"| {n} | " + " | ".join(f"{fr[a]:.3f}" for a in AGREEMENT) + f" | {agree_mean:.3f} |")
+        for n, m in fine[rd.name].items():
+            iy, ix = np.nonzero(m.agreement == 3)
+            for i, j in zip(iy, ix):
+                print(f"  n = {n}: Floquet unstable, CEA stable at split {m.x_values[j]:.4f} %, mu {m.y_values[i]:.4f}: "
+                      f"Floquet {m.floquet_exponent[i, j]:.4g} 1/s, CEA max {m.cea_max_real[i, j]:.4g} 1/s")
     splits = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
     for rd in (PAPER, DERIVED):
         print(f"\ncritical mu, {rd.name} readings (Floquet: piecewise 720; CEA: bisection, 64 angles)")
@@ -152,6 +175,14 @@ if __name__ == "__main__":
             cmean = cea_critical(n, splits, rd, "mean")
             for s, a, b, c in zip(splits, fl, cmax, cmean):
                 print(f"| {n} | {s:.2f} | {_mu(a)} | {_mu(b)} | {_mu(c)} |")
+    print("\nparametric tongue search at eps_k = k 2n Omega / omega_n, k = 1..3 (+-0.004 %, 41 splits each),"
+          " mu = 0, 0.002, 0.01, 0.03")
+    print("| readings | n | eps_1 % | grid points | Floquet unstable, CEA stable | largest Floquet exponent 1/s |")
+    print("|---|---|---|---|---|---|")
+    for rd in (PAPER, DERIVED):
+        for n in NS:
+            r = tongue_search(rd, n)
+            print(f"| {rd.name} | {n} | {r['eps1']:.4f} | {r['points']} | {r['missed']} | {r['max_exponent']:.3g} |")
     rows = time_domain_table()
     print("\ntime domain vs Floquet (magnus4 5760, exact form); fitted = mean over 3 random initial states")
     print("| readings | n | split % | mu | mu - mu_crit | Floquet 1/s | fitted 1/s | difference 1/s | spread over ICs 1/s |")

@@ -127,3 +127,25 @@ def test_example_headline():
     ns = runpy.run_path(str(Path(__file__).resolve().parents[1] / "examples" / "cea_vs_floquet.py"))
     assert ns["HEADLINE"] == pytest.approx(32 / 225, abs=1e-12)
     assert all(f["Floquet unstable, CEA stable"] == 0.0 for f in ns["FRACTIONS"].values())
+
+
+@pytest.mark.parametrize("readings", [PAPER, DERIVED], ids=["paper", "derived"])
+@pytest.mark.parametrize("n", [4, 5])
+def test_zero_split_floquet_is_cea_of_the_rotating_frame(readings, n):
+    r"""At eps = 0 the doublet is a constant system seen in a basis rotating at n Omega.
+
+    With :math:`q = Q(t)p`, :math:`Q` the rotation by :math:`-n\Omega t`, the system becomes
+    :math:`\ddot p + (C_0 + 2wJ)\dot p + (K_0 - w^2 I + wC_0J)p = 0`, :math:`w = -n\Omega`:
+    its eigenvalues' real parts are the Floquet exponents, while the frozen CEA (all angles
+    equivalent at zero split) misses the :math:`2wJ` coupling.
+    """
+    ps = doublet_system(SYSTEM, n, 0.0, readings=readings, friction=0.2)
+    fl = float(floquet_analysis(ps, 5760, method="magnus4", over="minimal").floquet_exponent)
+    K0, C0 = ps.K(np.zeros(1))[0], ps.C(np.zeros(1))[0]
+    J = np.array([[0.0, -1.0], [1.0, 0.0]])
+    w = -n * SYSTEM.operation.speed
+    rot = constant_system(K0 - w * w * np.eye(2) + w * C0 @ J, C0 + 2 * w * J, ps.period)
+    assert float(frozen_eigenvalues(rot, 1).max_real) == pytest.approx(fl, abs=1e-6)
+    cea = frozen_eigenvalues(ps, 16)
+    assert np.ptp(cea.max_real_vs_angle) < 1e-8 * abs(float(cea.max_real))  # all angles alike
+    assert abs(float(cea.max_real) - fl) > 1.0  # ... and CEA is off by more than 1 1/s

@@ -1,0 +1,405 @@
+r"""Is the 2x2 doublet model enough?  Critical friction of N-mode models, and a truncation study.
+
+The paper judges each doublet (n nodal diameters) alone.  The contact couples
+every pair of modes: the normal stiffness :math:`k_c N(t)` adds about
+:math:`k_cR_A\theta_c/2\approx 4\times10^7\ \mathrm{s^{-2}}` to the squared
+frequencies, the size of :math:`\omega^2` of the lowest modes, and the
+follower force :math:`\mu k_c F(t)` couples them non-symmetrically.  An N-mode
+model keeps several doublets and singlets in one periodic system; its Floquet
+modes are attributed to coordinate groups (a doublet is one group) by
+:func:`~discsqueal.floquet.spectrum.group_exponents`, and the critical friction
+of a doublet is the smallest :math:`\mu` at which a Floquet mode *dominated by
+that doublet* becomes unstable:
+
+.. math::
+
+    \mu_{cr}(g) = \min\{\mu\in[0,\mu_{max}] :\ \max_{j\in g}\sigma_j(\mu) > \sigma_{thr}\},
+
+found by a scan and bisection (each evaluation is one
+:func:`~discsqueal.floquet.spectrum.floquet_spectrum`: the whole spectrum by
+QR iteration, since one monodromy eigen-decomposition resolves only the
+multipliers within 1e-10 of the largest).
+
+:func:`truncation_study` adds analytic modes in order of frequency distance
+from the doublet and reports the critical friction against the number of
+modes, for both readings presets.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+
+from ..errors import ParameterError, check_int, check_positive
+from ..fem.analytic import analytic_mode
+from ..parameters import BrakeSystem
+from ..reduced.model import ReducedModel, build_reduced_model, periodic_system
+from ..reduced.modes import analytic_mode_set
+from ..reduced.readings import READINGS_PRESETS, ModelReadings
+from .maps import PAPER_METHOD, ROUNDOFF, FloquetSettings
+from .spectrum import floquet_spectrum, group_exponents
+
+__all__ = [
+    "NOISE_FLOOR",
+    "TruncationStudy",
+    "candidate_orders",
+    "critical_friction_n_mode",
+    "group_exponent",
+    "nested_mode_sets",
+    "truncation_study",
+]
+
+Progress = Callable[[str], None]
+
+#: Exponents (1/s) below which a group counts as stable in the N-mode search.
+#: QR iteration does not converge on multipliers of (nearly) equal modulus:
+#: a conservative (mu = 0) N-mode model returns exponents of up to about
+#: 0.05-0.09 1/s (8 periods of one revolution, 6 groups), not 1e-13 as one
+#: monodromy eigen-decomposition.  0.1 1/s is a growth by e in 10 s (about
+#: 5 revolutions at 3 rad/s); near a doublet's crossing the exponent changes by
+#: about 400 1/s per unit mu, so the floor shifts mu_cr by about 2.5e-4.
+NOISE_FLOOR = 0.1
+
+
+def _group_of(model: ReducedModel, group: str | Sequence[int]) -> tuple[dict[str, list[int]], str]:
+    """All groups of ``model`` (labels) and the name of the requested one."""
+    m = model.n_modes
+    labels = tuple(model.shapes.labels)
+    groups: dict[str, list[int]] = {}
+    for i, lab in enumerate(labels):
+        groups.setdefault(str(lab).split(" ", 1)[0], []).append(i)
+    if len(labels) != m:
+        groups = {f"q{i}": [i] for i in range(m)}
+    if isinstance(group, str):
+        if group not in groups:
+            raise ParameterError("group", group, "", f"one of {', '.join(groups)}")
+        return groups, group
+    idx = sorted(int(i) for i in group)
+    if not idx or len(set(idx)) != len(idx) or idx[0] < 0 or idx[-1] >= m:
+        raise ParameterError("group", list(group), "", f"distinct coordinate indices in 0..{m - 1}")
+    rest = [i for i in range(m) if i not in idx]
+    out = {"target": idx}
+    out.update({f"q{i}": [i] for i in rest})
+    return out, "target"
+
+
+def group_exponent(
+    model: ReducedModel,
+    group: str | Sequence[int],
+    friction: float,
+    *,
+    readings: ModelReadings,
+    settings: FloquetSettings = PAPER_METHOD,
+    omegas: np.ndarray | None = None,
+    periods: int = 8,
+) -> float:
+    """Largest Floquet exponent (1/s) of the Floquet modes dominated by ``group`` at ``friction``.
+
+    Parameters
+    ----------
+    model
+        Parameter-free reduced model (:func:`~discsqueal.reduced.model.build_reduced_model`).
+    group
+        Group name from the labels (``"(0,4)"``: the part before the first
+        space, as :func:`~discsqueal.floquet.participation.default_groups`) or
+        a list of coordinate indices (the other coordinates are then singletons).
+    friction
+        Friction coefficient mu.
+    readings, settings
+        Model readings and Floquet settings (steps, method, sample).
+    omegas
+        Natural frequencies in rad/s, shape ``(m,)`` (e.g. a split imposed);
+        default the mode set's.
+    periods
+        QR-iteration periods of :func:`~discsqueal.floquet.spectrum.floquet_spectrum`.
+    """
+    groups, name = _group_of(model, group)
+    ps = periodic_system(model, friction=float(friction), omegas=omegas, readings=readings)
+    spec = floquet_spectrum(ps, settings.steps, method=settings.method, sample=settings.sample,
+                            form=readings.state_form, periods=periods)
+    return group_exponents(spec, groups)[name]
+
+
+def critical_friction_n_mode(
+    model: ReducedModel,
+    group: str | Sequence[int],
+    *,
+    readings: ModelReadings,
+    settings: FloquetSettings = PAPER_METHOD,
+    upper: float = 1.0,
+    scan: int = 11,
+    xtol: float = 1e-4,
+    omegas: np.ndarray | None = None,
+    threshold: float | None = None,
+    periods: int = 8,
+) -> float:
+    r"""Smallest mu in ``[0, upper]`` at which a Floquet mode dominated by ``group`` is unstable.
+
+    A scan over ``scan`` equally spaced values brackets the first crossing of
+    :func:`group_exponent` above ``threshold``; bisection refines it to
+    ``xtol * upper``.  Each evaluation is one full Floquet spectrum (not
+    batched), so the cost is ``scan + log2((upper / (scan - 1)) / (xtol upper))``
+    spectra.
+
+    Parameters
+    ----------
+    model
+        Parameter-free reduced model.
+    group
+        Group name (``"(0,4)"``) or coordinate indices, see :func:`group_exponent`.
+    readings, settings
+        Model readings and Floquet settings.
+    upper
+        Upper end of the search (mu), > 0.
+    scan, xtol
+        Scan points and bisection tolerance (relative to ``upper``).
+    omegas
+        Natural frequencies in rad/s (default the mode set's).
+    threshold
+        Exponent (1/s) above which the group counts as unstable; default the
+        larger of :data:`NOISE_FLOOR` and ``ROUNDOFF`` times the mean natural
+        frequency of the group (the 2x2 maps' guard,
+        :data:`~discsqueal.floquet.maps.ROUNDOFF`).
+    periods
+        QR-iteration periods per spectrum.
+
+    Returns
+    -------
+    float
+        The critical friction coefficient, 0 if unstable at mu = 0, NaN if
+        stable on the whole range.
+    """
+    scan = check_int("scan", scan, 3, 10**4)
+    upper = check_positive("upper", upper)
+    xtol = check_positive("xtol", xtol)
+    groups, name = _group_of(model, group)
+    om = model.omegas if omegas is None else np.asarray(omegas, float)
+    thr = max(NOISE_FLOOR, ROUNDOFF * float(np.mean(om[groups[name]]))) if threshold is None else float(threshold)
+
+    def unstable(mu: float) -> bool:
+        e = group_exponent(model, groups[name] if name == "target" else name, mu, readings=readings,
+                           settings=settings, omegas=om, periods=periods)
+        return bool(e > thr)
+
+    grid = np.linspace(0.0, upper, scan)
+    for k, mu in enumerate(grid):
+        if unstable(float(mu)):
+            if k == 0:
+                return 0.0
+            a, b = float(grid[k - 1]), float(mu)
+            break
+    else:
+        return float("nan")
+    n_iter = int(math.ceil(math.log2(max((grid[1] - grid[0]) / (xtol * upper), 1.0))))
+    for _ in range(n_iter):
+        c = 0.5 * (a + b)
+        if unstable(c):
+            b = c
+        else:
+            a = c
+    return 0.5 * (a + b)
+
+
+def candidate_orders(system: BrakeSystem, *, n_max: int = 8, m_max: int = 1, f_max_hz: float = 20000.0
+                     ) -> list[tuple[int, int]]:
+    """All analytic ``(n, m)`` with ``n <= n_max``, ``m <= m_max`` below ``f_max_hz``, by frequency."""
+    out = []
+    for m in range(m_max + 1):
+        for n in range(n_max + 1):
+            f = analytic_mode(system.disc, n, m).frequency_hz
+            if f < f_max_hz:
+                out.append((f, n, m))
+    return [(n, m) for _, n, m in sorted(out)]
+
+
+def nested_mode_sets(system: BrakeSystem, n: int, candidates: Sequence[tuple[int, int]],
+                     sizes: Sequence[int]) -> list[list[tuple[int, int]]]:
+    """Nested mode sets: the (n, 0) doublet first, then the candidates nearest in frequency.
+
+    ``sizes`` counts groups (doublets and singlets); 1 is the 2x2 model.
+    Sizes beyond the candidate count are clipped (and duplicates dropped).
+    """
+    f0 = analytic_mode(system.disc, n, 0).frequency_hz
+    rest = [c for c in candidates if tuple(c) != (n, 0)]
+    rest.sort(key=lambda c: abs(analytic_mode(system.disc, c[0], c[1]).frequency_hz - f0))
+    order = [(n, 0)] + rest
+    clipped = sorted({min(check_int("sizes", s, 1), len(order)) for s in sizes})
+    return [order[:s] for s in clipped]
+
+
+def _n_coords(orders: Sequence[tuple[int, int]]) -> int:
+    return sum(1 if n == 0 else 2 for n, _ in orders)
+
+
+@dataclass(frozen=True, eq=False)
+class TruncationStudy:
+    """Critical friction of each doublet against the size of the mode set.
+
+    Attributes
+    ----------
+    doublets
+        Nodal diameters n of the doublets studied.
+    presets
+        Readings preset names (``"paper"``, ``"derived"``).
+    mode_sets
+        Per doublet, the nested mode sets (lists of ``(n, m)``), smallest first;
+        the first is the doublet alone (the 2x2 model).
+    critical
+        Critical friction, shape ``(len(presets), len(doublets), max sets)``;
+        NaN where stable up to ``upper`` or where a doublet has fewer sets.
+    upper
+        Upper end of the friction search.
+    tolerance
+        Relative agreement asked of :meth:`modes_needed` (0.01 = 1 %).
+    """
+
+    doublets: tuple[int, ...]
+    presets: tuple[str, ...]
+    mode_sets: tuple[tuple[tuple[tuple[int, int], ...], ...], ...]
+    critical: np.ndarray
+    upper: float
+    tolerance: float = 0.01
+
+    def n_modes(self, n: int) -> np.ndarray:
+        """Number of coordinates (modes; a doublet counts 2) of each set of doublet n."""
+        return np.array([_n_coords(s) for s in self.mode_sets[self.doublets.index(n)]])
+
+    def series(self, preset: str, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(n_modes, critical)`` of doublet n under ``preset``."""
+        j = self.doublets.index(n)
+        k = len(self.mode_sets[j])
+        return self.n_modes(n), self.critical[self.presets.index(preset), j, :k]
+
+    def modes_needed(self, preset: str, n: int) -> int | None:
+        """Fewest modes from which every larger set agrees with the largest to ``tolerance``.
+
+        Agreement is ``|mu - mu_largest| <= tolerance * mu_largest`` (both NaN
+        agree: stable on the range).  None if only the largest set agrees
+        (not converged within the sets).
+        """
+        nm, c = self.series(preset, n)
+        ref = c[-1]
+
+        def ok(x: float) -> bool:
+            if math.isnan(ref) or math.isnan(x):
+                return math.isnan(ref) and math.isnan(x)
+            return abs(x - ref) <= self.tolerance * max(abs(ref), 1e-12)
+
+        good = [ok(float(x)) for x in c]
+        k = len(c) - 1
+        while k > 0 and good[k - 1]:
+            k -= 1
+        return None if k == len(c) - 1 and len(c) > 1 else int(nm[k])
+
+    def to_xarray(self):  # noqa: ANN201 - xarray imported lazily
+        """Dataset with ``critical_friction(readings, n, set)`` and ``n_modes(n, set)``."""
+        import xarray as xr
+
+        k = self.critical.shape[-1]
+        nm = np.full((len(self.doublets), k), -1, dtype=int)
+        for j, n in enumerate(self.doublets):
+            v = self.n_modes(n)
+            nm[j, : v.size] = v
+        needed = np.array([[self.modes_needed(p, n) or -1 for n in self.doublets] for p in self.presets])
+        return xr.Dataset(
+            {
+                "critical_friction": (("readings", "n", "set"), self.critical, {"units": "1", "long_name": "critical friction coefficient"}),
+                "n_modes": (("n", "set"), nm, {"long_name": "modes in the set (doublet = 2; -1 = no set)"}),
+                "modes_needed": (("readings", "n"), needed, {"long_name": f"modes for {100 * self.tolerance:g} % agreement (-1: not converged)"}),
+            },
+            coords={"readings": list(self.presets), "n": list(self.doublets), "set": np.arange(k)},
+            attrs={"upper": self.upper, "tolerance": self.tolerance,
+                   "mode_sets": "; ".join(f"n={n}: " + " ".join(f"{a},{b}" for a, b in self.mode_sets[j][-1])
+                                          for j, n in enumerate(self.doublets))},
+        )
+
+    def table(self) -> str:
+        """Markdown table: critical mu per preset and doublet against the number of modes."""
+        sizes = sorted({int(x) for n in self.doublets for x in self.n_modes(n)})
+        head = "| readings | n | " + " | ".join(f"{s} modes" for s in sizes) + " | modes for 1 % |"
+        lines = [head, "|" + "---|" * (len(sizes) + 3)]
+        for p in self.presets:
+            for n in self.doublets:
+                nm, c = self.series(p, n)
+                cells = {int(a): ("stable" if math.isnan(b) else f"{b:.4f}") for a, b in zip(nm, c)}
+                need = self.modes_needed(p, n)
+                lines.append(f"| {p} | {n} | " + " | ".join(cells.get(s, "") for s in sizes)
+                             + f" | {'not converged' if need is None else need} |")
+        return "\n".join(lines)
+
+
+def truncation_study(
+    system: BrakeSystem,
+    doublets: Sequence[int] = (4, 5, 6, 7),
+    mode_sets: Mapping[int, Sequence[Sequence[tuple[int, int]]]] | None = None,
+    *,
+    sizes: Sequence[int] = (1, 2, 3, 4, 6, 8, 11, 14),
+    candidates: Sequence[tuple[int, int]] | None = None,
+    presets: Sequence[str] = ("paper", "derived"),
+    settings: FloquetSettings = PAPER_METHOD,
+    upper: float = 1.0,
+    scan: int = 11,
+    xtol: float = 1e-3,
+    tolerance: float = 0.01,
+    progress: Progress | None = None,
+) -> TruncationStudy:
+    r"""Critical friction of each doublet from the 2x2 model and from nested N-mode models.
+
+    Parameters
+    ----------
+    system
+        Disc, contact and operation (the contact's friction is not used).
+    doublets
+        Nodal diameters n of the (n, 0) doublets studied.
+    mode_sets
+        Explicit nested mode sets per doublet (lists of analytic ``(n, m)``,
+        the doublet first); default :func:`nested_mode_sets` of ``candidates``
+        and ``sizes``.
+    sizes
+        Group counts of the default sets (1 = the doublet alone).
+    candidates
+        Modes that may be added; default :func:`candidate_orders` (n <= 8,
+        m <= 1, below 20 kHz: 14 groups, 26 modes for the paper's disc).
+    presets
+        Readings presets.
+    settings, upper, scan, xtol
+        As :func:`critical_friction_n_mode` (``xtol`` relative to ``upper``).
+    tolerance
+        Relative agreement for :meth:`TruncationStudy.modes_needed`.
+    progress
+        Called with a message per critical value.
+    """
+    doublets = tuple(check_int("doublets", n, 1, 60) for n in doublets)
+    for p in presets:
+        if p not in READINGS_PRESETS:
+            raise ParameterError("presets", p, "", f"names from {', '.join(READINGS_PRESETS)}")
+    if mode_sets is None:
+        cand = candidate_orders(system) if candidates is None else list(candidates)
+        sets = {n: nested_mode_sets(system, n, cand, sizes) for n in doublets}
+    else:
+        sets = {n: [list(map(tuple, s)) for s in mode_sets[n]] for n in doublets}
+    kmax = max(len(v) for v in sets.values())
+    crit = np.full((len(presets), len(doublets), kmax), np.nan)
+    for j, n in enumerate(doublets):
+        for k, orders in enumerate(sets[n]):
+            if tuple(orders[0]) != (n, 0):
+                raise ParameterError(f"mode_sets[{n}][{k}][0]", orders[0], "", f"({n}, 0): the doublet first")
+            shapes = analytic_mode_set(system.disc, orders)
+            model = build_reduced_model(shapes, system.contact, system.operation.speed, system.disc.thickness)
+            grp = shapes.labels[0].split(" ", 1)[0]
+            for i, p in enumerate(presets):
+                crit[i, j, k] = critical_friction_n_mode(model, grp, readings=READINGS_PRESETS[p], settings=settings,
+                                                         upper=upper, scan=scan, xtol=xtol)
+                if progress is not None:
+                    progress(f"n={n} {p} {_n_coords(orders)} modes: mu_cr = {crit[i, j, k]:.4f}")
+    return TruncationStudy(
+        doublets=doublets,
+        presets=tuple(presets),
+        mode_sets=tuple(tuple(tuple(tuple(o) for o in s) for s in sets[n]) for n in doublets),
+        critical=crit,
+        upper=float(upper),
+        tolerance=float(tolerance),
+    )

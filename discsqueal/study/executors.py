@@ -1,0 +1,145 @@
+"""Where study tasks run: in this process, in local worker processes, or on a Dask cluster.
+
+This is the one module that imports ``dask.distributed``, and only inside
+:class:`DaskExecutor`; the rest of discsqueal runs without it.  Every executor
+has the same small interface: :meth:`run` submits ``fn(item)`` for every item
+and yields ``(index, result)`` pairs as tasks finish, an exception object in
+place of the result for a task that failed outside the sample's own error
+handling (a lost worker, say).  The runner orders results by sample index, so
+numbers never depend on the executor or on completion order.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Callable, Iterator, Sequence
+
+from ..errors import OptionalDependencyError, ParameterError
+
+
+class SerialExecutor:
+    """Run tasks one after the other in this process (debugging, counting)."""
+
+    name = "serial"
+    workers = 1
+
+    def run(self, fn: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+        for i, item in enumerate(items):
+            try:
+                yield i, fn(item)
+            except Exception as exc:  # noqa: BLE001 - reported to the runner as a lost task
+                yield i, exc
+
+    def close(self) -> None:
+        pass
+
+    def __enter__(self) -> "SerialExecutor":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class LocalExecutor(SerialExecutor):
+    """A pool of local worker processes (:class:`concurrent.futures.ProcessPoolExecutor`).
+
+    Parameters
+    ----------
+    workers
+        Number of processes, >= 1 (default: the number of CPUs).
+    context
+        Multiprocessing start method, ``"spawn"`` (default) or ``"forkserver"``;
+        never ``"fork"``, which copies gmsh's and BLAS's state into children.
+    """
+
+    name = "local"
+
+    def __init__(self, workers: int | None = None, context: str = "spawn") -> None:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        n = workers or os.cpu_count() or 1
+        if n < 1:
+            raise ParameterError("workers", n, "", ">= 1")
+        if context not in ("spawn", "forkserver"):
+            raise ParameterError("context", context, "", "'spawn' or 'forkserver'")
+        self.workers = n
+        self._pool = ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context(context))
+
+    def run(self, fn: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+        from concurrent.futures import as_completed
+
+        futures = {self._pool.submit(fn, item): i for i, item in enumerate(items)}
+        try:
+            for fut in as_completed(futures):
+                exc = fut.exception()
+                yield futures[fut], (exc if exc is not None else fut.result())
+        finally:
+            for fut in futures:
+                fut.cancel()
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskExecutor(SerialExecutor):
+    """Tasks on a Dask distributed cluster.
+
+    Parameters
+    ----------
+    address
+        Scheduler address (``"tcp://10.0.0.5:8786"``).
+    scheduler_file
+        Scheduler file written by ``dask scheduler --scheduler-file PATH``.
+    client
+        An existing :class:`distributed.Client` (not closed by :meth:`close`).
+
+    Raises
+    ------
+    OptionalDependencyError
+        ``dask.distributed`` is not installed.
+    """
+
+    name = "dask"
+
+    def __init__(self, address: str | None = None, scheduler_file: str | None = None, client: Any = None) -> None:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise OptionalDependencyError("dask[distributed]", "running a study on a Dask cluster") from None
+        if client is None and (address is None) == (scheduler_file is None):
+            raise ParameterError("scheduler", (address, scheduler_file), "", "exactly one of a scheduler address or a scheduler file")
+        self._own = client is None
+        self.client = client if client is not None else Client(address=address, scheduler_file=scheduler_file, timeout="30s")
+
+    @property
+    def workers(self) -> int:  # type: ignore[override]
+        return max(1, len(self.client.scheduler_info().get("workers", {})))
+
+    def run(self, fn: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+        from distributed import as_completed
+
+        futures = {self.client.submit(fn, item, pure=False): i for i, item in enumerate(items)}
+        try:
+            for fut in as_completed(list(futures)):
+                try:
+                    yield futures[fut], fut.result()
+                except Exception as exc:  # noqa: BLE001 - a lost worker, a killed task
+                    yield futures[fut], exc
+        finally:
+            for fut in futures:
+                fut.cancel()
+
+    def close(self) -> None:
+        if self._own:
+            self.client.close()
+
+
+def make_executor(workers: int | None = None, scheduler: str | None = None, scheduler_file: str | None = None,
+                  context: str = "spawn") -> SerialExecutor:
+    """Dask when a scheduler address or file is given, else local processes (``workers=0``: this process)."""
+    if scheduler is not None or scheduler_file is not None:
+        return DaskExecutor(address=scheduler, scheduler_file=scheduler_file)
+    if workers == 0:
+        return SerialExecutor()
+    return LocalExecutor(workers=workers, context=context)
