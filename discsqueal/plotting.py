@@ -273,3 +273,65 @@ def plot_growth_rate(growth: Any, floquet_exponent: float | None = None, ax: Any
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     return ax
+
+
+def _grid_label(point: dict) -> str:
+    return ", ".join(f"{k} = {v:g}" for k, v in point.items()) or "nominal"
+
+
+def plot_instability_probability(report: Any, ax: Any = None) -> Any:
+    """Probability of instability versus nodal diameters n with its confidence interval, one line per grid point.
+
+    ``report`` is a :class:`~discsqueal.study.report.StudyReport`.
+    """
+    ax = _axes(ax)
+    G = len(report.grid)
+    for g in range(G):
+        st = [s for s in report.of(g) if s.valid]
+        if not st:
+            continue
+        n = np.array([s.n + 0.04 * (g - (G - 1) / 2) for s in st])
+        p = np.array([s.probability for s in st])
+        err = np.array([[s.probability - s.ci_low for s in st], [s.ci_high - s.probability for s in st]])
+        ax.errorbar(n, p, yerr=err, fmt="o-", capsize=3, label=_grid_label(report.grid[g]))
+    ax.set_xlabel("nodal diameters n")
+    ax.set_ylabel(f"P(unstable), {report.confidence:.0%} {report.interval} interval")
+    ax.set_ylim(-0.03, 1.03)
+    ax.set_xticks(sorted({d[0] for d in report.doublets}))
+    if G > 1:
+        ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    ax.set_title(report.name, fontsize=9)
+    return ax
+
+
+def plot_study_histogram(report: Any, quantity: str = "floquet_exponent", ax: Any = None, grid_point: int = 0) -> Any:
+    """Histograms of ``"split_percent"`` or ``"floquet_exponent"`` over the samples of one grid point, per doublet."""
+    ax = _axes(ax)
+    key = "split_values" if quantity == "split_percent" else "exponent_values"
+    for s in report.of(grid_point):
+        vals = np.asarray(getattr(s, key))
+        if vals.size:
+            ax.hist(vals, bins=max(5, min(30, vals.size // 2)), alpha=0.55, label=f"n = {s.n}, m = {s.m}")
+    if quantity != "split_percent":
+        ax.axvline(0.0, color="k", lw=0.8, ls="--")
+    ax.set_xlabel(r"split $\varepsilon_n$ [%]" if quantity == "split_percent" else "largest Floquet exponent [1/s]")
+    ax.set_ylabel("samples")
+    ax.legend(fontsize=7)
+    ax.set_title(_grid_label(report.grid[grid_point]), fontsize=8)
+    return ax
+
+
+def plot_study_sensitivity(report: Any, doublet: int = 0, ax: Any = None, grid_point: int = 0, top: int = 10) -> Any:
+    """Spearman rank correlation of the sampled tolerances with the Floquet exponent of one doublet (largest first)."""
+    ax = _axes(ax)
+    s = report.of(grid_point)[doublet]
+    items = [(v, r) for v, r in s.sensitivity if np.isfinite(r)][:top][::-1]
+    y = np.arange(len(items))
+    ax.barh(y, [r for _, r in items], color=["C3" if r > 0 else "C0" for _, r in items])
+    ax.set_yticks(y, [v for v, _ in items], fontsize=7)
+    ax.axvline(0.0, color="k", lw=0.8)
+    ax.set_xlim(-1, 1)
+    ax.set_xlabel(r"Spearman $\rho$ with the Floquet exponent")
+    ax.set_title(f"n = {s.n}, m = {s.m} ({s.valid} samples)", fontsize=9)
+    return ax

@@ -12,7 +12,19 @@ README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 
 
 def _blocks(lang: str) -> list[str]:
-    return re.findall(rf"```{lang}\n(.*?)```", README, flags=re.S)
+    """Fenced code blocks of the README with the given info string ("" for plain fences)."""
+    blocks, current, info = [], None, None
+    for line in README.splitlines():
+        if line.startswith("```"):
+            if current is None:
+                current, info = [], line[3:].strip()
+            else:
+                if info == lang:
+                    blocks.append("\n".join(current) + "\n")
+                current = None
+        elif current is not None:
+            current.append(line)
+    return blocks
 
 
 def test_python_block_prints_what_its_comments_say():
@@ -29,18 +41,37 @@ def test_python_block_prints_what_its_comments_say():
     assert len(expected) == 3
 
 
-def test_quick_start_commands_run(tmp_path, capsys):
+ROOT = Path(__file__).resolve().parents[1]
+COARSE = "\n[mesh]\nsize_mm = 30\nboundary_size_mm = 6\n"
+
+
+def _coarse_copy(path: str, tmp_path: Path) -> str:
+    """The same disc file with a coarse [mesh] section (the command is unchanged, only faster)."""
+    text = (ROOT / path).read_text()
+    text = re.sub(r"\n\[mesh\][^\[]*", "\n", text)
+    out = tmp_path / Path(path).name
+    out.write_text(text + COARSE)
+    return str(out)
+
+
+def test_readme_commands_run(tmp_path, capsys):
     cmds = [l.split("#")[0].strip() for b in _blocks("") for l in b.splitlines() if l.startswith("discsqueal ")]
-    assert any(c.startswith("discsqueal map") for c in cmds)
+    assert {c.split()[1] for c in cmds} >= {"modes", "stability", "map", "analyse", "reproduce"}
     for c in cmds:
         argv = shlex.split(c)[1:]
         if argv[0] == "reproduce":
             continue  # run (quick) by tests/test_cli.py::test_reproduce_quick
         if "--out" in argv:
             argv[argv.index("--out") + 1] = str(tmp_path / "out")
+        for flag in ("--figure", "--vtu"):
+            if flag in argv:
+                argv[argv.index(flag) + 1] = str(tmp_path / argv[argv.index(flag) + 1])
         if argv[0] == "map":
             argv = [a.replace(":41", ":5") for a in argv]  # same command, coarser grid
+        argv = [_coarse_copy(a, tmp_path) if a.startswith("examples/discs/") else a for a in argv]
         assert main(argv) == 0, c
+    assert (tmp_path / "out" / "five_bolt.nc").exists()
+    assert (tmp_path / "doublets.png").exists() and (tmp_path / "modes.vtu").exists()
     capsys.readouterr()
 
 

@@ -64,7 +64,7 @@ class FloquetSettings:
 
     def __post_init__(self) -> None:
         check_int("steps", self.steps, 1, 10**7)
-        check_choice("method", self.method, ("piecewise", "magnus4", "interaction"))
+        check_choice("method", self.method, ("piecewise", "magnus4", "magnus6", "interaction"))
         check_choice("sample", self.sample, ("left", "midpoint"))
         check_choice("over", self.over, ("revolution", "minimal"))
 

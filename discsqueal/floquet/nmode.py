@@ -46,6 +46,7 @@ __all__ = [
     "NOISE_FLOOR",
     "TruncationStudy",
     "candidate_orders",
+    "combine",
     "critical_friction_n_mode",
     "group_exponent",
     "nested_mode_sets",
@@ -403,3 +404,26 @@ def truncation_study(
         upper=float(upper),
         tolerance=float(tolerance),
     )
+
+
+def combine(studies: Sequence[TruncationStudy]) -> TruncationStudy:
+    """One study from several with the same presets, upper and tolerance (e.g. one per doublet, run in parallel)."""
+    if not studies:
+        raise ParameterError("studies", [], "", "at least one TruncationStudy")
+    first = studies[0]
+    for st in studies[1:]:
+        if (st.presets, st.upper, st.tolerance) != (first.presets, first.upper, first.tolerance):
+            raise ParameterError("studies", "mixed settings", "", "the same presets, upper and tolerance")
+    doublets = tuple(n for st in studies for n in st.doublets)
+    if len(set(doublets)) != len(doublets):
+        raise ParameterError("studies", list(doublets), "", "distinct doublets")
+    sets = tuple(s for st in studies for s in st.mode_sets)
+    kmax = max(len(s) for s in sets)
+    crit = np.full((len(first.presets), len(doublets), kmax), np.nan)
+    j = 0
+    for st in studies:
+        k = st.critical.shape[-1]
+        crit[:, j : j + len(st.doublets), :k] = st.critical
+        j += len(st.doublets)
+    return TruncationStudy(doublets=doublets, presets=first.presets, mode_sets=sets, critical=crit,
+                           upper=first.upper, tolerance=first.tolerance)

@@ -131,7 +131,9 @@ class FloquetResult:
         lm = self.log_multipliers
         ref = np.asarray(self.reference_frequency, dtype=float)[..., None]
         k = np.round((ref * T - lm.imag) / (2.0 * math.pi))
-        return (lm.real + 1j * (lm.imag + 2.0 * math.pi * k)) / T
+        # a multiplier that underflowed to 0 has log -inf: keep its real part, zero its phase
+        im = np.where(np.isfinite(lm.real), lm.imag + 2.0 * math.pi * k, 0.0)
+        return lm.real / T + 1j * (im / T)
 
     @cached_property
     def floquet_exponent(self) -> np.ndarray:

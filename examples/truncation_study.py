@@ -1,0 +1,86 @@
+"""Is one doublet enough?  Critical friction from the 2x2 model and from N-mode models.
+
+For each doublet (n, 0) of the paper's disc the critical friction coefficient
+(smallest mu at which a Floquet mode dominated by that doublet grows) is
+computed from the 2x2 model and from N-mode models that add the analytic modes
+nearest in frequency (n <= 8, m <= 1, below 20 kHz: up to 14 groups, 26 modes),
+under both readings presets.  Module level: a coarse version (n = 4 and 5,
+derived readings, 3 set sizes) whose headline is the n = 4 critical friction of
+the largest of those sets.  As a script: the full table (n = 4..7, both
+presets, 8 set sizes), written to docs/figures/truncation.png and
+out/truncation.nc::
+
+    python examples/truncation_study.py [--jobs 2]
+"""
+
+import time
+
+from discsqueal import seo_kang_2025
+from discsqueal.floquet.maps import FloquetSettings
+from discsqueal.floquet.nmode import truncation_study
+
+SYSTEM = seo_kang_2025()
+SETTINGS = FloquetSettings(steps=720)
+
+t0 = time.perf_counter()
+coarse = truncation_study(SYSTEM, doublets=(4, 5), sizes=(1, 3, 6), presets=("derived",), settings=SETTINGS,
+                          scan=6, xtol=2e-3)
+ELAPSED = time.perf_counter() - t0
+
+#: headline: critical mu of the n = 4 doublet with 6 groups (11 modes), derived readings;
+#: the 2x2 model says 0.300
+HEADLINE = float(coarse.series("derived", 4)[1][-1])
+TWO_MODE = float(coarse.series("derived", 4)[1][0])
+
+FULL_SIZES = (1, 2, 3, 4, 6, 8, 11, 14)
+
+
+def _one(n: int):
+    return truncation_study(SYSTEM, doublets=(n,), sizes=FULL_SIZES, settings=SETTINGS,
+                            progress=lambda msg: print(msg, flush=True))
+
+
+if __name__ == "__main__":
+    import argparse
+    from concurrent.futures import ProcessPoolExecutor
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from discsqueal.floquet.nmode import combine
+    from discsqueal.output import save_figure, write_netcdf
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--jobs", type=int, default=1, help="worker processes (one doublet each)")
+    args = ap.parse_args()
+    print(f"coarse (module level, {ELAPSED:.1f} s): n = 4 derived, 2x2 {TWO_MODE:.4f}, 11 modes {HEADLINE:.4f}")
+    print(coarse.table())
+    t1 = time.perf_counter()
+    ns = (4, 5, 6, 7)
+    if args.jobs > 1:
+        with ProcessPoolExecutor(args.jobs) as ex:
+            study = combine(list(ex.map(_one, ns)))
+    else:
+        study = combine([_one(n) for n in ns])
+    print(f"full study: {time.perf_counter() - t1:.0f} s")
+    print(study.table())
+    for j, n in enumerate(study.doublets):
+        print(f"n={n} largest set:", " ".join(f"{a},{b}" for a, b in study.mode_sets[j][-1]))
+    root = Path(__file__).resolve().parents[1]
+    print("data:", write_netcdf(root / "out" / "truncation.nc", study.to_xarray()))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for ax, p in zip(axes, study.presets):
+        for n in study.doublets:
+            nm, c = study.series(p, n)
+            ax.plot(nm, c, "o-", label=f"n = {n}")
+        ax.set_xlabel("modes in the model (doublet = 2)")
+        ax.set_title(f"{p} readings")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("critical friction coefficient")
+    axes[0].legend()
+    fig.suptitle("Critical friction of each doublet vs truncation (Seo & Kang disc, analytic modes)")
+    fig.tight_layout()
+    print("figure:", save_figure(root / "docs" / "figures" / "truncation.png", fig))
