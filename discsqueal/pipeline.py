@@ -248,7 +248,7 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
             acrit = float(critical_value(lambda v: periodic_system(amodel, friction=v, omegas=om, readings=rd),
                                          upper=st.friction_max, threshold=ROUNDOFF * amode.omega, scan=21, xtol=1e-4,
                                          settings=fs, form=rd.state_form)[0])
-        est = estimate_split(geometry, d.n, d.m).split_percent
+        est = estimate_split(geometry, d.n, d.m, hole_model="polarized").split_percent
         verdicts.append(DoubletVerdict(
             n=d.n, m=d.m, f_low_hz=d.f_low_hz, f_high_hz=d.f_high_hz, split_percent=d.split_percent,
             orientation_deg=d.orientation_deg, split_estimate_percent=float(est),

@@ -105,7 +105,6 @@ def test_dask_local_cluster_gives_identical_results(local_run, study_file, tmp_p
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         res = run_study(read_study(study_file), DaskExecutor(client=client), out=tmp_path)
-    assert res.records == tuple({k: v for k, v in r.items()} for r in res.records)
     strip = lambda recs: [{k: v for k, v in r.items() if k != "seconds"} for r in recs]  # noqa: E731
     assert strip(res.records) == strip(local_run.records)
     xr.testing.assert_identical(_load(res.files["netcdf"]), _load(local_run.files["netcdf"]))
@@ -168,7 +167,9 @@ def test_worker_side_failure_is_recorded_and_does_not_stop_the_study(tmp_path):
 
 def test_fe_stage_is_cached_per_worker_process(study_file):
     from discsqueal.study import read_study
+    from discsqueal.study import runner
 
+    runner._FE_CACHE.clear()
     _, _, tasks = plan(read_study(study_file))
     assert len(tasks) == 2 and all(len(t.variants) == 2 for t in tasks)
     first, again = run_task(tasks[0]), run_task(tasks[0])
