@@ -135,7 +135,13 @@ def cmd_stability(args: argparse.Namespace) -> int:
     if not -100 < args.split < 100:
         raise ParameterError("--split", args.split, "%", "(-100, 100)")
     ps = doublet_system(sysm, args.n, args.split, readings=readings)
-    res = floquet_analysis(ps, st.steps, method=st.method, sample=st.sample, form=readings.state_form, over="minimal")
+    res = floquet_analysis(ps, st.steps, method=st.method, sample=st.sample, form=readings.state_form, over="minimal",
+                           error_estimate=True)
+    from .floquet.maps import ROUNDOFF
+    from .pipeline import classify
+
+    err = float(res.error_estimate)
+    verdict = classify(float(res.floquet_exponent), err, ROUNDOFF * float(ps.reference_frequency))
     out = {
         "n": args.n,
         "split_percent": args.split,
@@ -146,16 +152,16 @@ def cmd_stability(args: argparse.Namespace) -> int:
         "spectral_radius": float(res.spectral_radius),
         "log_spectral_radius": float(res.log_spectral_radius),
         **res.to_dict(),
+        "verdict": verdict,
     }
     if args.json:
         print(dumps_json(out))
     else:
-        verdict = "STABLE" if out["stable"] else "UNSTABLE"
         print(f"n = {args.n}, split = {args.split} %, mu = {sysm.contact.friction}, readings = {readings.name}")
-        print(f"  Floquet exponent   {out['floquet_exponent']:.6g} 1/s")
+        print(f"  Floquet exponent   {out['floquet_exponent']:.6g} +- {err:.2g} 1/s (error estimate: step halving)")
         print(f"  spectral radius    {res.log_spectral_radius:.6g} (log, over one revolution)")
         print(f"  damping ratio      {out['damping_ratio']:.4g}")
-        print(f"  verdict            {verdict}")
+        print(f"  verdict            {verdict.upper() if verdict == 'unstable' else verdict}")
     return 0
 
 
@@ -262,12 +268,15 @@ def cmd_analyse(args: argparse.Namespace) -> int:
     c = res.system.contact
     print(f"{res.name}: {res.dofs} DOFs, mu = {c.friction}, readings = {res.settings.readings.name}, "
           f"{len(res.verdicts)} doublets in {res.settings.band_hz[0]:g}..{res.settings.band_hz[1]:g} Hz")
-    hdr = f"{'n':>2} {'m':>2} {'f_low [Hz]':>11} {'split [%]':>10} {'estimate [%]':>12} {'exponent [1/s]':>14} {'zeta':>10} {'verdict':>9} {'mu_crit':>8} {'mu_crit paper-model':>19}"
+    hdr = (f"{'n':>2} {'m':>2} {'f_low [Hz]':>15} {'split [%]':>19} {'estimate [%]':>12} {'exponent [1/s]':>20} "
+           f"{'zeta':>10} {'verdict':>9} {'mu_crit':>8} {'mu_crit paper-model':>19}")
     print(hdr)
     for v in res.verdicts:
-        print(f"{v.n:>2} {v.m:>2} {v.f_low_hz:>11.2f} {v.split_percent:>10.4f} {v.split_estimate_percent:>12.4f} "
-              f"{v.floquet_exponent:>14.4g} {v.damping_ratio:>10.3g} {('stable' if v.stable else 'UNSTABLE'):>9} "
-              f"{v.critical_friction:>8.4f} {v.analytic_critical_friction:>19.4f}")
+        print(f"{v.n:>2} {v.m:>2} {v.f_low_hz:>8.2f}+-{v.frequency_error_hz:<5.2g} {v.split_percent:>9.4f}+-{v.split_error_percent:<8.1g} "
+              f"{v.split_estimate_percent:>12.4f} {v.floquet_exponent:>11.4g}+-{v.exponent_error:<7.1g} {v.damping_ratio:>10.3g} "
+              f"{v.verdict.upper() if v.verdict == 'unstable' else v.verdict:>9} {v.critical_friction:>8.4f} {v.analytic_critical_friction:>19.4f}")
+    print("+- : estimated discretisation errors (exponent: step halving; frequency, split: one coarser mesh); "
+          "'marginal' = exponent within its error of zero")
     if res.n_mode_dominant:
         print(f"N-mode model: largest exponent {res.n_mode_exponent:.4g} 1/s, dominated by {res.n_mode_dominant}")
     print(f"wrote {nc}, {summary['figure']}; total {res.timings.get('total', float('nan')):.1f} s")

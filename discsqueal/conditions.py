@@ -24,6 +24,7 @@ are in the key names, as in disc files::
     friction_max = 1.0            # upper end of the critical-mu search
     n_mode = true                 # also the N-mode model of all modes in the band
     element = "argyris"           # or "morley"
+    mesh_error = true             # estimate FE frequency/split errors from one coarser solve
 """
 
 from __future__ import annotations
@@ -52,6 +53,7 @@ class AnalysisSettings:
     friction_max: float = 1.0
     n_mode: bool = True
     element: str = "argyris"
+    mesh_error: bool = True
 
 
 @dataclass(frozen=True)
@@ -63,7 +65,7 @@ class Conditions:
 
 
 _CONTACT_KEYS = ("inner_radius_mm", "outer_radius_mm", "angle_deg", "center_deg", "stiffness_N_per_m3", "pre_stress_Pa", "friction")
-_ANALYSIS_KEYS = ("band_hz", "readings", "steps", "method", "critical_friction", "friction_max", "n_mode", "element")
+_ANALYSIS_KEYS = ("band_hz", "readings", "steps", "method", "critical_friction", "friction_max", "n_mode", "element", "mesh_error")
 
 
 def _wrap(rd: _Reader, where: str, exc: DiscsquealError) -> FileFormatError:
@@ -130,6 +132,7 @@ def parse_conditions(doc: dict[str, Any], source: str = "<string>") -> Condition
         friction_max=fmax,
         n_mode=rd.bool(a, "[analysis]", "n_mode", default=True),
         element=element,
+        mesh_error=rd.bool(a, "[analysis]", "mesh_error", default=True),
     )
     return Conditions(contact=contact, operation=operation, analysis=analysis, source=source)
 

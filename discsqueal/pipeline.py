@@ -51,6 +51,10 @@ class DoubletVerdict:
     analytic_floquet_exponent: float
     analytic_critical_friction: float
     n_mode_floquet_exponent: float = float("nan")
+    exponent_error: float = float("nan")
+    verdict: str = ""
+    frequency_error_hz: float = float("nan")
+    split_error_percent: float = float("nan")
 
 
 @dataclass(frozen=True, eq=False)
@@ -92,9 +96,11 @@ class AnalysisResult:
         dv = {k: ("doublet", np.array([getattr(v, k) for v in vs])) for k in DoubletVerdict.__dataclass_fields__}
         units = {"f_low_hz": "Hz", "f_high_hz": "Hz", "split_percent": "%", "orientation_deg": "deg",
                  "split_estimate_percent": "%", "floquet_exponent": "1/s", "analytic_floquet_exponent": "1/s",
-                 "n_mode_floquet_exponent": "1/s"}
+                 "n_mode_floquet_exponent": "1/s", "exponent_error": "1/s", "frequency_error_hz": "Hz",
+                 "split_error_percent": "%", "verdict": ""}
         ds = xr.Dataset(
-            {k: (d, np.asarray(v, dtype="i1") if v.dtype == bool else v, {"units": units.get(k, "1")}) for k, (d, v) in dv.items()},
+            {k: (d, np.asarray(v, dtype="i1") if v.dtype == bool else (v.astype(str) if v.dtype.kind in "OU" else v),
+                 {"units": units.get(k, "1")}) for k, (d, v) in dv.items()},
         )
         ds["frequency_hz"] = ("mode", self.frequencies_hz, {"units": "Hz"})
         ds["mode_n"] = ("mode", self.mode_n)
@@ -110,6 +116,47 @@ class AnalysisResult:
             "band_low_hz": self.settings.band_hz[0], "band_high_hz": self.settings.band_hz[1],
         })
         return ds
+
+
+def classify(exponent: float, error: float, threshold: float) -> str:
+    """``"unstable"``, ``"stable"`` or ``"marginal"`` (exponent within its error estimate of zero).
+
+    ``threshold`` is the round-off level of the exponent (1/s); ``error`` the
+    estimated discretisation error of the exponent (NaN: not estimated).
+    """
+    err = 0.0 if not np.isfinite(error) else float(error)
+    tol = max(float(threshold), err)
+    if exponent > tol:
+        return "unstable"
+    if exponent < -tol:
+        return "stable"
+    return "marginal"
+
+
+def _mesh_errors(geometry: Any, mesh_settings: Any, fe: "FEStage", band_hz, element: str) -> dict[tuple[int, int], tuple[float, float]]:
+    """Mesh-error estimates per doublet from one solve with boundary edges twice as long.
+
+    The FE error is set by the boundary edge length and converges at rate ~2
+    (docs/fe.md), so the error of the fine solve is about
+    ``|x_h - x_2h| / (2^2 - 1)``.
+    """
+    from .meshes.gmsh_mesh import MeshSettings
+
+    ms = mesh_settings or MeshSettings()
+    coarse = ms.with_(
+        boundary_size=min(2 * ms.boundary_size, ms.size),
+        inner_boundary_size=None if ms.inner_boundary_size is None else min(2 * ms.inner_boundary_size, ms.size),
+        outer_boundary_size=None if ms.outer_boundary_size is None else min(2 * ms.outer_boundary_size, ms.size),
+        hole_boundary_size=None if ms.hole_boundary_size is None else min(2 * ms.hole_boundary_size, ms.size),
+    )
+    fc = fe_stage(geometry, mesh_settings=coarse, band_hz=band_hz, element=element)
+    out = {}
+    for d in fe.table.doublets:
+        dc = fc.table.doublet(d.n, d.m)
+        if dc is None:
+            continue
+        out[(d.n, d.m)] = (abs(d.f_low_hz - dc.f_low_hz) / 3.0, abs(d.split_percent - dc.split_percent) / 3.0)
+    return out
 
 
 def _max_order(n: int) -> int:
@@ -220,8 +267,16 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         return build_reduced_model(allv.subset(idx), system.contact, system.operation.speed, system.disc.thickness,
                                    n_time=n_time, quadrature=quad, doublet_n=doublet_n)
 
-    def run(ps):
-        return floquet_analysis(ps, fs.steps, method=fs.method, sample=fs.sample, form=rd.state_form, over="minimal")
+    def run(ps, error_estimate: bool = False):
+        return floquet_analysis(ps, fs.steps, method=fs.method, sample=fs.sample, form=rd.state_form, over="minimal",
+                                error_estimate=error_estimate)
+
+    mesh_err: dict = {}
+    if st.mesh_error:
+        say("mesh-error estimate (one coarser FE solve)")
+        t1 = time.perf_counter()
+        mesh_err = _mesh_errors(geometry, mesh_settings, fe, st.band_hz, st.element)
+        timings["mesh_error"] = time.perf_counter() - t1
 
     t1 = time.perf_counter()
     verdicts = []
@@ -229,8 +284,9 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         say(f"doublet n={d.n}, m={d.m}: Floquet")
         idx = [d.low, d.high]
         model = model_of(idx, doublet_n=d.n)
-        res = run(periodic_system(model, readings=rd))
+        res = run(periodic_system(model, readings=rd), error_estimate=True)
         thr = ROUNDOFF * float(np.mean(model.omegas))
+        err = float(np.asarray(res.error_estimate))
         crit = float("nan")
         if st.critical_friction:
             crit = float(critical_value(lambda v: periodic_system(model, friction=v, readings=rd), upper=st.friction_max,
@@ -255,6 +311,9 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
             floquet_exponent=float(res.floquet_exponent), damping_ratio=float(res.damping_ratio),
             stable=bool(res.floquet_exponent <= thr), critical_friction=crit,
             analytic_floquet_exponent=float(ares.floquet_exponent), analytic_critical_friction=acrit,
+            exponent_error=err, verdict=classify(float(res.floquet_exponent), err, thr),
+            frequency_error_hz=mesh_err.get((d.n, d.m), (float("nan"),) * 2)[0],
+            split_error_percent=mesh_err.get((d.n, d.m), (float("nan"),) * 2)[1],
         ))
     timings["doublets"] = time.perf_counter() - t1
 

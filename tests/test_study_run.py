@@ -106,13 +106,13 @@ def test_dask_local_cluster_gives_identical_results(local_run, study_file, tmp_p
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         res = run_study(read_study(study_file), DaskExecutor(client=client), out=tmp_path)
     strip = lambda recs: [{k: v for k, v in r.items() if k != "seconds"} for r in recs]  # noqa: E731
-    assert strip(res.records) == strip(local_run.records)
+    assert json.dumps(strip(res.records)) == json.dumps(strip(local_run.records))  # NaN-aware, exact floats
     xr.testing.assert_identical(_load(res.files["netcdf"]), _load(local_run.files["netcdf"]))
 
 
 def test_dask_by_scheduler_address_on_the_cli(local_run, study_file, tmp_path, capsys):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, host="127.0.0.1",
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, host="127.0.0.1", protocol="tcp",
                                   dashboard_address=None) as cluster:
         code = main(["study", str(study_file), "--out", str(tmp_path), "--scheduler", cluster.scheduler_address,
                      "--json", "--quiet"])

@@ -225,7 +225,10 @@ def floquet_analysis(
     with np.errstate(divide="ignore", invalid="ignore"):
         r = m.steps / m2.steps
         x2 = _result(m2, system).floquet_exponent
-        est = np.abs(res.floquet_exponent - x2) / (r**m.order - 1.0)
+        # the multipliers of the piecewise product are second-order accurate even with
+        # left points (left- and midpoint products are similar matrices), so p = 2 there
+        p = 2 if m.method == "piecewise" else m.order
+        est = np.abs(res.floquet_exponent - x2) / (r**p - 1.0)
     if m.steps == m2.steps:
         est = np.full(np.shape(res.floquet_exponent), np.nan)
     return _result(m, system, est, res.log_multipliers)

@@ -1,0 +1,445 @@
+"""Bad-input corpus: every bad disc, conditions or study file and every bad CLI argument
+gives exit status 2, exactly one line on stderr naming the problem, nothing on stdout,
+no traceback and no file left behind, and fails before any meshing or FE solve.
+
+Each case is run through :func:`discsqueal.cli.main` in a fresh ``tmp_path`` (also
+the working directory, so default output folders would be caught there).  The
+meshing entry point is replaced by a tripwire, so a case that only fails after
+meshing shows up as a test failure, not as a slow pass.  The table of the input
+classes and the messages they produce is in ``docs/validation.md``; regenerate
+it with ``python tests/test_bad_inputs.py``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+
+from discsqueal.cli import main
+
+# --------------------------------------------------------------------- templates
+DISC = """\
+[disc]
+name = "corpus"
+inner_radius_mm = 30
+outer_radius_mm = 150
+thickness_mm = 28
+inner_edge = "clamped"
+outer_edge = "free"
+
+[material]
+youngs_modulus_Pa = 88.9e9
+density_kg_per_m3 = 7150
+poisson_ratio = 0.285
+
+[[bolt_pattern]]
+count = 5
+hole_radius_mm = 6
+pitch_radius_mm = 45
+offset_deg = 0
+"""
+
+COND = """\
+[contact]
+inner_radius_mm = 90
+outer_radius_mm = 150
+angle_deg = 40
+center_deg = 0
+stiffness_N_per_m3 = 0.35e11
+pre_stress_Pa = 8e5
+friction = 0.5
+
+[operation]
+speed_rad_s = 3
+
+[analysis]
+band_hz = [4000, 15000]
+readings = "derived"
+steps = 720
+method = "piecewise"
+critical_friction = true
+friction_max = 1.0
+n_mode = true
+"""
+
+STUDY = """\
+[study]
+name = "corpus study"
+disc = "disc.toml"
+conditions = "cond.toml"
+samples = 4
+seed = 1
+
+[[sweep]]
+parameter = "friction"
+values = [0.3, 0.5]
+
+[[tolerance]]
+kind = "hole_position"
+pattern = 0
+dr_mm = {distribution = "normal", sd = 0.05}
+
+[outputs]
+figures = ["histograms"]
+confidence = 0.95
+"""
+
+DIRECTORY = object()  #: marker: create a directory instead of a file
+
+
+def sub(text: str, old: str, new: str) -> str:
+    """``text`` with ``old`` replaced once (``old`` must occur, so the table cannot go stale)."""
+    assert old in text, old
+    return text.replace(old, new, 1)
+
+
+def drop(text: str, line: str) -> str:
+    return sub(text, line + "\n", "")
+
+
+@dataclass(frozen=True)
+class Case:
+    id: str
+    klass: str
+    argv: tuple[str, ...]
+    expect: str
+    files: dict = field(default_factory=dict)
+
+
+def disc_case(id: str, klass: str, text, expect: str) -> Case:
+    return Case(id, klass, ("modes", "{d}/disc.toml", "--json"), expect, {"disc.toml": text})
+
+
+def cond_case(id: str, klass: str, text, expect: str) -> Case:
+    return Case(id, klass, ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/out", "--quiet"), expect,
+                {"disc.toml": DISC, "cond.toml": text})
+
+
+def study_case(id: str, klass: str, text, expect: str, disc=DISC, check: bool = True) -> Case:
+    argv = ("study", "{d}/study.toml", "--workers", "0", "--quiet") + (("--check",) if check else ())
+    return Case(id, klass, argv, expect, {"study.toml": text, "disc.toml": disc, "cond.toml": COND})
+
+
+def cli_case(id: str, klass: str, argv: tuple[str, ...], expect: str, files: dict | None = None) -> Case:
+    return Case(id, klass, argv, expect, files or {})
+
+
+BINARY = bytes(range(256)) * 4  # not UTF-8
+GARBAGE = "\x00\x01\x02 not = toml [[[\n"
+
+CASES: list[Case] = [
+    # ---- disc files: structure
+    disc_case("disc-missing-disc-section", "missing section", sub(DISC, "[disc]", "[rotor]"), "rotor"),
+    disc_case("disc-missing-material", "missing section", DISC.split("[material]")[0], "[material]: missing section"),
+    disc_case("disc-missing-key", "missing key", drop(DISC, "outer_radius_mm = 150"), "[disc].outer_radius_mm: missing key"),
+    disc_case("disc-unknown-key", "unknown key", sub(DISC, "thickness_mm = 28", "thickness_mm = 28\ndiameter_mm = 300"),
+              "[disc].diameter_mm: unknown key"),
+    disc_case("disc-unit-missing", "wrong unit", sub(DISC, "outer_radius_mm = 150", "outer_radius = 150"),
+              "[disc].outer_radius: unknown key"),
+    disc_case("disc-unit-wrong", "wrong unit", sub(DISC, "outer_radius_mm = 150", "outer_radius_m = 0.15"),
+              "[disc].outer_radius_m: unknown key"),
+    disc_case("disc-string-number", "wrong type", sub(DISC, "outer_radius_mm = 150", 'outer_radius_mm = "150"'),
+              "[disc].outer_radius_mm: must be a number"),
+    disc_case("disc-bool-number", "wrong type", sub(DISC, "thickness_mm = 28", "thickness_mm = true"),
+              "[disc].thickness_mm: must be a number"),
+    disc_case("disc-nan", "not finite", sub(DISC, "youngs_modulus_Pa = 88.9e9", "youngs_modulus_Pa = nan"),
+              "[material].youngs_modulus_Pa: must be a finite number"),
+    disc_case("disc-bolt-as-table", "wrong type", sub(DISC, "[[bolt_pattern]]", "[bolt_pattern]"),
+              "[[bolt_pattern]]: must be an array of tables"),
+    disc_case("disc-edge-unknown", "unknown choice", sub(DISC, 'inner_edge = "clamped"', 'inner_edge = "welded"'),
+              "[disc].inner_edge: 'welded'"),
+    # ---- disc files: values
+    disc_case("disc-negative-thickness", "negative size", sub(DISC, "thickness_mm = 28", "thickness_mm = -28"),
+              "disc.thickness = -0.028 m"),
+    disc_case("disc-inner-above-outer", "inconsistent sizes", sub(DISC, "inner_radius_mm = 30", "inner_radius_mm = 200"),
+              "disc.inner_radius"),
+    disc_case("disc-too-thick", "inconsistent sizes", sub(DISC, "thickness_mm = 28", "thickness_mm = 130"),
+              "disc.thickness"),
+    disc_case("disc-poisson", "out of range", sub(DISC, "poisson_ratio = 0.285", "poisson_ratio = 0.5"),
+              "material.poisson_ratio"),
+    disc_case("disc-density-negative", "negative size", sub(DISC, "density_kg_per_m3 = 7150", "density_kg_per_m3 = -7150"),
+              "material.density"),
+    disc_case("bolt-count-zero", "out of range", sub(DISC, "count = 5", "count = 0"), "bolt_pattern.count"),
+    disc_case("bolt-count-float", "wrong type", sub(DISC, "count = 5", "count = 2.5"),
+              "[[bolt_pattern]][0].count: must be an integer"),
+    disc_case("bolt-hole-negative", "negative size", sub(DISC, "hole_radius_mm = 6", "hole_radius_mm = -6"),
+              "bolt_pattern.hole_radius"),
+    disc_case("bolt-holes-overlap", "overlapping holes", sub(DISC, "count = 5", "count = 30"), "overlaps"),
+    disc_case("bolt-hole-cuts-outer-edge", "hole cuts an edge",
+              sub(sub(DISC, "pitch_radius_mm = 45", "pitch_radius_mm = 145"), "count = 5", "count = 8"),
+              "cuts the outer edge"),
+    disc_case("bolt-hole-cuts-hub", "hole cuts an edge", sub(DISC, "pitch_radius_mm = 45", "pitch_radius_mm = 33"),
+              "cuts the clamped hub"),
+    disc_case("bolt-hole-inside-hub", "hole cuts an edge", sub(DISC, "pitch_radius_mm = 45", "pitch_radius_mm = 15"),
+              "lies inside the clamped hub"),
+    disc_case("bolt-deviations-count", "wrong length",
+              DISC + "position_deviations_mm_deg = [[0.1, 0.0], [0.0, 0.1]]\n", "bolt_pattern.position_deviations"),
+    disc_case("bolt-deviations-not-pairs", "wrong type",
+              DISC + "position_deviations_mm_deg = [0.1, 0.0, 0.0, 0.1, 0.2]\n",
+              "position_deviations_mm_deg[0]: must be a pair"),
+    disc_case("bolt-radius-deviation-negative", "negative size",
+              DISC + "radius_deviations_mm = [0, 0, -7, 0, 0]\n", "bolt_pattern.radius_deviations[2]"),
+    disc_case("hole-both-positions", "conflicting keys",
+              DISC + "\n[[hole]]\nx_mm = 100\ny_mm = 0\nr_mm = 100\ntheta_deg = 0\nradius_mm = 5\n", "not both"),
+    disc_case("hole-missing-radius", "missing key", DISC + "\n[[hole]]\nx_mm = 100\ny_mm = 0\n",
+              "[[hole]][0].radius_mm: missing key"),
+    disc_case("hole-missing-position", "missing key", DISC + "\n[[hole]]\nradius_mm = 5\n", "[[hole]][0].x_mm: missing key"),
+    disc_case("holes-overlap", "overlapping holes",
+              DISC + "\n[[hole]]\nx_mm = 100\ny_mm = 0\nradius_mm = 5\n\n[[hole]]\nx_mm = 106\ny_mm = 0\nradius_mm = 5\n",
+              "holes[0]"),
+    disc_case("hole-overlaps-bolt", "overlapping holes", DISC + "\n[[hole]]\nx_mm = 52\ny_mm = 0\nradius_mm = 4\n",
+              "bolt_patterns[0] hole 0"),
+    disc_case("point-mass-in-hole", "point mass in a hole", DISC + "\n[[point_mass]]\nr_mm = 45\ntheta_deg = 0\nmass_g = 20\n",
+              "point_masses[0]"),
+    disc_case("point-mass-off-disc", "point mass off the disc", DISC + "\n[[point_mass]]\nr_mm = 200\ntheta_deg = 0\nmass_g = 20\n",
+              "off the disc material"),
+    disc_case("point-mass-negative", "negative size", DISC + "\n[[point_mass]]\nr_mm = 100\ntheta_deg = 0\nmass_g = -20\n",
+              "point_mass.mass"),
+    disc_case("harmonic-amplitude-large", "thickness variation too large",
+              DISC + "\n[[thickness_harmonic]]\norder = 2\nrelative_amplitude = 0.6\n", "thickness_harmonic.amplitude"),
+    disc_case("harmonics-sum-large", "thickness variation too large",
+              DISC + "\n[[thickness_harmonic]]\norder = 2\nrelative_amplitude = 0.3\n"
+              "\n[[thickness_harmonic]]\norder = 3\nrelative_amplitude = -0.25\n", "thickness_harmonics"),
+    disc_case("harmonic-order-zero", "out of range", DISC + "\n[[thickness_harmonic]]\norder = 0\nrelative_amplitude = 0.01\n",
+              "thickness_harmonic.order"),
+    disc_case("mesh-boundary-above-size", "inconsistent sizes", DISC + "\n[mesh]\nsize_mm = 10\nboundary_size_mm = 20\n",
+              "mesh.boundary_size"),
+    disc_case("mesh-size-zero", "negative size", DISC + "\n[mesh]\nsize_mm = 0\n", "mesh.size"),
+    disc_case("mesh-order", "out of range", DISC + "\n[mesh]\norder = 3\n", "mesh.order"),
+    disc_case("mesh-unknown-key", "unknown key", DISC + "\n[mesh]\nelement_size_mm = 10\n", "[mesh].element_size_mm"),
+    # ---- disc files: the file itself
+    disc_case("disc-malformed-toml", "malformed TOML", sub(DISC, "thickness_mm = 28", "thickness_mm = = 28"), "malformed TOML"),
+    disc_case("disc-empty-file", "empty file", "", "[disc]: missing section"),
+    disc_case("disc-binary", "binary file", BINARY, "cannot read disc file"),
+    disc_case("disc-garbage-text", "malformed TOML", GARBAGE, "malformed TOML"),
+    disc_case("disc-directory", "directory", DIRECTORY, "cannot read disc file"),
+    cli_case("disc-nonexistent", "nonexistent file", ("modes", "{d}/nope.toml", "--json"), "nope.toml"),
+    # ---- conditions files ([contact], [operation], [analysis])
+    cond_case("cond-missing-contact", "missing section", "[operation]" + COND.split("[operation]")[1],
+              "[contact]: missing section"),
+    cond_case("cond-missing-operation", "missing section", sub(COND, "[operation]\nspeed_rad_s = 3\n", ""),
+              "[operation]: missing section"),
+    cond_case("cond-missing-friction", "missing key", drop(COND, "friction = 0.5"), "[contact].friction: missing key"),
+    cond_case("cond-unknown-contact-key", "unknown key", sub(COND, "friction = 0.5", "friction = 0.5\nmu = 0.5"),
+              "[contact].mu: unknown key"),
+    cond_case("cond-unknown-analysis-key", "unknown key", sub(COND, "steps = 720", "stepz = 720"),
+              "[analysis].stepz: unknown key"),
+    cond_case("cond-unit-missing", "wrong unit", sub(COND, "angle_deg = 40", "angle = 40"), "[contact].angle: unknown key"),
+    cond_case("cond-friction-negative", "out of range", sub(COND, "friction = 0.5", "friction = -0.1"), "contact.friction"),
+    cond_case("cond-friction-string", "wrong type", sub(COND, "friction = 0.5", 'friction = "high"'),
+              "[contact].friction: must be a number"),
+    cond_case("cond-angle-zero", "out of range", sub(COND, "angle_deg = 40", "angle_deg = 0"), "[contact].angle_deg"),
+    cond_case("cond-angle-400", "out of range", sub(COND, "angle_deg = 40", "angle_deg = 400"), "[contact].angle_deg"),
+    cond_case("cond-center-720", "out of range", sub(COND, "center_deg = 0", "center_deg = 720"), "contact.center"),
+    cond_case("cond-contact-outside-disc", "contact off the disc", sub(COND, "outer_radius_mm = 150", "outer_radius_mm = 200"),
+              "contact.outer_radius"),
+    cond_case("cond-contact-on-hub", "contact off the disc", sub(COND, "inner_radius_mm = 90", "inner_radius_mm = 10"),
+              "contact.inner_radius"),
+    cond_case("cond-contact-inverted", "inconsistent sizes", sub(COND, "inner_radius_mm = 90", "inner_radius_mm = 160"),
+              "contact.inner_radius"),
+    cond_case("cond-stiffness-negative", "negative size", sub(COND, "stiffness_N_per_m3 = 0.35e11", "stiffness_N_per_m3 = -1e9"),
+              "contact.stiffness"),
+    cond_case("cond-speed-zero", "out of range", sub(COND, "speed_rad_s = 3", "speed_rad_s = 0"), "operation.speed"),
+    cond_case("cond-steps-zero", "too few time steps", sub(COND, "steps = 720", "steps = 0"), "steps"),
+    cond_case("cond-steps-float", "wrong type", sub(COND, "steps = 720", "steps = 7.5"), "[analysis].steps: must be an integer"),
+    cond_case("cond-readings-unknown", "unknown choice", sub(COND, 'readings = "derived"', 'readings = "exact"'),
+              "[analysis].readings"),
+    cond_case("cond-method-unknown", "unknown choice", sub(COND, 'method = "piecewise"', 'method = "rk45"'), "method"),
+    cond_case("cond-element-unknown", "unknown choice", COND + 'element = "quad"\n', "[analysis].element"),
+    cond_case("cond-band-inverted", "out of range", sub(COND, "band_hz = [4000, 15000]", "band_hz = [15000, 4000]"),
+              "[analysis].band_hz"),
+    cond_case("cond-band-one-value", "wrong length", sub(COND, "band_hz = [4000, 15000]", "band_hz = [4000]"),
+              "[analysis].band_hz"),
+    cond_case("cond-friction-max-zero", "out of range", sub(COND, "friction_max = 1.0", "friction_max = 0"),
+              "[analysis].friction_max"),
+    cond_case("cond-flag-string", "wrong type", sub(COND, "n_mode = true", 'n_mode = "yes"'), "[analysis].n_mode: must be true or false"),
+    cond_case("cond-malformed-toml", "malformed TOML", sub(COND, "friction = 0.5", "friction = 0.5.1"), "malformed TOML"),
+    cond_case("cond-empty-file", "empty file", "", "[contact]: missing section"),
+    cond_case("cond-binary", "binary file", BINARY, "cond.toml"),
+    cond_case("cond-directory", "directory", DIRECTORY, "cond.toml"),
+    cli_case("cond-nonexistent", "nonexistent file",
+             ("analyse", "{d}/disc.toml", "{d}/nope.toml", "--out", "{d}/out"), "nope.toml", {"disc.toml": DISC}),
+    cli_case("cond-none-given", "missing section", ("analyse", "{d}/disc.toml", "--out", "{d}/out"), "[contact]",
+             {"disc.toml": DISC}),
+    cli_case("cond-in-disc-file-bad", "out of range", ("analyse", "{d}/disc.toml", "--out", "{d}/out"), "contact.friction",
+             {"disc.toml": DISC + "\n" + sub(COND, "friction = 0.5", "friction = 11")}),
+    cli_case("analyse-bad-disc", "hole cuts an edge", ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/out"),
+             "cuts the outer edge", {"disc.toml": sub(DISC, "pitch_radius_mm = 45", "pitch_radius_mm = 146"), "cond.toml": COND}),
+    # ---- CLI arguments
+    cli_case("cli-no-command", "usage", (), "required"),
+    cli_case("cli-unknown-command", "usage", ("squeal",), "invalid choice"),
+    cli_case("cli-unknown-option", "usage", ("reproduce", "--bogus"), "--bogus"),
+    cli_case("stability-missing-n", "usage", ("stability", "--json"), "--n"),
+    cli_case("stability-n-not-int", "wrong type", ("stability", "--n", "four"), "--n"),
+    cli_case("stability-n-negative", "out of range", ("stability", "--n", "-1", "--json"), "n"),
+    cli_case("stability-mu-negative", "out of range", ("stability", "--n", "4", "--mu", "-0.5", "--json"), "contact.friction"),
+    cli_case("stability-mu-string", "wrong type", ("stability", "--n", "4", "--mu", "high"), "--mu"),
+    cli_case("stability-split-range", "out of range", ("stability", "--n", "4", "--split", "150", "--json"), "--split"),
+    cli_case("stability-steps-zero", "too few time steps", ("stability", "--n", "4", "--steps", "0", "--json"), "steps"),
+    cli_case("stability-method", "unknown choice", ("stability", "--n", "4", "--method", "rk45", "--json"), "method"),
+    cli_case("stability-sample", "unknown choice", ("stability", "--n", "4", "--sample", "right", "--json"), "sample"),
+    cli_case("stability-readings", "unknown choice", ("stability", "--n", "4", "--readings", "exact", "--json"), "readings"),
+    cli_case("stability-preset", "unknown choice", ("stability", "--n", "4", "--preset", "my-disc", "--json"), "preset"),
+    cli_case("stability-angle-zero", "out of range", ("stability", "--n", "4", "--angle-deg", "0", "--json"), "--angle-deg"),
+    cli_case("stability-angle-400", "out of range", ("stability", "--n", "4", "--angle-deg", "400", "--json"), "--angle-deg"),
+    cli_case("stability-contact-outside", "contact off the disc",
+             ("stability", "--n", "4", "--contact-outer-mm", "200", "--json"), "contact.outer_radius"),
+    cli_case("stability-speed-zero", "out of range", ("stability", "--n", "4", "--speed", "0", "--json"), "operation.speed"),
+    cli_case("stability-kc-negative", "negative size", ("stability", "--n", "4", "--kc", "-1", "--json"), "contact.stiffness"),
+    cli_case("map-axis-unknown", "unknown choice", ("map", "--n", "4", "--x", "speed:0:1:5", "--out", "{d}/out"), "--x"),
+    cli_case("map-axis-format", "malformed argument", ("map", "--n", "4", "--x", "split:0:1", "--out", "{d}/out"), "--x"),
+    cli_case("map-axis-number", "wrong type", ("map", "--n", "4", "--y", "friction:a:1:5", "--out", "{d}/out"), "--y"),
+    cli_case("map-axis-count", "out of range", ("map", "--n", "4", "--x", "split:0:1:0", "--out", "{d}/out"), "--x count"),
+    cli_case("map-friction-negative", "out of range",
+             ("map", "--n", "4", "--x", "split:0:1:3", "--y", "friction:-1:1:3", "--out", "{d}/out"), "friction"),
+    cli_case("map-steps-zero", "too few time steps", ("map", "--n", "4", "--steps", "0", "--out", "{d}/out"), "steps"),
+    cli_case("modes-n-max-negative", "out of range", ("modes", "--n-max", "-1", "--json"), "n"),
+    cli_case("modes-element", "unknown choice", ("modes", "{d}/disc.toml", "--element", "quad", "--json"), "--element",
+             {"disc.toml": DISC}),
+    cli_case("modes-band-inverted", "out of range", ("modes", "{d}/disc.toml", "--band-hz", "5000", "100", "--json"),
+             "--band-hz", {"disc.toml": DISC}),
+    cli_case("analyse-no-disc", "usage", ("analyse",), "disc"),
+]
+
+_STUDY_CASES: list[Case] = [
+    study_case("study-missing-section", "missing section", sub(STUDY, "[study]", "[experiment]"), "experiment"),
+    study_case("study-missing-seed", "missing key", drop(STUDY, "seed = 1"), "[study].seed: missing key"),
+    study_case("study-unknown-key", "unknown key", sub(STUDY, "seed = 1", "seed = 1\nworkers = 4"), "[study].workers"),
+    study_case("study-samples-zero", "out of range", sub(STUDY, "samples = 4", "samples = 0"), "[study].samples"),
+    study_case("study-seed-string", "wrong type", sub(STUDY, "seed = 1", 'seed = "one"'), "[study].seed: must be an integer"),
+    study_case("study-disc-missing", "nonexistent file", sub(STUDY, 'disc = "disc.toml"', 'disc = "nope.toml"'), "nope.toml"),
+    study_case("study-disc-invalid", "hole cuts an edge", STUDY, "cuts the outer edge",
+               disc=sub(DISC, "pitch_radius_mm = 45", "pitch_radius_mm = 146")),
+    study_case("study-sweep-parameter", "unknown choice", sub(STUDY, 'parameter = "friction"', 'parameter = "temperature"'),
+               "[[sweep]][0].parameter"),
+    study_case("study-sweep-invalid-value", "out of range", sub(STUDY, "values = [0.3, 0.5]", "values = [0.3, -0.5]"),
+               "[[sweep]][0].values"),
+    study_case("study-sweep-empty", "wrong length", sub(STUDY, "values = [0.3, 0.5]", "values = []"), "[[sweep]][0].values"),
+    study_case("study-tolerance-kind", "unknown choice", sub(STUDY, 'kind = "hole_position"', 'kind = "hole_shape"'),
+               "[[tolerance]][0].kind"),
+    study_case("study-tolerance-sd-negative", "negative size", sub(STUDY, "sd = 0.05", "sd = -0.05"), "sd"),
+    study_case("study-tolerance-distribution", "unknown choice", sub(STUDY, '"normal"', '"lognormal"'), "distribution"),
+    study_case("study-tolerance-pattern", "out of range", sub(STUDY, "pattern = 0", "pattern = 3"), "[[tolerance]][0].pattern"),
+    study_case("study-outputs-figure", "unknown choice", sub(STUDY, '["histograms"]', '["pie"]'), "[outputs].figures"),
+    study_case("study-outputs-confidence", "out of range", sub(STUDY, "confidence = 0.95", "confidence = 1.5"),
+               "[outputs].confidence"),
+    study_case("study-malformed-toml", "malformed TOML", STUDY + "[[sweep]\n", "malformed TOML"),
+    study_case("study-empty-file", "empty file", "", "[study]: missing section"),
+    study_case("study-binary", "binary file", BINARY, "study.toml"),
+    study_case("study-run-bad-samples", "out of range", sub(STUDY, "samples = 4", "samples = -1"), "[study].samples",
+               check=False),
+    cli_case("study-nonexistent", "nonexistent file", ("study", "{d}/nope.toml", "--check"), "nope.toml"),
+]
+
+try:  # the study file format belongs to the study subpackage; test it when it is there
+    import discsqueal.study.studyfile  # noqa: F401
+
+    CASES += _STUDY_CASES
+except ImportError:  # pragma: no cover
+    pass
+
+
+class MeshingReached(Exception):
+    """Raised by the tripwire: a bad input got as far as meshing."""
+
+
+@pytest.fixture
+def no_meshing(monkeypatch):
+    import discsqueal.meshes.gmsh_mesh as gm
+
+    def tripwire(*args, **kwargs):
+        raise MeshingReached("validation came too late: this input reached meshing")
+
+    monkeypatch.setattr(gm, "mesh_disc", tripwire)
+
+
+def _write_files(d: Path, files: dict) -> None:
+    for name, content in files.items():
+        p = d / name
+        if content is DIRECTORY:
+            p.mkdir()
+        elif isinstance(content, bytes):
+            p.write_bytes(content)
+        else:
+            p.write_text(content, encoding="utf-8")
+
+
+def _tree(d: Path) -> set[str]:
+    return {str(p.relative_to(d)) for p in d.rglob("*")}
+
+
+def run_case(case: Case, d: Path) -> tuple[int, str, str]:
+    """Write the case's files into ``d`` and run ``main(argv)``; returns (code, stdout, stderr)."""
+    _write_files(d, case.files)
+    argv = [a.replace("{d}", str(d)) for a in case.argv]
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(argv)
+    return code, out.getvalue(), err.getvalue()
+
+
+def test_corpus_is_large_enough():
+    assert len(CASES) >= 45
+    assert len({c.id for c in CASES}) == len(CASES)
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
+def test_bad_input(case: Case, tmp_path, monkeypatch, no_meshing):
+    monkeypatch.chdir(tmp_path)  # default output folders would land here
+    _write_files(tmp_path, case.files)
+    before = _tree(tmp_path)
+    try:
+        code, out, err = run_case(Case(case.id, case.klass, case.argv, case.expect), tmp_path)
+    except MeshingReached as e:
+        pytest.fail(f"{case.id}: {e}")
+    assert "Traceback" not in out + err
+    assert code == 2, (code, err)
+    assert out == "", out
+    lines = err.splitlines()
+    assert len(lines) == 1 and err.endswith("\n"), err
+    assert case.expect in lines[0], lines[0]
+    assert "error" in lines[0]
+    # nothing written: no output folder, no temporary dot-file, no stray file anywhere under tmp_path
+    assert _tree(tmp_path) == before, _tree(tmp_path) - before
+
+
+def test_garbage_mesh_file(tmp_path):
+    """meshes.io.load_mesh on garbage bytes with a .msh suffix: one-line FileFormatError naming the file."""
+    from discsqueal.errors import FileFormatError
+    from discsqueal.meshes.io import load_mesh
+
+    for name, content in (("garbage.msh", BINARY), ("text.msh", b"$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\nbroken\n"),
+                          ("empty.msh", b""), ("garbage.vtu", b"<VTKFile> not really")):
+        p = tmp_path / name
+        p.write_bytes(content)
+        with pytest.raises(FileFormatError) as exc:
+            load_mesh(p)
+        msg = str(exc.value)
+        assert name in msg and "\n" not in msg, msg
+    with pytest.raises(FileFormatError, match="no such mesh file"):
+        load_mesh(tmp_path / "missing.msh")
+    with pytest.raises(FileFormatError):
+        load_mesh(tmp_path)  # a directory
+
+
+def table_rows() -> list[tuple[str, str, str]]:
+    """(class, case id, the one stderr line) of every case, for docs/validation.md."""
+    import tempfile
+
+    rows = []
+    for case in CASES:
+        with tempfile.TemporaryDirectory() as t:
+            code, out, err = run_case(case, Path(t))
+            rows.append((case.klass, case.id, err.strip().replace(t, "DIR")))
+    return rows
+
+
+if __name__ == "__main__":  # regenerate the table in docs/validation.md
+    for klass, cid, line in sorted(table_rows()):
+        print(f"| {klass} | `{cid}` | `{line}` |")
+    sys.exit(0)
