@@ -325,6 +325,7 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--element", default="argyris", help="FE element: argyris (default) or morley")
     m.add_argument("--vtu", help="FE: write the modes to this VTU file for ParaView")
     m.add_argument("--figure", help="FE: write a figure of the split doublets to this PNG file")
+    m.add_argument("--no-mesh-error", action="store_true", help="FE: skip the mesh-error estimate (one coarser solve)")
     m.add_argument("--json", action="store_true", help="print one JSON object")
     m.add_argument("--quiet", action="store_true", help="no progress output")
     m.set_defaults(func=cmd_modes)

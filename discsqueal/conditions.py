@@ -80,6 +80,9 @@ def parse_conditions(doc: dict[str, Any], source: str = "<string>") -> Condition
     angle = rd.num(c, "[contact]", "angle_deg")
     if not 0 < angle < 360:
         raise rd.fail("[contact].angle_deg", f"must be in (0, 360) deg, got {angle:g}")
+    center = rd.num(c, "[contact]", "center_deg", default=0.0)
+    if not -360 <= center <= 360:
+        raise rd.fail("[contact].center_deg", f"must be in [-360, 360] deg, got {center:g}")
     try:
         contact = Contact(
             inner_radius=rd.num(c, "[contact]", "inner_radius_mm", _mm),
@@ -123,6 +126,8 @@ def parse_conditions(doc: dict[str, Any], source: str = "<string>") -> Condition
         floq = FloquetSettings(steps=rd.int(a, "[analysis]", "steps", default=720),
                                method=rd.str(a, "[analysis]", "method", default="piecewise"))
     except DiscsquealError as exc:
+        if isinstance(exc, FileFormatError):
+            raise
         raise _wrap(rd, "[analysis]", exc) from None
     analysis = AnalysisSettings(
         band_hz=(lo, hi),
@@ -143,6 +148,8 @@ def read_conditions(path: str | PathLike[str]) -> Conditions:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise FileFormatError(f"{p}: cannot read file ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise FileFormatError(f"{p}: cannot read file (not UTF-8 text: {exc.reason} at byte {exc.start})") from None
     return parse_conditions(_decode(text, str(p)), str(p))
 
 

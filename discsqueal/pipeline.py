@@ -134,29 +134,13 @@ def classify(exponent: float, error: float, threshold: float) -> str:
 
 
 def _mesh_errors(geometry: Any, mesh_settings: Any, fe: "FEStage", band_hz, element: str) -> dict[tuple[int, int], tuple[float, float]]:
-    """Mesh-error estimates per doublet from one solve with boundary edges twice as long.
-
-    The FE error is set by the boundary edge length and converges at rate ~2
-    (docs/fe.md), so the error of the fine solve is about
-    ``|x_h - x_2h| / (2^2 - 1)``.
-    """
+    """(frequency error of the lower mode in Hz, split error in %) per doublet, from one coarser solve."""
+    from .fem.accuracy import mesh_errors
     from .meshes.gmsh_mesh import MeshSettings
 
-    ms = mesh_settings or MeshSettings()
-    coarse = ms.with_(
-        boundary_size=min(2 * ms.boundary_size, ms.size),
-        inner_boundary_size=None if ms.inner_boundary_size is None else min(2 * ms.inner_boundary_size, ms.size),
-        outer_boundary_size=None if ms.outer_boundary_size is None else min(2 * ms.outer_boundary_size, ms.size),
-        hole_boundary_size=None if ms.hole_boundary_size is None else min(2 * ms.hole_boundary_size, ms.size),
-    )
-    fc = fe_stage(geometry, mesh_settings=coarse, band_hz=band_hz, element=element)
-    out = {}
-    for d in fe.table.doublets:
-        dc = fc.table.doublet(d.n, d.m)
-        if dc is None:
-            continue
-        out[(d.n, d.m)] = (abs(d.f_low_hz - dc.f_low_hz) / 3.0, abs(d.split_percent - dc.split_percent) / 3.0)
-    return out
+    lo, hi = band_hz
+    me = mesh_errors(geometry, mesh_settings or MeshSettings(), fe.table, band_hz=(max(0.0, lo * 0.97), hi * 1.03), element=element)
+    return {(d.n, d.m): (float(me.frequency_hz[d.low]), float(me.split_percent[(d.n, d.m)])) for d in fe.table.doublets}
 
 
 def _max_order(n: int) -> int:

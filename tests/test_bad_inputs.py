@@ -135,6 +135,7 @@ GARBAGE = "\x00\x01\x02 not = toml [[[\n"
 CASES: list[Case] = [
     # ---- disc files: structure
     disc_case("disc-missing-disc-section", "missing section", sub(DISC, "[disc]", "[rotor]"), "rotor"),
+    disc_case("disc-only-material", "missing section", "[material]" + DISC.split("[material]")[1], "[disc]: missing section"),
     disc_case("disc-missing-material", "missing section", DISC.split("[material]")[0], "[material]: missing section"),
     disc_case("disc-missing-key", "missing key", drop(DISC, "outer_radius_mm = 150"), "[disc].outer_radius_mm: missing key"),
     disc_case("disc-unknown-key", "unknown key", sub(DISC, "thickness_mm = 28", "thickness_mm = 28\ndiameter_mm = 300"),
@@ -166,7 +167,7 @@ CASES: list[Case] = [
               "material.density"),
     disc_case("bolt-count-zero", "out of range", sub(DISC, "count = 5", "count = 0"), "bolt_pattern.count"),
     disc_case("bolt-count-float", "wrong type", sub(DISC, "count = 5", "count = 2.5"),
-              "[[bolt_pattern]][0].count: must be an integer"),
+              "[[bolt_pattern]][0].count: must be an integer, got a float 2.5"),
     disc_case("bolt-hole-negative", "negative size", sub(DISC, "hole_radius_mm = 6", "hole_radius_mm = -6"),
               "bolt_pattern.hole_radius"),
     disc_case("bolt-holes-overlap", "overlapping holes", sub(DISC, "count = 5", "count = 30"), "overlaps"),
@@ -235,7 +236,7 @@ CASES: list[Case] = [
               "[contact].friction: must be a number"),
     cond_case("cond-angle-zero", "out of range", sub(COND, "angle_deg = 40", "angle_deg = 0"), "[contact].angle_deg"),
     cond_case("cond-angle-400", "out of range", sub(COND, "angle_deg = 40", "angle_deg = 400"), "[contact].angle_deg"),
-    cond_case("cond-center-720", "out of range", sub(COND, "center_deg = 0", "center_deg = 720"), "contact.center"),
+    cond_case("cond-center-720", "out of range", sub(COND, "center_deg = 0", "center_deg = 720"), "[contact].center_deg: must be in [-360, 360] deg"),
     cond_case("cond-contact-outside-disc", "contact off the disc", sub(COND, "outer_radius_mm = 150", "outer_radius_mm = 200"),
               "contact.outer_radius"),
     cond_case("cond-contact-on-hub", "contact off the disc", sub(COND, "inner_radius_mm = 90", "inner_radius_mm = 10"),
@@ -404,6 +405,8 @@ def test_bad_input(case: Case, tmp_path, monkeypatch, no_meshing):
     assert len(lines) == 1 and err.endswith("\n"), err
     assert case.expect in lines[0], lines[0]
     assert "error" in lines[0]
+    for name in case.files:  # the file is named once, not in a repeated "file: [section]: file: ..." prefix
+        assert lines[0].count(f"{name}: ") <= 1, lines[0]
     # nothing written: no output folder, no temporary dot-file, no stray file anywhere under tmp_path
     assert _tree(tmp_path) == before, _tree(tmp_path) - before
 

@@ -66,16 +66,19 @@ def format_table(report: dict[str, Any]) -> str:
     """Readable text of :func:`modes_report`."""
     lines = [f"FE modes of {report.get('disc') or report.get('file')} ({report['element']}, {report['dofs']} DOFs, "
              f"band {report['band_hz'][0]:.0f}-{report['band_hz'][1]:.0f} Hz)",
-             f"{'mode':>4} {'n':>3} {'m':>3} {'frequency [Hz]':>15} {'purity':>7} {'MAC':>7}"]
+             f"{'mode':>4} {'n':>3} {'m':>3} {'frequency [Hz]':>15} {'+- mesh error':>13} {'purity':>7} {'MAC':>7}"]
     for md in report["modes"]:
-        lines.append(f"{md['index']:>4} {md['n']:>3} {md['m']:>3} {md['frequency_hz']:>15.2f} "
+        fe_err = md.get("frequency_error_hz", float("nan"))
+        lines.append(f"{md['index']:>4} {md['n']:>3} {md['m']:>3} {md['frequency_hz']:>15.2f} {fe_err:>13.2g} "
                      f"{md['purity']:>7.3f} {md['mac']:>7.4f}")
     lines.append("")
-    lines.append(f"{'n':>3} {'m':>3} {'f_low [Hz]':>12} {'f_high [Hz]':>12} {'split [%]':>11} {'psi [deg]':>10}")
+    lines.append(f"{'n':>3} {'m':>3} {'f_low [Hz]':>12} {'f_high [Hz]':>12} {'split [%]':>11} {'+- mesh error':>13} {'psi [deg]':>10}")
     for d in report["doublets"]:
         psi = "-" if not math.isfinite(d["orientation_deg"]) else f"{d['orientation_deg']:.2f}"
         lines.append(f"{d['n']:>3} {d['m']:>3} {d['f_low_hz']:>12.2f} {d['f_high_hz']:>12.2f} "
-                     f"{d['split_percent']:>11.3e} {psi:>10}")
+                     f"{d['split_percent']:>11.3e} {d.get('split_error_percent', float('nan')):>13.1e} {psi:>10}")
+    if any("frequency_error_hz" in md for md in report["modes"]):
+        lines.append("mesh error: |x_h - x_2h| / 3 from one solve with boundary edges twice as long (rate 2)")
     return "\n".join(lines)
 
 
@@ -129,6 +132,13 @@ def fe_modes_command(args: Any) -> int:
         say(f"{dm.n_elements} triangles, {dm.sectors}-fold mesh symmetry; solving {band[0]:.0f}-{band[1]:.0f} Hz")
     fm = solve_modes(dm, element=element, band_hz=band, progress=stage)
     table = identify_modes(fm, m_max=max(3, m_max + 1))
+    errors = None
+    if not getattr(args, "no_mesh_error", False):
+        from .accuracy import mesh_errors
+
+        if say:
+            say("mesh-error estimate: one solve with boundary edges twice as long")
+        errors = mesh_errors(geometry, settings, table, band_hz=band, element=element)
     files: dict[str, str] = {}
     if args.vtu:
         from .export import write_modes
@@ -140,6 +150,11 @@ def fe_modes_command(args: Any) -> int:
                           dofs=fm.ndofs, n_free=fm.n_free, nodes=dm.n_nodes, elements=dm.n_elements,
                           mesh_sectors=dm.sectors, band_hz=list(band),
                           elapsed_s=time.perf_counter() - t0)
+    if errors is not None:
+        for md in report["modes"]:
+            md["frequency_error_hz"] = float(errors.frequency_hz[md["index"]])
+        for d in report["doublets"]:
+            d["split_error_percent"] = errors.split_percent.get((d["n"], d["m"]), float("nan"))
     report["files"] = files
     if args.json:
         print(dumps_json(report))

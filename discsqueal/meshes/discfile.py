@@ -20,7 +20,7 @@ Sections::
                                 outer_boundary_size_mm, hole_boundary_size_mm, grading,
                                 sector_symmetric, axisymmetric_sectors, order   (all optional)
 
-``[contact]`` and ``[operation]`` belong to the analysis; this module keeps them
+``[contact]``, ``[operation]`` and ``[analysis]`` belong to the analysis; this module keeps them
 as raw tables (:attr:`DiscFile.extra`) without checking them.  Any other
 section or key, a missing key, a wrong type or malformed TOML raises
 :class:`~discsqueal.errors.FileFormatError` naming the file and the key.
@@ -48,7 +48,7 @@ from .geometry import BoltHolePattern, DiscGeometry, Hole, PointMass, ThicknessH
 from .gmsh_mesh import MeshSettings
 
 #: Sections owned by the analysis layer: accepted and passed through unchecked.
-PASSTHROUGH_SECTIONS = ("contact", "operation")
+PASSTHROUGH_SECTIONS = ("contact", "operation", "analysis")
 
 _SECTIONS = ("disc", "material", "bolt_pattern", "hole", "point_mass", "thickness_harmonic", "mesh")
 _ARRAY_SECTIONS = ("bolt_pattern", "hole", "point_mass", "thickness_harmonic")
@@ -87,7 +87,7 @@ class DiscFile:
         :class:`~discsqueal.meshes.gmsh_mesh.MeshSettings` from ``[mesh]``, or
         ``None`` if the file has no ``[mesh]`` section.
     extra
-        Raw ``[contact]`` / ``[operation]`` tables (unchecked), by section name.
+        Raw ``[contact]`` / ``[operation]`` / ``[analysis]`` tables (unchecked), by section name.
     source
         File name (or ``"<string>"``) for messages.
     """
@@ -136,7 +136,7 @@ class _Reader:
             return default
         v = t[key]
         if isinstance(v, bool) or not isinstance(v, (int, Decimal)):
-            raise self.fail(f"{where}.{key}", f"must be a number, got {_type(v)} {v!r}")
+            raise self.fail(f"{where}.{key}", f"must be a number, got {_type(v)} {_show(v)}")
         return _finite_or_fail(self, f"{where}.{key}", conv(v))
 
     def int(self, t: dict[str, Any], where: str, key: str, default: Any = ...) -> Any:
@@ -146,7 +146,7 @@ class _Reader:
             return default
         v = t[key]
         if isinstance(v, bool) or not isinstance(v, int):
-            raise self.fail(f"{where}.{key}", f"must be an integer, got {_type(v)} {v!r}")
+            raise self.fail(f"{where}.{key}", f"must be an integer, got {_type(v)} {_show(v)}")
         return v
 
     def str(self, t: dict[str, Any], where: str, key: str, default: Any = ...) -> Any:
@@ -156,7 +156,7 @@ class _Reader:
             return default
         v = t[key]
         if not isinstance(v, str):
-            raise self.fail(f"{where}.{key}", f"must be a string, got {_type(v)} {v!r}")
+            raise self.fail(f"{where}.{key}", f"must be a string, got {_type(v)} {_show(v)}")
         return v
 
     def bool(self, t: dict[str, Any], where: str, key: str, default: Any = ...) -> Any:
@@ -166,7 +166,7 @@ class _Reader:
             return default
         v = t[key]
         if not isinstance(v, bool):
-            raise self.fail(f"{where}.{key}", f"must be true or false, got {_type(v)} {v!r}")
+            raise self.fail(f"{where}.{key}", f"must be true or false, got {_type(v)} {_show(v)}")
         return v
 
     def nums(self, t: dict[str, Any], where: str, key: str, conv: Callable[[float], float]) -> tuple[float, ...]:

@@ -1,0 +1,112 @@
+"""N-mode critical friction and the truncation study (discsqueal.floquet.nmode)."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from discsqueal import seo_kang_2025
+from discsqueal.errors import ParameterError
+from discsqueal.floquet import floquet_analysis
+from discsqueal.floquet.maps import critical_boundary
+from discsqueal.floquet.nmode import (TruncationStudy, candidate_orders, combine, critical_friction_n_mode,
+                                      group_exponent, nested_mode_sets, truncation_study)
+from discsqueal.floquet.spectrum import floquet_spectrum, group_exponents
+from discsqueal.floquet.participation import default_groups
+from discsqueal.floquet.timedomain import growth_rate
+from discsqueal.reduced.doublet import doublet_reduced_model, doublet_system, split_omegas
+from discsqueal.reduced.model import build_reduced_model, periodic_system
+from discsqueal.reduced.modes import analytic_mode_set
+from discsqueal.reduced.readings import DERIVED, PAPER
+
+SYSTEM = seo_kang_2025()
+
+
+def model_of(orders):
+    shapes = analytic_mode_set(SYSTEM.disc, orders)
+    return build_reduced_model(shapes, SYSTEM.contact, SYSTEM.operation.speed, SYSTEM.disc.thickness)
+
+
+@pytest.mark.parametrize("readings, split", [(DERIVED, 0.0), (PAPER, 0.3)])
+def test_one_doublet_matches_critical_boundary(readings, split):
+    """On a 2x2 model the N-mode search (spectrum, groups) gives the 2x2 path's critical mu."""
+    n = 4
+    ref = critical_boundary(SYSTEM, n, [split], readings=readings, scan=11, xtol=1e-5).critical[0]
+    model = doublet_reduced_model(SYSTEM, n)
+    om = split_omegas(model.omegas[0], split, readings.split_on)
+    crit = critical_friction_n_mode(model, "(0,4)", readings=readings, omegas=om, xtol=1e-4)
+    assert crit == pytest.approx(ref, abs=1e-3)
+    # the same by coordinate indices
+    assert critical_friction_n_mode(model, [0, 1], readings=readings, omegas=om, xtol=1e-3) == pytest.approx(ref, abs=2e-3)
+
+
+def test_block_decoupled_doublets_keep_their_own_exponents():
+    """Two doublets with all coupling terms zeroed: each group's exponent is its own 2x2 exponent."""
+    model = model_of([(4, 0), (5, 0)])
+    ps = periodic_system(model, friction=0.5, readings=DERIVED)
+    blocks = [[0, 1], [2, 3]]
+    mask = np.zeros((4, 4), bool)
+    for b in blocks:
+        mask[np.ix_(b, b)] = True
+    dec = replace(ps, **{k: np.where(mask, getattr(ps, k), 0.0) for k in ("K_cos", "K_sin", "C_cos", "C_sin")})
+    spec = floquet_spectrum(dec, 720)
+    got = group_exponents(spec, default_groups(dec))
+    for n, name in ((4, "(0,4)"), (5, "(0,5)")):
+        own = floquet_analysis(doublet_system(SYSTEM, n, readings=DERIVED, friction=0.5), 720, over="minimal")
+        assert got[name] == pytest.approx(float(own.floquet_exponent), abs=0.02)
+    # and the coupled model differs (the test is not vacuous)
+    coupled = group_exponents(floquet_spectrum(ps, 720), default_groups(ps))
+    assert abs(coupled["(0,4)"] - got["(0,4)"]) > 0.05 or abs(coupled["(0,5)"] - got["(0,5)"]) > 0.05
+
+
+def test_time_domain_growth_matches_spectrum():
+    """An N-mode configuration (the (0,4) and (1,4) doublets, period T/8): simulation vs QR spectrum."""
+    model = model_of([(4, 0), (4, 1)])
+    ps = periodic_system(model, friction=0.5, readings=DERIVED)
+    top = float(floquet_spectrum(ps, 720).exponents[:2].mean())
+    gr = growth_rate(ps, periods=3, discard=1, n_initial=1, rtol=1e-8)
+    assert top > 10.0
+    assert float(gr.rate) == pytest.approx(top, rel=0.03, abs=0.5)
+
+
+def test_nested_sets_and_candidates():
+    cand = candidate_orders(SYSTEM)
+    assert len(cand) == 14 and (4, 1) in cand and (5, 1) not in cand  # (5,1) is at 20.4 kHz
+    sets = nested_mode_sets(SYSTEM, 4, cand, (1, 2, 14, 99))
+    assert [len(s) for s in sets] == [1, 2, 14]
+    assert sets[0] == [(4, 0)] and sets[1] == [(4, 0), (3, 0)]  # 2673 Hz is the nearest to 4629 Hz
+    assert all(a == b[: len(a)] for a, b in zip(sets, sets[1:]))
+
+
+def test_group_validation():
+    model = doublet_reduced_model(SYSTEM, 4)
+    with pytest.raises(ParameterError, match="group"):
+        group_exponent(model, "(0,5)", 0.5, readings=DERIVED)
+    with pytest.raises(ParameterError, match="group"):
+        group_exponent(model, [0, 7], 0.5, readings=DERIVED)
+
+
+def test_study_object_and_modes_needed():
+    crit = np.array([[[0.30, 0.35, 0.352, 0.350], [0.2, 0.3, 0.4, 0.5]]])
+    sets = (tuple(((4, 0),) + ((3, 0),) * k for k in range(4)), tuple(((5, 0),) + ((0, 0),) * k for k in range(4)))
+    st = TruncationStudy(doublets=(4, 5), presets=("derived",), mode_sets=sets, critical=crit, upper=1.0)
+    assert st.n_modes(4).tolist() == [2, 4, 6, 8]
+    assert st.n_modes(5).tolist() == [2, 3, 4, 5]
+    assert st.modes_needed("derived", 4) == 4  # 0.35, 0.352 within 1 % of 0.350
+    assert st.modes_needed("derived", 5) is None
+    ds = st.to_xarray()
+    assert ds["critical_friction"].shape == (1, 2, 4)
+    assert int(ds["modes_needed"].sel(readings="derived", n=5)) == -1
+    assert "not converged" in st.table()
+    both = combine([replace(st, doublets=(4,), mode_sets=sets[:1], critical=crit[:, :1]),
+                    replace(st, doublets=(5,), mode_sets=sets[1:], critical=crit[:, 1:])])
+    np.testing.assert_array_equal(both.critical, crit)
+
+
+def test_small_study_runs():
+    st = truncation_study(SYSTEM, doublets=(5,), sizes=(1, 2), presets=("derived",), scan=5, xtol=5e-3)
+    nm, c = st.series("derived", 5)
+    assert nm.tolist() == [2, 4]
+    assert c[0] == pytest.approx(0.207, abs=4e-3)  # the 2x2 value (docs/model.md)
+    assert math.isfinite(c[1])
