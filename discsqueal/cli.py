@@ -211,6 +211,8 @@ def cmd_map(args: argparse.Namespace) -> int:
         "x": x[0],
         "y": y[0],
         "unstable_fraction": float(np.mean(smap.unstable)),
+        "marginal_fraction": float(np.mean(smap.marginal)),
+        "max_exponent_error": float(np.nanmax(smap.error)) if smap.error is not None else None,
         "max_exponent": float(np.max(smap.exponent)),
         "netcdf": str(nc),
         "figure": str(png),
@@ -218,7 +220,9 @@ def cmd_map(args: argparse.Namespace) -> int:
     if args.json:
         print(dumps_json(summary))
     else:
-        print(f"wrote {nc} and {png}; unstable fraction {summary['unstable_fraction']:.3f}")
+        print(f"wrote {nc} and {png}; unstable fraction {summary['unstable_fraction']:.3f}, "
+              f"marginal (within the error estimate of zero) {summary['marginal_fraction']:.3f}, "
+              f"largest exponent error estimate {summary['max_exponent_error']:.2g} 1/s")
     return 0
 
 

@@ -91,6 +91,7 @@ class StabilityMap:
     settings: FloquetSettings
     system: BrakeSystem
     attrs: dict = field(default_factory=dict)
+    error: np.ndarray | None = None
 
     @property
     def threshold(self) -> float:
@@ -101,6 +102,12 @@ class StabilityMap:
     def unstable(self) -> np.ndarray:
         return self.exponent > self.threshold
 
+    @property
+    def marginal(self) -> np.ndarray:
+        """Points whose exponent is within its error estimate (or the round-off threshold) of zero."""
+        err = np.zeros_like(self.exponent) if self.error is None else np.nan_to_num(self.error)
+        return np.abs(self.exponent) <= np.maximum(err, self.threshold)
+
     def to_xarray(self):  # noqa: ANN201 - xarray optional at import
         import xarray as xr
 
@@ -110,6 +117,10 @@ class StabilityMap:
                 "floquet_exponent": ((self.y_name, self.x_name), self.exponent, {"units": "1/s", "long_name": "largest Floquet exponent"}),
                 "damping_ratio": ((self.y_name, self.x_name), self.damping_ratio, {"units": "1", "long_name": "equivalent damping ratio"}),
                 "unstable": ((self.y_name, self.x_name), self.unstable.astype("i1")),
+                "marginal": ((self.y_name, self.x_name), self.marginal.astype("i1"),
+                             {"long_name": "exponent within its error estimate of zero"}),
+                **({} if self.error is None else {"exponent_error": ((self.y_name, self.x_name), self.error,
+                                                                    {"units": "1/s", "long_name": "discretisation error estimate (step halving)"})}),
             },
             coords={
                 self.x_name: (self.x_name, self.x_values, {"units": xu}),
@@ -158,25 +169,31 @@ def exponents_on_grid(
     chunk: int = 4096,
     progress: Progress | None = None,
     model=None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Largest exponent and damping ratio for broadcastable parameter arrays (SI, split in %)."""
+    error_estimate: bool = False,
+) -> tuple[np.ndarray, ...]:
+    """Largest exponent and damping ratio (and its error estimate) for broadcastable parameter arrays (SI, split in %)."""
     arrays = {k: np.asarray(v, float) for k, v in values.items()}
     shape = np.broadcast_shapes(*(a.shape for a in arrays.values())) if arrays else ()
     flat = {k: np.broadcast_to(a, shape).reshape(-1) for k, a in arrays.items()}
     total = int(np.prod(shape)) if shape else 1
     expo = np.empty(total)
     zeta = np.empty(total)
+    err = np.full(total, np.nan)
     if model is None:
         model = doublet_reduced_model(system, n)
     for start in range(0, total, chunk):
         sl = slice(start, min(total, start + chunk))
         ps = _grid_systems(system, n, {k: v[sl] for k, v in flat.items()}, readings, model)
         res = floquet_analysis(ps, settings.steps, method=settings.method, sample=settings.sample,
-                               form=readings.state_form, over=settings.over)
+                               form=readings.state_form, over=settings.over, error_estimate=error_estimate)
         expo[sl] = res.floquet_exponent
         zeta[sl] = res.damping_ratio
+        if error_estimate:
+            err[sl] = res.error_estimate
         if progress is not None:
             progress(sl.stop, total)
+    if error_estimate:
+        return expo.reshape(shape), zeta.reshape(shape), err.reshape(shape)
     return expo.reshape(shape), zeta.reshape(shape)
 
 
@@ -189,8 +206,14 @@ def stability_map(
     readings: ModelReadings = DEFAULT,
     settings: FloquetSettings = PAPER_METHOD,
     progress: Progress | None = None,
+    error_estimate: bool = True,
 ) -> StabilityMap:
     """Largest Floquet exponent over the grid ``x`` (columns) by ``y`` (rows).
+
+    With ``error_estimate`` (default) every point also carries the step-halving
+    estimate of its discretisation error (half as many steps once more, about
+    1.5 times the cost), and :attr:`StabilityMap.marginal` flags the points
+    whose verdict is within that error of zero.
 
     Parameters
     ----------
@@ -225,20 +248,28 @@ def stability_map(
         ang_vals = xv if xn == "angle" else yv
         expo = np.empty(X.shape)
         zeta = np.empty(X.shape)
+        errs = np.full(X.shape, np.nan)
         for k, a in enumerate(ang_vals):
             sys_a = system.with_contact(angle=math.radians(a))
             sel = np.isclose(angles, a, rtol=0, atol=0)
-            e, z = exponents_on_grid(sys_a, n, {other: ov[sel] * AXES[other][2]}, readings=readings, settings=settings)
-            expo[sel], zeta[sel] = e, z
+            out = exponents_on_grid(sys_a, n, {other: ov[sel] * AXES[other][2]}, readings=readings, settings=settings,
+                                    error_estimate=error_estimate)
+            expo[sel], zeta[sel] = out[0], out[1]
+            if error_estimate:
+                errs[sel] = out[2]
             if progress is not None:
                 progress(k + 1, ang_vals.size)
     else:
         vals = {xn: X, yn: Y}
         vals = {k: v * AXES[k][2] for k, v in vals.items()}
-        expo, zeta = exponents_on_grid(system, n, vals, readings=readings, settings=settings, progress=progress)
+        out = exponents_on_grid(system, n, vals, readings=readings, settings=settings, progress=progress,
+                                error_estimate=error_estimate)
+        expo, zeta = out[0], out[1]
+        errs = out[2] if error_estimate else None
     thr = ROUNDOFF * doublet_reduced_model(system, n).omegas[0]
     return StabilityMap(n=n, x_name=xn, x_values=xv, y_name=yn, y_values=yv, exponent=expo, damping_ratio=zeta,
-                        readings=readings, settings=settings, system=system, attrs={"threshold": thr})
+                        readings=readings, settings=settings, system=system, attrs={"threshold": thr},
+                        error=errs if error_estimate else None)
 
 
 @dataclass(frozen=True, eq=False)
