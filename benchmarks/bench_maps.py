@@ -73,22 +73,27 @@ def main() -> None:
     model = doublet_reduced_model(system, n)
 
     print(f"(a) {g}x{g} (split, mu) map, n = {n}, k = 720 piecewise-left (the paper's method), BLAS 1 thread")
-    t0 = time.perf_counter()
-    smap = stability_map(system, n, ("split", splits), ("friction", mus), readings=PAPER, settings=paper)
-    t_pkg = time.perf_counter() - t0
+    # The machine is shared: both sides are timed several times, interleaved, and the
+    # fastest run of each is kept (the least disturbed one).
     rng = np.random.default_rng(0)
     ns = min(args.sample if not args.quick else 8, g * g)
     pick = rng.choice(g * g, ns, replace=False)
-    diffs = []
-    t0 = time.perf_counter()
-    for p in pick:
-        i, j = divmod(int(p), g)
-        ps = doublet_system(system, n, splits[j], readings=PAPER, friction=mus[i], model=model)
-        diffs.append(abs(naive_exponent(ps) - smap.exponent[i, j]))
-    t_naive_pt = (time.perf_counter() - t0) / ns
+    t_pkg, t_naive_pt, diffs = np.inf, np.inf, []
+    for rep in range(3):
+        t0 = time.perf_counter()
+        smap = stability_map(system, n, ("split", splits), ("friction", mus), readings=PAPER, settings=paper,
+                             error_estimate=False)
+        t_pkg = min(t_pkg, time.perf_counter() - t0)
+        sub = pick[rep::3]
+        t0 = time.perf_counter()
+        for p in sub:
+            i, j = divmod(int(p), g)
+            ps = doublet_system(system, n, splits[j], readings=PAPER, friction=mus[i], model=model)
+            diffs.append(abs(naive_exponent(ps) - smap.exponent[i, j]))
+        t_naive_pt = min(t_naive_pt, (time.perf_counter() - t0) / max(len(sub), 1))
     t_naive = t_naive_pt * g * g
-    print(f"    naive loop: {t_naive_pt * 1e3:.1f} ms/point x {g * g} points = {t_naive:.1f} s (extrapolated from {ns} points)")
-    print(f"    package:    {t_pkg:.3f} s   ratio {t_naive / t_pkg:.0f}x   max |exponent difference| {max(diffs):.2e} 1/s")
+    print(f"    naive loop: {t_naive_pt * 1e3:.1f} ms/point x {g * g} points = {t_naive:.1f} s (extrapolated from {ns} points, best of 3 batches)")
+    print(f"    package:    {t_pkg:.3f} s (best of 3)   ratio {t_naive / t_pkg:.0f}x   max |exponent difference| {max(diffs):.2e} 1/s")
 
     print("\n(b) cost to a converged exponent (relative error 1e-6), per map of the same grid")
     pts = [(0.2, 0.25), (0.675, 0.3), (0.9, 0.6)]
@@ -97,17 +102,18 @@ def main() -> None:
         ps = doublet_system(system, n, e, readings=PAPER, friction=u, model=model)
         ref[(e, u)] = float(floquet_analysis(ps, 2**14, method="magnus4", form="exact", over="minimal").floquet_exponent)
     rows = []
-    for method, sample in (("piecewise", "left"), ("piecewise", "midpoint"), ("magnus4", "left"), ("interaction", "left")):
-        for k in (90, 180, 360, 720, 1440, 2880, 5760, 11520):
+    for method, sample in (("piecewise", "left"), ("magnus4", "left")):
+        for k in (720, 1440, 2880, 4320, 5760, 11520, 23040):
             errs = []
             for e, u in pts:
                 ps = doublet_system(system, n, e, readings=PAPER, friction=u, model=model)
                 x = float(floquet_analysis(ps, k, method=method, sample=sample, form="exact", over="minimal").floquet_exponent)
                 errs.append(abs(x - ref[(e, u)]) / abs(ref[(e, u)]))
-            if max(errs) <= 1e-6 or k == 11520:
+            if max(errs) <= 1e-6 or k == 23040:
                 st = FloquetSettings(steps=k, method=method, sample=sample, over="minimal")
                 t0 = time.perf_counter()
-                stability_map(system, n, ("split", splits), ("friction", mus), readings=PAPER.with_(state_form="exact"), settings=st)
+                stability_map(system, n, ("split", splits), ("friction", mus), readings=PAPER.with_(state_form="exact"), settings=st,
+                              error_estimate=False)
                 t = time.perf_counter() - t0
                 rows.append((method, sample, k, max(errs), t))
                 break
@@ -125,7 +131,8 @@ def main() -> None:
         pr = cProfile.Profile()
         t0 = time.perf_counter()
         pr.enable()
-        stability_map(system, 5, ("split", np.linspace(0, 1, 101)), ("friction", np.linspace(0, 1, 101)), readings=PAPER, settings=paper)
+        stability_map(system, 5, ("split", np.linspace(0, 1, 101)), ("friction", np.linspace(0, 1, 101)), readings=PAPER, settings=paper,
+                      error_estimate=False)
         pr.disable()
         print(f"    {time.perf_counter() - t0:.2f} s; where the time goes:")
         s = io.StringIO()

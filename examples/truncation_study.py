@@ -35,6 +35,46 @@ TWO_MODE = float(coarse.series("derived", 4)[1][0])
 FULL_SIZES = (1, 2, 3, 4, 6, 8, 11, 14)
 
 
+def time_domain_check(orders=((4, 0), (0, 0), (1, 0), (2, 0), (3, 0)), friction: float = 0.5) -> dict:
+    """Simulate one revolution from a state in the (0,4) doublet: 2x2 model vs the model with ``orders``.
+
+    Returns, per model, the Floquet exponent of the (0,4)-dominated modes
+    (QR spectrum), the slope of ln|(0,4) part of the state| over the first
+    0.12 s and over the revolution, and the growth of the whole state over the
+    revolution (ln of the norm ratio).
+    """
+    import numpy as np
+
+    from discsqueal.floquet.participation import default_groups
+    from discsqueal.floquet.spectrum import floquet_spectrum, group_exponents
+    from discsqueal.floquet.timedomain import simulate
+    from discsqueal.reduced.model import build_reduced_model, periodic_system
+    from discsqueal.reduced.modes import analytic_mode_set
+    from discsqueal.reduced.readings import DERIVED
+
+    out = {}
+    for label, oo in (("2x2", ((4, 0),)), (f"{len(orders)} groups", tuple(orders))):
+        shapes = analytic_mode_set(SYSTEM.disc, oo)
+        model = build_reduced_model(shapes, SYSTEM.contact, SYSTEM.operation.speed, SYSTEM.disc.thickness)
+        ps = periodic_system(model, friction=friction, readings=DERIVED)
+        g = group_exponents(floquet_spectrum(ps, SETTINGS.steps), default_groups(ps))["(0,4)"]
+        m = ps.n_modes
+        q0 = np.zeros(m)
+        q0[:2] = (1.0, 0.3)
+        spp = round(256 * ps.with_minimal_period().period / ps.revolution_period)
+        r = simulate(ps, q0, np.zeros(m), 1.0, samples_per_period=max(spp, 1))
+        ln4 = r.log_scale + np.log(np.linalg.norm(r.states[:, [0, 1, m, m + 1]], axis=-1))
+        early = r.t <= 0.12
+        out[label] = {
+            "modes": m,
+            "spectrum_exponent": float(g),
+            "slope_first_0.12_s": float(np.polyfit(r.t[early], ln4[early], 1)[0]),
+            "slope_revolution": float(np.polyfit(r.t, ln4, 1)[0]),
+            "ln_growth_revolution": float(r.log_norm[-1] - r.log_norm[0]),
+        }
+    return out
+
+
 def _one(n: int):
     return truncation_study(SYSTEM, doublets=(n,), sizes=FULL_SIZES, settings=SETTINGS,
                             progress=lambda msg: print(msg, flush=True))
@@ -55,7 +95,12 @@ if __name__ == "__main__":
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--jobs", type=int, default=1, help="worker processes (one doublet each)")
+    ap.add_argument("--time-domain", action="store_true", help="only the time-domain check of the headline")
     args = ap.parse_args()
+    if args.time_domain:
+        for k, v in time_domain_check().items():
+            print(k, {a: round(b, 3) if isinstance(b, float) else b for a, b in v.items()})
+        raise SystemExit(0)
     print(f"coarse (module level, {ELAPSED:.1f} s): n = 4 derived, 2x2 {TWO_MODE:.4f}, 11 modes {HEADLINE:.4f}")
     print(coarse.table())
     t1 = time.perf_counter()

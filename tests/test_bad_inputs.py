@@ -166,6 +166,7 @@ CASES: list[Case] = [
     disc_case("disc-density-negative", "negative size", sub(DISC, "density_kg_per_m3 = 7150", "density_kg_per_m3 = -7150"),
               "material.density"),
     disc_case("bolt-count-zero", "out of range", sub(DISC, "count = 5", "count = 0"), "bolt_pattern.count"),
+    disc_case("bolt-count-huge", "out of range", sub(DISC, "count = 5", "count = 3000000"), "bolt_pattern.count"),
     disc_case("bolt-count-float", "wrong type", sub(DISC, "count = 5", "count = 2.5"),
               "[[bolt_pattern]][0].count: must be an integer, got a float 2.5"),
     disc_case("bolt-hole-negative", "negative size", sub(DISC, "hole_radius_mm = 6", "hole_radius_mm = -6"),

@@ -174,4 +174,4 @@ def test_fe_stage_is_cached_per_worker_process(study_file):
     assert len(tasks) == 2 and all(len(t.variants) == 2 for t in tasks)
     first, again = run_task(tasks[0]), run_task(tasks[0])
     assert first["fe_solves"] == 1 and again["fe_solves"] == 0
-    assert first["records"][0]["verdicts"] == again["records"][0]["verdicts"]
+    assert json.dumps(first["records"][0]["verdicts"]) == json.dumps(again["records"][0]["verdicts"])

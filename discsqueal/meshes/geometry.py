@@ -40,6 +40,10 @@ from ..parameters import AnnularDisc
 #: the inner or outer edge.  Thinner ligaments cannot be meshed sensibly.
 MIN_LIGAMENT = 0.5e-3
 
+#: Largest number of holes in one bolt pattern (the checks are O(count^2); a
+#: count of millions from a typo would otherwise hang before any message).
+MAX_BOLT_COUNT = 1000
+
 #: Largest allowed ``sum_k |A_k|`` of the thickness harmonics.
 MAX_THICKNESS_VARIATION = 0.5
 
@@ -155,7 +159,7 @@ class BoltHolePattern:
     radius_deviations: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
-        n = check_int("bolt_pattern.count", self.count, 1)
+        n = check_int("bolt_pattern.count", self.count, 1, MAX_BOLT_COUNT)
         object.__setattr__(self, "count", n)
         r0 = check_positive("bolt_pattern.hole_radius", self.hole_radius, "m")
         rp = check_positive("bolt_pattern.pitch_radius", self.pitch_radius, "m")

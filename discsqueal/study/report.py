@@ -34,10 +34,12 @@ QUANTILES = (0.05, 0.5, 0.95)
 #: Float fields of a doublet verdict kept per sample (``stable`` as 1/0).
 VERDICT_FIELDS = ("f_low_hz", "f_high_hz", "split_percent", "orientation_deg", "split_estimate_percent",
                   "floquet_exponent", "damping_ratio", "stable", "critical_friction", "analytic_floquet_exponent",
-                  "analytic_critical_friction", "n_mode_floquet_exponent")
+                  "analytic_critical_friction", "n_mode_floquet_exponent", "exponent_error", "frequency_error_hz",
+                  "split_error_percent")
 _UNITS = {"f_low_hz": "Hz", "f_high_hz": "Hz", "split_percent": "%", "orientation_deg": "deg", "split_estimate_percent": "%",
           "floquet_exponent": "1/s", "analytic_floquet_exponent": "1/s", "n_mode_floquet_exponent": "1/s", "damping_ratio": "1",
-          "stable": "1", "critical_friction": "1", "analytic_critical_friction": "1"}
+          "stable": "1", "critical_friction": "1", "analytic_critical_friction": "1", "exponent_error": "1/s",
+          "frequency_error_hz": "Hz", "split_error_percent": "%"}
 
 
 def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
@@ -144,14 +146,15 @@ def _doublets(records: tuple[dict[str, Any], ...]) -> tuple[tuple[int, int], ...
 
 
 def sample_arrays(records: tuple[dict[str, Any], ...], doublets: tuple[tuple[int, int], ...]) -> dict[str, np.ndarray]:
-    """Per verdict field an array (sample, doublet), NaN where a sample failed or lacks the doublet."""
+    """Per verdict field an array (sample, doublet), NaN where a sample failed or lacks the doublet (or the field)."""
     col = {d: j for j, d in enumerate(doublets)}
     out = {f: np.full((len(records), len(doublets)), np.nan) for f in VERDICT_FIELDS}
     for i, r in enumerate(records):
         for v in r["verdicts"]:
             j = col[(int(v["n"]), int(v["m"]))]
             for f in VERDICT_FIELDS:
-                out[f][i, j] = float(v[f]) if v[f] is not None else np.nan
+                x = v.get(f)  # fields newer than a journal are NaN
+                out[f][i, j] = float(x) if x is not None else np.nan
     return out
 
 
