@@ -282,7 +282,8 @@ def cmd_analyse(args: argparse.Namespace) -> int:
     print("+- : estimated discretisation errors (exponent: step halving; frequency, split: one coarser mesh); "
           "'marginal' = exponent within its error of zero")
     if res.n_mode_dominant:
-        print(f"N-mode model: largest exponent {res.n_mode_exponent:.4g} 1/s, dominated by {res.n_mode_dominant}")
+        parts = ", ".join(f"{g} {100 * p:.1f} %" for g, p in sorted(res.n_mode_participation.items(), key=lambda kv: -kv[1])[:4])
+        print(f"N-mode model: largest exponent {res.n_mode_exponent:.4g} 1/s; participation in that Floquet mode: {parts}")
     print(f"wrote {nc}, {summary['figure']}; total {res.timings.get('total', float('nan')):.1f} s")
     return 0
 

@@ -72,6 +72,7 @@ class AnalysisResult:
     n_mode_dominant: str
     dofs: int
     timings: dict = field(default_factory=dict)
+    n_mode_participation: dict = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary."""
@@ -85,7 +86,8 @@ class AnalysisResult:
                 for f, n, m in zip(self.frequencies_hz, self.mode_n, self.mode_m)
             ],
             "doublets": [asdict(v) for v in self.verdicts],
-            "n_mode": {"floquet_exponent": self.n_mode_exponent, "dominant": self.n_mode_dominant},
+            "n_mode": {"floquet_exponent": self.n_mode_exponent, "dominant": self.n_mode_dominant,
+                       "participation": self.n_mode_participation},
             "timings_s": self.timings,
         }
 
@@ -113,6 +115,7 @@ class AnalysisResult:
             "contact_center_deg": math.degrees(c.center), "speed_rad_s": self.system.operation.speed,
             "steps": self.settings.floquet.steps, "method": self.settings.floquet.method,
             "n_mode_floquet_exponent": self.n_mode_exponent, "n_mode_dominant": self.n_mode_dominant,
+            **{f"n_mode_participation_{k.replace('=', '').replace(',', '_')}": v for k, v in self.n_mode_participation.items()},
             "band_low_hz": self.settings.band_hz[0], "band_high_hz": self.settings.band_hz[1],
         })
         return ds
@@ -301,7 +304,7 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         ))
     timings["doublets"] = time.perf_counter() - t1
 
-    n_mode_exp, dominant = float("nan"), ""
+    n_mode_exp, dominant, share = float("nan"), "", {}
     if st.n_mode and fm.n_modes >= 2:
         say(f"N-mode model ({fm.n_modes} modes)")
         t1 = time.perf_counter()
@@ -309,6 +312,8 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         expo, groups, per_group = _n_mode(nm, rd, fs, table)
         n_mode_exp = float(expo[0])
         dominant = groups[int(np.argmax(per_group[0]))] if per_group.size else ""
+        # participation of each doublet / singlet in the least stable Floquet mode
+        share = {g: round(float(p), 6) for g, p in zip(groups, per_group[0]) if p >= 1e-4} if per_group.size else {}
         best = _doublet_exponents(expo, per_group, groups)
         verdicts = [_with(v, n_mode_floquet_exponent=best.get((v.n, v.m), float("nan"))) for v in verdicts]
         timings["n_mode"] = time.perf_counter() - t1
@@ -317,6 +322,7 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         name=geometry.name or "disc", system=system, settings=st, frequencies_hz=fm.frequency_hz,
         mode_n=np.array([md.n for md in table.modes]), mode_m=np.array([md.m for md in table.modes]),
         verdicts=tuple(verdicts), n_mode_exponent=n_mode_exp, n_mode_dominant=dominant, dofs=int(fm.ndofs),
+        n_mode_participation=share,
         timings={k: round(v, 3) for k, v in timings.items()},
     )
 

@@ -60,6 +60,8 @@ def test_diagnostics_present_and_small(result):
 def test_n_mode_exponents(result):
     assert np.isfinite(result.n_mode_exponent)
     assert result.n_mode_dominant.startswith("n=")
+    share = result.n_mode_participation
+    assert share[result.n_mode_dominant] == max(share.values()) and 0.99 < sum(share.values()) <= 1.0 + 1e-9
     assert all(np.isfinite(v.n_mode_floquet_exponent) for v in result.verdicts)
 
 
