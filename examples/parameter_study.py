@@ -21,8 +21,10 @@ from discsqueal.floquet.maps import ROUNDOFF, FloquetSettings, critical_value
 from discsqueal.meshes import MeshSettings, mesh_disc
 from discsqueal.meshes.discfile import load_disc
 from discsqueal.parameters import seo_kang_2025
-from discsqueal.reduced.fe_projection import fe_reduced_model
-from discsqueal.reduced.model import periodic_system
+from discsqueal.reduced.contact import default_n_time
+from discsqueal.reduced.fe_projection import tabulate_fe
+from discsqueal.reduced.model import build_reduced_model, periodic_system
+from discsqueal.reduced.polar import contact_polar_grid, grid_sector_quadrature
 from discsqueal.reduced.readings import DERIVED
 
 HERE = Path(__file__).parent
@@ -33,10 +35,16 @@ pair = identify_modes(modes).doublet(4, 0)
 #: pad span angles in deg (Table 1: 40)
 ANGLES_DEG = np.linspace(30.0, 60.0, 7)
 base = seo_kang_2025()
+# the modes are tabulated once on a polar grid over the contact radii; each pad angle
+# only changes the quadrature weights over that grid
+n_time = default_n_time(16)
+grid = contact_polar_grid(base.contact, n_time)
+shapes = tabulate_fe(modes, [pair.low, pair.high], grid)
 critical = []
 for c in ANGLES_DEG:
     system = base.with_contact(angle=math.radians(c))
-    model = fe_reduced_model(modes, [pair.low, pair.high], system, max_order=16, doublet_n=4)
+    model = build_reduced_model(shapes, system.contact, system.operation.speed, system.disc.thickness,
+                                n_time=n_time, quadrature=grid_sector_quadrature(system.contact, grid), doublet_n=4)
     crit = critical_value(lambda mu: periodic_system(model, friction=mu, readings=DERIVED), upper=1.0,
                           threshold=ROUNDOFF * model.omegas[0], scan=11, xtol=1e-4, settings=FloquetSettings())
     critical.append(float(crit[0]))

@@ -33,7 +33,6 @@ exactly ``0.03``), and degrees -> rad uses a 50-digit pi, rounded once.
 
 from __future__ import annotations
 
-import json
 import math
 import tomllib
 from decimal import Context, Decimal
@@ -416,6 +415,21 @@ def _deg(x: float) -> _Raw:
     return _Raw(text)
 
 
+def _toml_string(s: str) -> str:
+    """A TOML basic string: characters beyond the BMP written as they are (json.dumps would
+    write surrogate-pair escapes, which TOML rejects), controls and DEL escaped."""
+    out = []
+    for ch in s:
+        o = ord(ch)
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif o < 0x20 or o == 0x7F:
+            out.append(f"\\u{o:04x}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
 def _val(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
@@ -426,7 +440,7 @@ def _val(v: Any) -> str:
     if isinstance(v, _Raw):
         return str(v)
     if isinstance(v, str):
-        return json.dumps(v)
+        return _toml_string(v)
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_val(x) for x in v) + "]"
     raise TypeError(type(v))  # pragma: no cover

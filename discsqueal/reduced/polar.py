@@ -67,10 +67,12 @@ class PolarGrid:
 
 
 def contact_polar_grid(contact: Contact, n_time: int, *, n_r: int = 16, min_points: int = 1440) -> PolarGrid:
-    """Polar grid for ``contact`` whose angular step divides ``2 pi / n_time``.
+    """Polar grid over the contact radii whose angular step divides ``2 pi / n_time``.
 
-    The grid has ``n_phi = L n_time >= min_points`` angles, offset so that
-    sector start ``center - angle / 2`` falls on a cell boundary.
+    The grid has ``n_phi = L n_time >= min_points`` angles starting at 0; it
+    depends on the contact only through its radii, so one tabulation serves
+    every contact angle and position (:func:`grid_sector_quadrature` weights
+    the cells cut by the sector ends by their covered fraction).
     """
     n_time = check_int("n_time", n_time, 1)
     n_r = check_int("n_r", n_r, 2)
@@ -79,10 +81,7 @@ def contact_polar_grid(contact: Contact, n_time: int, *, n_r: int = 16, min_poin
     x, _ = np.polynomial.legendre.leggauss(n_r)
     ri, ro = contact.inner_radius, contact.outer_radius
     r = 0.5 * (ro - ri) * x + 0.5 * (ro + ri)
-    dphi = 2 * math.pi / n_phi
-    start = contact.center - 0.5 * contact.angle
-    phi0 = (start + 0.5 * dphi) % dphi
-    return PolarGrid(r=r, phi0=phi0, n_phi=n_phi)
+    return PolarGrid(r=r, phi0=0.0, n_phi=n_phi)
 
 
 def grid_sector_quadrature(contact: Contact, grid: PolarGrid) -> ContactQuadrature:
