@@ -153,12 +153,42 @@ def _max_order(n: int) -> int:
 
 @dataclass(frozen=True, eq=False)
 class FEStage:
-    """FE modes of one geometry and their identification (reusable across contact conditions)."""
+    """FE modes of one geometry and their identification (reusable across contact conditions).
+
+    ``cache`` holds what :func:`analyse` derives from the modes alone, so that
+    a sweep over contact or operating conditions does it once per geometry:
+    the mesh-error estimate (``"mesh_errors"``) and the modes tabulated on the
+    polar grid of the contact radii (keyed by radii and time samples).
+    """
 
     fe_modes: Any
     table: Any
     key: str
     timings: dict
+    geometry: Any = None
+    mesh_settings: Any = None
+    band_hz: tuple = (0.0, 15000.0)
+    element: str = "argyris"
+    cache: dict = field(default_factory=dict)
+
+    def mesh_errors(self) -> dict[tuple[int, int], tuple[float, float]]:
+        """(frequency error of the lower mode in Hz, split error in %) per doublet (one coarser solve, cached)."""
+        if "mesh_errors" not in self.cache:
+            self.cache["mesh_errors"] = _mesh_errors(self.geometry, self.mesh_settings, self, self.band_hz, self.element)
+        return self.cache["mesh_errors"]
+
+    def tabulated(self, contact: Any, n_time: int):
+        """All modes on the polar grid of ``contact``'s radii (cached per radii and ``n_time``)."""
+        from .reduced.fe_projection import tabulate_fe
+        from .reduced.polar import contact_polar_grid
+
+        key = ("polar", contact.inner_radius, contact.outer_radius, int(n_time))
+        if key not in self.cache:
+            grid = contact_polar_grid(contact, n_time)
+            labels = [f"({md.m},{md.n}) #{md.index}" for md in self.table.modes]
+            self.cache[key] = tabulate_fe(self.fe_modes, list(range(self.fe_modes.n_modes)), grid, labels=labels,
+                                          nodal_diameters=[md.n for md in self.table.modes])
+        return self.cache[key]
 
 
 def geometry_key(geometry: Any, mesh_settings: Any, band_hz: tuple[float, float], element: str) -> str:
@@ -193,7 +223,8 @@ def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, 
     table = identify_modes(fm)
     t3 = time.perf_counter()
     return FEStage(fe_modes=fm, table=table, key=geometry_key(geometry, mesh_settings, band_hz, element),
-                   timings={"mesh": round(t1 - t0, 3), "fe_modes": round(t2 - t1, 3), "identify": round(t3 - t2, 3)})
+                   timings={"mesh": round(t1 - t0, 3), "fe_modes": round(t2 - t1, 3), "identify": round(t3 - t2, 3)},
+                   geometry=geometry, mesh_settings=mesh_settings, band_hz=tuple(band_hz), element=element)
 
 
 def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None, progress: Progress | None = None,
@@ -221,9 +252,8 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     from .floquet.maps import ROUNDOFF, critical_value
     from .reduced.contact import default_n_time
     from .reduced.doublet import doublet_system
-    from .reduced.fe_projection import tabulate_fe
     from .reduced.model import build_reduced_model, periodic_system
-    from .reduced.polar import contact_polar_grid, grid_sector_quadrature
+    from .reduced.polar import grid_sector_quadrature
 
     say = progress or (lambda msg: None)
     st = conditions.analysis
@@ -244,10 +274,8 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     t1 = time.perf_counter()
     n_max = max([md.n for md in table.modes] + [1])
     n_time = default_n_time(_max_order(n_max))
-    grid = contact_polar_grid(system.contact, n_time)
-    labels = [f"({md.m},{md.n}) #{md.index}" for md in table.modes]
-    allv = tabulate_fe(fm, list(range(fm.n_modes)), grid, labels=labels, nodal_diameters=[md.n for md in table.modes])
-    quad = grid_sector_quadrature(system.contact, grid)
+    allv = fe.tabulated(system.contact, n_time)
+    quad = grid_sector_quadrature(system.contact, allv.grid)
     timings["projection"] = time.perf_counter() - t1
 
     def model_of(idx: list[int], doublet_n: int | None = None):
@@ -260,9 +288,9 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
 
     mesh_err: dict = {}
     if st.mesh_error:
-        say("mesh-error estimate (one coarser FE solve)")
+        say("mesh-error estimate (one coarser FE solve, once per geometry)")
         t1 = time.perf_counter()
-        mesh_err = _mesh_errors(geometry, mesh_settings, fe, st.band_hz, st.element)
+        mesh_err = fe.mesh_errors()
         timings["mesh_error"] = time.perf_counter() - t1
 
     t1 = time.perf_counter()

@@ -145,7 +145,7 @@ def plot(rows: list[SplitVerdict]):  # noqa: ANN201 - matplotlib figure
 
     names = list(dict.fromkeys(r.pattern for r in rows))
     x = np.arange(len(names))
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 5.5))
     first = {r.pattern: r for r in rows if r.readings == rows[0].readings}
     a1.bar(x - 0.2, [first[p].fe_split_percent for p in names], 0.4, label="FE")
     a1.bar(x + 0.2, [first[p].estimate_percent for p in names], 0.4, label="first-order estimate")
@@ -164,7 +164,7 @@ def plot(rows: list[SplitVerdict]):  # noqa: ANN201 - matplotlib figure
             k += 1
     a2.set_ylabel("critical friction coefficient")
     a2.set_xticks(x, names, rotation=30, ha="right", fontsize=8)
-    a2.legend(fontsize=8)
+    a2.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.45), ncol=2)
     a2.set_title("stability verdict")
     fig.tight_layout()
     return fig

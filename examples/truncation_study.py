@@ -11,6 +11,10 @@ presets, 8 set sizes), written to docs/figures/truncation.png and
 out/truncation.nc::
 
     python examples/truncation_study.py [--jobs 2]
+
+``--time-domain`` runs only the time-domain check of the headline (one
+revolution simulated, 2x2 against the model with the four lowest modes);
+``--beyond`` only the check with candidates up to 40 kHz (docs/nmode.md).
 """
 
 import time
@@ -33,6 +37,32 @@ HEADLINE = float(coarse.series("derived", 4)[1][-1])
 TWO_MODE = float(coarse.series("derived", 4)[1][0])
 
 FULL_SIZES = (1, 2, 3, 4, 6, 8, 11, 14)
+
+
+def beyond_the_set(at: dict[int, float], sizes=(14, 20, 26)) -> list[tuple[int, int, float, float]]:
+    """Doublet exponents with candidates extended to n <= 12, m <= 2, below 40 kHz (derived readings).
+
+    For each doublet n in ``at`` and each group count in ``sizes``: (n, modes,
+    exponent at mu = 0.5, exponent at mu = ``at[n]``), in 1/s.  ``at[n]`` is
+    meant to be the critical mu of the 26-mode model: an exponent there near
+    zero means the critical mu has converged.
+    """
+    from discsqueal.floquet.nmode import candidate_orders, group_exponent, nested_mode_sets
+    from discsqueal.reduced.model import build_reduced_model
+    from discsqueal.reduced.modes import analytic_mode_set
+    from discsqueal.reduced.readings import DERIVED
+
+    cand = candidate_orders(SYSTEM, n_max=12, m_max=2, f_max_hz=40000.0)
+    rows = []
+    for n, mu in at.items():
+        for orders in nested_mode_sets(SYSTEM, n, cand, sizes):
+            model = build_reduced_model(analytic_mode_set(SYSTEM.disc, orders), SYSTEM.contact, SYSTEM.operation.speed,
+                                        SYSTEM.disc.thickness)
+            e = [group_exponent(model, f"(0,{n})", x, readings=DERIVED, settings=SETTINGS) for x in (0.5, mu)]
+            rows.append((n, model.n_modes, e[0], e[1]))
+            print(f"n={n} {model.n_modes} modes: exponent {e[0]:.3f} 1/s at mu = 0.5, {e[1]:.3f} 1/s at mu = {mu}",
+                  flush=True)
+    return rows
 
 
 def time_domain_check(orders=((4, 0), (0, 0), (1, 0), (2, 0), (3, 0)), friction: float = 0.5) -> dict:
@@ -96,7 +126,11 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--jobs", type=int, default=1, help="worker processes (one doublet each)")
     ap.add_argument("--time-domain", action="store_true", help="only the time-domain check of the headline")
+    ap.add_argument("--beyond", action="store_true", help="only the check beyond the candidate set (40 kHz)")
     args = ap.parse_args()
+    if args.beyond:
+        beyond_the_set({5: 0.0855, 4: 0.6660})  # the 26-mode critical mu of the full study (derived)
+        raise SystemExit(0)
     if args.time_domain:
         for k, v in time_domain_check().items():
             print(k, {a: round(b, 3) if isinstance(b, float) else b for a, b in v.items()})

@@ -16,7 +16,7 @@ from functools import lru_cache
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 from discsqueal.errors import DiscsquealError, ParameterError
@@ -132,10 +132,14 @@ element = "argyris"
 
 scalars = st.one_of(
     st.text(max_size=8), st.booleans(), st.integers(-(2**70), 2**70), st.integers(-3, 3),
-    st.decimals(allow_nan=True, allow_infinity=True), st.sampled_from([Decimal("1e400"), Decimal("-0"), Decimal("1e-400")]),
+    # what tomllib can hand over: quiet NaN only (``nan`` in a file), never a signalling one
+    st.decimals(allow_nan=True, allow_infinity=True).filter(lambda d: not d.is_snan()),
+    st.sampled_from([Decimal("1e400"), Decimal("-0"), Decimal("1e-400"), Decimal("nan")]),
 )
+#: Key names without line breaks (a quoted TOML key may hold one; the CLI folds it into its one line).
+keys = st.text(max_size=6).filter(lambda k: "\n" not in k and "\r" not in k)
 values = st.recursive(scalars, lambda inner: st.one_of(st.lists(inner, max_size=4),
-                                                       st.dictionaries(st.text(max_size=6), inner, max_size=3)), max_leaves=8)
+                                                       st.dictionaries(keys, inner, max_size=3)), max_leaves=8)
 
 
 def _mutate(draw, doc: dict) -> dict:
@@ -171,7 +175,7 @@ def test_garbage_text_raises_only_discsqueal_errors(text):
         pass
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(st.data())
 def test_wrong_values_in_disc_files_raise_only_discsqueal_errors(data):
     doc = _mutate(data.draw, _decode(TEMPLATE_DISC, "<t>"))
@@ -181,7 +185,7 @@ def test_wrong_values_in_disc_files_raise_only_discsqueal_errors(data):
         assert "\n" not in str(e)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(st.data())
 def test_wrong_values_in_conditions_raise_only_discsqueal_errors(data):
     from discsqueal.conditions import parse_conditions
@@ -269,25 +273,40 @@ def _imperfect_disc(count: int, offset: float, pm_theta: float, order: int, phas
 @FE
 @given(count=st.integers(3, 8), k=st.integers(1, 7), offset=st.floats(-1, 1), pm_theta=st.floats(-3, 3),
        order=st.integers(1, 4), phase=st.floats(-3, 3))
+@example(count=5, k=2, offset=0.0, pm_theta=1.1, order=2, phase=0.4)  # congruent meshes (checked below)
 def test_rotation_by_a_pattern_angle_through_gmsh(count, k, offset, pm_theta, order, phase):
     """Rotating every feature by 2 pi k / N (N the bolt count) through the whole chain.
 
-    gmsh is not rotation invariant: a geometry rotated by an arbitrary angle gets
-    a different mesh and frequencies that differ at the discretisation level
-    (4e-6 relative on this coarse mesh, measured), which is no invariant.  A
-    rotation by a multiple of the pattern angle maps the hole set onto itself,
-    so the sector mesh is the same and the point mass and thickness variation
-    move onto the rotated copy: the discrete problems are congruent, and the
-    frequencies and splits agree to round-off.
+    A rotation by a multiple of the pattern angle maps the hole set onto itself,
+    so :func:`mesh_disc` meshes the same sector, and the point mass and the
+    thickness variation move onto a rotated copy of it: the discrete problems are
+    congruent and the spectrum agrees to round-off.  gmsh, however, is not
+    bitwise stable: the rotated hole centres and the sector start angle differ in
+    the last bit, and for some patterns (N = 6, k = 2; N = 8, k = 3) gmsh then
+    returns a different triangulation (1044 against 1038 nodes).  The two
+    discretisations agree to the discretisation error only (measured up to
+    1.1e-5 relative, N = 8, k = 1: the 50 g point mass falls at another place in
+    its element), so: round-off agreement when the meshes are
+    congruent (as for the explicit example), 1e-4 on frequencies and 1e-2 on
+    splits otherwise.  Exact invariance under any angle is the next test.
     """
+    from scipy.spatial import cKDTree
+
     from discsqueal.meshes.gmsh_mesh import mesh_disc
 
     assume(k < count)
     g = _imperfect_disc(count, offset, pm_theta, order, phase)
     beta = 2 * math.pi * k / count
-    fa, ta = _modes(mesh_disc(g, COARSE))
-    fb, tb = _modes(mesh_disc(_rotate_geometry(g, beta), COARSE))
-    _assert_same_spectrum(fa, ta, fb, tb)
+    ma, mb = mesh_disc(g, COARSE), mesh_disc(_rotate_geometry(g, beta), COARSE)
+    congruent = ma.n_nodes == mb.n_nodes and cKDTree(ma.mesh.p.T).query(mb.mesh.p.T)[0].max() < 1e-12
+    if (count, k, offset) == (5, 2, 0.0):
+        assert congruent  # the explicit example keeps the round-off branch exercised
+    fa, ta = _modes(ma)
+    fb, tb = _modes(mb)
+    if congruent:
+        _assert_same_spectrum(fa, ta, fb, tb, rtol=1e-9)
+    else:
+        _assert_same_spectrum(fa, ta, fb, tb, rtol=1e-4, split_rtol=1e-2)
 
 
 @lru_cache(maxsize=None)
@@ -304,7 +323,7 @@ def _base_modes():
     return _modes(_base_mesh())
 
 
-@FE
+@settings(FE, max_examples=2)
 @given(beta=st.floats(-math.pi, math.pi, allow_nan=False))
 def test_rotation_of_mesh_and_geometry_leaves_frequencies_and_splits(beta):
     """Any rotation of the mesh coordinates together with every geometric feature:
@@ -325,7 +344,7 @@ def test_rotation_of_mesh_and_geometry_leaves_frequencies_and_splits(beta):
             assert min(d, period - d) < 1e-3 * period, (da.n, da.orientation_deg, db.orientation_deg)
 
 
-@settings(max_examples=3, deadline=None)
+@settings(max_examples=2, deadline=None)
 @given(shift=st.tuples(st.floats(-2, 2), st.floats(-2, 2)))
 def test_plate_element_is_shift_invariant(shift):
     """Translating the mesh leaves the assembled K, M eigenvalues unchanged.

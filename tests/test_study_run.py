@@ -99,7 +99,7 @@ def test_local_run_records_failures_and_solves_each_geometry_once(local_run):
 
 
 def test_dask_local_cluster_gives_identical_results(local_run, study_file, tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed  # a test dependency (pyproject [test] extra)
     from discsqueal.study import DaskExecutor, read_study
 
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
@@ -111,7 +111,7 @@ def test_dask_local_cluster_gives_identical_results(local_run, study_file, tmp_p
 
 
 def test_dask_by_scheduler_address_on_the_cli(local_run, study_file, tmp_path, capsys):
-    distributed = pytest.importorskip("distributed")
+    import distributed  # a test dependency (pyproject [test] extra)
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, host="127.0.0.1", protocol="tcp",
                                   dashboard_address=None) as cluster:
         code = main(["study", str(study_file), "--out", str(tmp_path), "--scheduler", cluster.scheduler_address,
@@ -175,3 +175,15 @@ def test_fe_stage_is_cached_per_worker_process(study_file):
     first, again = run_task(tasks[0]), run_task(tasks[0])
     assert first["fe_solves"] == 1 and again["fe_solves"] == 0
     assert json.dumps(first["records"][0]["verdicts"]) == json.dumps(again["records"][0]["verdicts"])
+
+
+@pytest.mark.slow
+def test_example_tolerance_study_headline(tmp_path):
+    """The first 2 of the example's 32 samples (a replicate's draws do not depend on the sample count)."""
+    from discsqueal.study import read_study
+
+    study = read_study(ROOT / "examples/studies/five_bolt_tolerance.toml").with_(samples=2)
+    res = run_study(study, LocalExecutor(workers=2), out=tmp_path, write=False)
+    st = {s.n: s for s in res.report.of(0)}
+    assert set(st) == {4, 5} and res.fe_solves == 2
+    assert st[4].unstable == 2  # docs/studies.md: n = 4 squeals in 32 of 32 samples at mu = 0.5 +- 0.05

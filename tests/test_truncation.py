@@ -99,6 +99,9 @@ def test_study_object_and_modes_needed():
     assert ds["critical_friction"].shape == (1, 2, 4)
     assert int(ds["modes_needed"].sel(readings="derived", n=5)) == -1
     assert "not converged" in st.table()
+    back = TruncationStudy.from_xarray(ds)
+    np.testing.assert_array_equal(back.critical, crit)
+    assert back.mode_sets == sets and back.presets == ("derived",)
     both = combine([replace(st, doublets=(4,), mode_sets=sets[:1], critical=crit[:, :1]),
                     replace(st, doublets=(5,), mode_sets=sets[1:], critical=crit[:, 1:])])
     np.testing.assert_array_equal(both.critical, crit)

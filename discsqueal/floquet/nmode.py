@@ -81,9 +81,11 @@ def _group_of(model: ReducedModel, group: str | Sequence[int]) -> tuple[dict[str
     idx = sorted(int(i) for i in group)
     if not idx or len(set(idx)) != len(idx) or idx[0] < 0 or idx[-1] >= m:
         raise ParameterError("group", list(group), "", f"distinct coordinate indices in 0..{m - 1}")
-    rest = [i for i in range(m) if i not in idx]
-    out = {"target": idx}
-    out.update({f"q{i}": [i] for i in rest})
+    out: dict[str, list[int]] = {"target": idx}
+    for g, members in groups.items():  # the other coordinates keep their label groups
+        rest = [i for i in members if i not in idx]
+        if rest:
+            out[g] = rest
     return out, "target"
 
 
@@ -106,7 +108,7 @@ def group_exponent(
     group
         Group name from the labels (``"(0,4)"``: the part before the first
         space, as :func:`~discsqueal.floquet.participation.default_groups`) or
-        a list of coordinate indices (the other coordinates are then singletons).
+        a list of coordinate indices (the other coordinates keep their label groups).
     friction
         Friction coefficient mu.
     readings, settings
@@ -317,17 +319,43 @@ class TruncationStudy:
                                           for j, n in enumerate(self.doublets))},
         )
 
+    @classmethod
+    def from_xarray(cls, ds) -> "TruncationStudy":  # noqa: ANN001 - xarray Dataset
+        """Inverse of :meth:`to_xarray` for nested sets (each set a prefix of the largest)."""
+        largest = {}
+        for part in str(ds.attrs["mode_sets"]).split("; "):
+            key, orders = part.split(": ")
+            largest[int(key[2:])] = [tuple(int(x) for x in o.split(",")) for o in orders.split()]
+        doublets = tuple(int(n) for n in ds["n"].values)
+        sets = []
+        for j, n in enumerate(doublets):
+            full, out = largest[n], []
+            for nm in ds["n_modes"].values[j]:
+                if nm < 0:
+                    continue
+                k = next(i for i in range(1, len(full) + 1) if _n_coords(full[:i]) == nm)
+                out.append(tuple(full[:k]))
+            sets.append(tuple(out))
+        return cls(doublets=doublets, presets=tuple(str(p) for p in ds["readings"].values), mode_sets=tuple(sets),
+                   critical=np.asarray(ds["critical_friction"].values, float), upper=float(ds.attrs["upper"]),
+                   tolerance=float(ds.attrs["tolerance"]))
+
     def table(self) -> str:
-        """Markdown table: critical mu per preset and doublet against the number of modes."""
-        sizes = sorted({int(x) for n in self.doublets for x in self.n_modes(n)})
-        head = "| readings | n | " + " | ".join(f"{s} modes" for s in sizes) + " | modes for 1 % |"
-        lines = [head, "|" + "---|" * (len(sizes) + 3)]
+        """Markdown table: critical mu per preset and doublet against the size of the set.
+
+        Columns are the sets in order (the k-th nested set of every doublet);
+        each cell gives mu_cr and, in brackets, the number of modes of that set.
+        """
+        k = self.critical.shape[-1]
+        head = "| readings | n | " + " | ".join(f"set {i + 1}" for i in range(k)) + " | modes for 1 % |"
+        lines = [head, "|" + "---|" * (k + 3)]
         for p in self.presets:
             for n in self.doublets:
                 nm, c = self.series(p, n)
-                cells = {int(a): ("stable" if math.isnan(b) else f"{b:.4f}") for a, b in zip(nm, c)}
+                cells = [("stable" if math.isnan(b) else f"{b:.4f}") + f" ({int(a)})" for a, b in zip(nm, c)]
+                cells += [""] * (k - len(cells))
                 need = self.modes_needed(p, n)
-                lines.append(f"| {p} | {n} | " + " | ".join(cells.get(s, "") for s in sizes)
+                lines.append(f"| {p} | {n} | " + " | ".join(cells)
                              + f" | {'not converged' if need is None else need} |")
         return "\n".join(lines)
 

@@ -30,6 +30,9 @@ class SerialExecutor:
             except Exception as exc:  # noqa: BLE001 - reported to the runner as a lost task
                 yield i, exc
 
+    def terminate(self) -> None:
+        pass
+
     def close(self) -> None:
         pass
 
@@ -38,6 +41,17 @@ class SerialExecutor:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _noop(i: int) -> int:
+    return i
+
+
+def _ignore_sigint() -> None:
+    """Workers leave Ctrl-C to the driver, which journals, stops them and exits."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class LocalExecutor(SerialExecutor):
@@ -50,21 +64,35 @@ class LocalExecutor(SerialExecutor):
     context
         Multiprocessing start method, ``"spawn"`` (default) or ``"forkserver"``;
         never ``"fork"``, which copies gmsh's and BLAS's state into children.
+    blas_threads
+        BLAS/OpenMP threads per worker (default: CPUs // workers, at least 1),
+        set through ``OPENBLAS_NUM_THREADS``, ``OMP_NUM_THREADS`` and
+        ``MKL_NUM_THREADS`` unless they are set already; as Dask's nanny does,
+        so that workers do not oversubscribe the cores.
     """
 
     name = "local"
 
-    def __init__(self, workers: int | None = None, context: str = "spawn") -> None:
+    def __init__(self, workers: int | None = None, context: str = "spawn", blas_threads: int | None = None) -> None:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        n = workers or os.cpu_count() or 1
+        n = (os.cpu_count() or 1) if workers is None else workers
         if n < 1:
             raise ParameterError("workers", n, "", ">= 1")
         if context not in ("spawn", "forkserver"):
             raise ParameterError("context", context, "", "'spawn' or 'forkserver'")
         self.workers = n
-        self._pool = ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context(context))
+        threads = str(blas_threads or max(1, (os.cpu_count() or 1) // n))
+        names = [k for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS") if k not in os.environ]
+        try:  # the children inherit the environment when they start: start them all now
+            os.environ.update({k: threads for k in names})
+            self._pool = ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context(context),
+                                             initializer=_ignore_sigint)
+            list(self._pool.map(_noop, range(n)))
+        finally:
+            for k in names:
+                os.environ.pop(k, None)
 
     def run(self, fn: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[tuple[int, Any]]:
         from concurrent.futures import as_completed
@@ -78,8 +106,18 @@ class LocalExecutor(SerialExecutor):
             for fut in futures:
                 fut.cancel()
 
+    def terminate(self) -> None:
+        """Stop the workers now (after Ctrl-C: the journal already holds every finished sample)."""
+        for proc in list((getattr(self._pool, "_processes", None) or {}).values()):
+            proc.terminate()
+
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
+
+    def __exit__(self, exc_type: type | None, *exc: object) -> None:
+        if exc_type is not None and issubclass(exc_type, KeyboardInterrupt):
+            self.terminate()
+        self.close()
 
 
 class DaskExecutor(SerialExecutor):

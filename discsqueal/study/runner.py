@@ -236,6 +236,10 @@ def run_study(study: Study, executor: Any = None, *, resume: bool = False, resta
                     computed += 1
             if progress:
                 progress(len(done), total)
+    except KeyboardInterrupt:
+        if own:
+            ex.terminate()
+        raise
     finally:
         journal.close()
         if own:
