@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from .errors import DiscsquealError, ParameterError
+from .errors import DiscsquealError, FileFormatError, ParameterError
 from .output import dumps_json
 
 
@@ -251,8 +251,15 @@ def cmd_analyse(args: argparse.Namespace) -> int:
         cond = read_conditions(args.conditions)
     else:
         if "contact" not in df.extra:
-            raise ParameterError("conditions", None, "", "a [contact] section in the disc file or a second TOML file")
+            raise FileFormatError(f"{args.disc}: no [contact] section: add [contact] and [operation] to the disc file "
+                                  "or give a conditions file as the second argument")
         cond = parse_conditions(df.extra, str(args.disc))
+    from .parameters import BrakeSystem
+
+    try:  # check the contact against this disc before any meshing
+        BrakeSystem(disc=df.geometry.disc, contact=cond.contact, operation=cond.operation)
+    except ParameterError as exc:
+        raise FileFormatError(f"{cond.source}: [contact]: {exc}") from None
     quiet = args.quiet or args.json
     say = None if quiet else (lambda msg: print(f"  {msg} ...", file=_sys.stderr, flush=True))
     res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=say)
