@@ -91,24 +91,29 @@ _C16 = tuple(1.0 / math.factorial(k) for k in range(17))
 _TAYLOR_MAX_N = 8
 
 
+_T16_COEF = np.array([[_C16[4 * j + k] for k in (1, 2, 3)] for j in range(4)])  # block j: c_{4j+1..4j+3}
+
+
 def _taylor16(X: np.ndarray) -> np.ndarray:
+    r"""Degree-16 Taylor polynomial by Paterson-Stockmeyer: :math:`T = \sum_j B_j X^{4j}`.
+
+    The four blocks :math:`B_j = c_{4j}I + c_{4j+1}X + c_{4j+2}X^2 + c_{4j+3}X^3`
+    are formed at once by one matrix product of the coefficient table with the
+    stacked powers (a single pass over memory), then Horner in :math:`X^4`.
+    """
     d = np.arange(X.shape[-1])
     X2 = X @ X
     X3 = X2 @ X
     X4 = X2 @ X2
-    c = _C16
-
-    def add_block(T: np.ndarray, j: int) -> np.ndarray:
-        # T += c_{4j} I + c_{4j+1} X + c_{4j+2} X^2 + c_{4j+3} X^3, in place
-        T += c[4 * j + 1] * X
-        T += c[4 * j + 2] * X2
-        T += c[4 * j + 3] * X3
-        T[..., d, d] += c[4 * j]
-        return T
-
-    T = add_block(c[16] * X4, 3)
+    P = np.stack([X, X2, X3]).reshape(3, -1)
+    B = (_T16_COEF @ P).reshape((4,) + X.shape)
+    for j in range(4):
+        B[j][..., d, d] += _C16[4 * j]
+    T = _C16[16] * X4
+    T += B[3]
     for j in (2, 1, 0):
-        T = add_block(T @ X4, j)
+        T = T @ X4
+        T += B[j]
     return T
 
 
