@@ -142,7 +142,7 @@ def _mesh_errors(geometry: Any, mesh_settings: Any, fe: "FEStage", band_hz, elem
     from .meshes.gmsh_mesh import MeshSettings
 
     lo, hi = band_hz
-    me = mesh_errors(geometry, mesh_settings or MeshSettings(), fe.table, band_hz=(max(0.0, lo * 0.97), hi * 1.03), element=element)
+    me = mesh_errors(geometry, mesh_settings or MeshSettings(), fe.table, band_hz=(0.0, hi * 1.03), element=element)
     return {(d.n, d.m): (float(me.frequency_hz[d.low]), float(me.split_percent[(d.n, d.m)])) for d in fe.table.doublets}
 
 
@@ -204,7 +204,13 @@ def geometry_key(geometry: Any, mesh_settings: Any, band_hz: tuple[float, float]
 
 def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, float] = (0.0, 15000.0),
              element: str = "argyris", progress: Progress | None = None) -> FEStage:
-    """Mesh, FE modes in the band (3 % margin each side) and their identification."""
+    """Mesh, FE modes from 0 Hz to the top of the band (+3 %) and their identification.
+
+    The solve always starts at 0 Hz, whatever the lower end of the analysis
+    band: the N-mode model needs the lowest modes, whose squared frequencies
+    are of the size of the contact stiffness and which change the verdict of
+    the squeal-relevant doublets (docs/nmode.md).
+    """
     from .fem.eigen import solve_modes
     from .fem.identify import identify_modes
     from .meshes.gmsh_mesh import MeshSettings, mesh_disc
@@ -216,7 +222,7 @@ def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, 
     t1 = time.perf_counter()
     lo, hi = band_hz
     say(f"FE modes in {lo:g}..{hi:g} Hz")
-    fm = solve_modes(dm, element=element, band_hz=(max(0.0, lo * 0.97), hi * 1.03))
+    fm = solve_modes(dm, element=element, band_hz=(0.0, hi * 1.03))
     t2 = time.perf_counter()
     if fm.n_modes == 0:
         raise ParameterError("analysis.band_hz", [lo, hi], "Hz", "a band containing at least one mode")

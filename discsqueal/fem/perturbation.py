@@ -251,7 +251,7 @@ def split_from_matrices(mode: AnalyticMode, pm: PairMatrices) -> SplitEstimate:
                          f_low_hz=float(f[0]), f_high_hz=float(f[1]))
 
 
-def estimate_split(geometry: Any, n: int, m: int = 0, *, hole_model: str = "removed") -> SplitEstimate:
+def estimate_split(geometry: Any, n: int, m: int = 0, *, hole_model: str = "polarized") -> SplitEstimate:
     """First-order split of the (n, m) doublet of a :class:`~discsqueal.meshes.geometry.DiscGeometry`.
 
     Parameters
@@ -264,8 +264,10 @@ def estimate_split(geometry: Any, n: int, m: int = 0, *, hole_model: str = "remo
     m
         Nodal circles, >= 0.
     hole_model
-        ``"removed"`` (default, energy and mass over the hole removed) or
-        ``"polarized"`` (with the free-edge relaxation); see :func:`hole_matrices`.
+        ``"polarized"`` (default: with the free-edge relaxation, which converges
+        to the FE split as the hole shrinks) or ``"removed"`` (energy and mass
+        over the hole removed only; right only in order of magnitude for
+        holes); see :func:`hole_matrices`.
 
     Returns
     -------
@@ -402,7 +404,7 @@ def compare_doublets(geometries: Any, sizes: Any, doublets: Any, *, label: str =
         table = identify_modes(solve_modes(mesh_disc(g, s), element=element, band_hz=band), m_max=m_max)
         for n, m in pairs:
             d = table.doublet(n, m)
-            rem = estimate_split(g, n, m)
+            rem = estimate_split(g, n, m, hole_model="removed")
             pol = estimate_split(g, n, m, hole_model="polarized")
             rows[(n, m)].append(SplitComparisonRow(
                 size=size,

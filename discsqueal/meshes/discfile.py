@@ -134,7 +134,7 @@ class _Reader:
                 raise self.fail(f"{where}.{key}", "missing key")
             return default
         v = t[key]
-        if isinstance(v, bool) or not isinstance(v, (int, Decimal)):
+        if isinstance(v, bool) or not isinstance(v, (int, Decimal, float)):
             raise self.fail(f"{where}.{key}", f"must be a number, got {_type(v)} {_show(v)}")
         return _finite_or_fail(self, f"{where}.{key}", conv(v))
 
