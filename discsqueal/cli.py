@@ -280,12 +280,13 @@ def cmd_analyse(args: argparse.Namespace) -> int:
     print(f"{res.name}: {res.dofs} DOFs, mu = {c.friction}, readings = {res.settings.readings.name}, "
           f"{len(res.verdicts)} doublets in {res.settings.band_hz[0]:g}..{res.settings.band_hz[1]:g} Hz")
     hdr = (f"{'n':>2} {'m':>2} {'f_low [Hz]':>15} {'split [%]':>19} {'estimate [%]':>12} {'exponent [1/s]':>20} "
-           f"{'zeta':>10} {'verdict':>9} {'mu_crit':>8} {'mu_crit paper-model':>19}")
+           f"{'zeta':>10} {'verdict':>9} {'mu_crit':>8} {'mu_crit paper-model':>19} {'N-mode exp.':>11}")
     print(hdr)
     for v in res.verdicts:
         print(f"{v.n:>2} {v.m:>2} {v.f_low_hz:>8.2f}+-{v.frequency_error_hz:<5.2g} {v.split_percent:>9.4f}+-{v.split_error_percent:<8.1g} "
               f"{v.split_estimate_percent:>12.4f} {v.floquet_exponent:>11.4g}+-{v.exponent_error:<7.1g} {v.damping_ratio:>10.3g} "
-              f"{v.verdict.upper() if v.verdict == 'unstable' else v.verdict:>9} {v.critical_friction:>8.4f} {v.analytic_critical_friction:>19.4f}")
+              f"{v.verdict.upper() if v.verdict == 'unstable' else v.verdict:>9} {v.critical_friction:>8.4f} {v.analytic_critical_friction:>19.4f}"
+              f" {v.n_mode_floquet_exponent:>11.4g}")
     print("+- : estimated discretisation errors (exponent: step halving; frequency, split: one coarser mesh); "
           "'marginal' = exponent within its error of zero")
     if res.n_mode_dominant:
