@@ -56,11 +56,17 @@ def _coarse_copy(path: str, tmp_path: Path) -> str:
 
 def test_readme_commands_run(tmp_path, capsys):
     cmds = [l.split("#")[0].strip() for b in _blocks("") for l in b.splitlines() if l.startswith("discsqueal ")]
-    assert {c.split()[1] for c in cmds} >= {"modes", "stability", "map", "analyse", "reproduce"}
+    assert {c.split()[1] for c in cmds} >= {"modes", "stability", "map", "analyse", "reproduce", "study"}
     for c in cmds:
         argv = shlex.split(c)[1:]
         if argv[0] == "reproduce":
             continue  # run (quick) by tests/test_cli.py::test_reproduce_quick
+        if argv[0] == "study":
+            # the full example study takes minutes: here the file is validated (--check);
+            # tests/test_study_run.py runs studies, on local processes and a Dask LocalCluster
+            if "--scheduler" in argv or "--resume" in argv:
+                continue
+            argv = argv + ["--check"]
         if "--out" in argv:
             argv[argv.index("--out") + 1] = str(tmp_path / "out")
         for flag in ("--figure", "--vtu"):

@@ -33,12 +33,19 @@ from .product import tree_product
 
 @dataclass(frozen=True, eq=False)
 class FloquetSpectrum:
-    """Real parts of all Floquet exponents (1/s, descending) and Schur vectors at t = 0."""
+    """Real parts of all Floquet exponents (1/s, descending) and Schur vectors at t = 0.
+
+    ``error`` (1/s) is the standard error of each exponent over the averaged
+    periods: small for well-separated exponents, large where multipliers of
+    nearly equal modulus are not separated by the iteration (the mean of such
+    a group is still exact).
+    """
 
     exponents: np.ndarray
     vectors: np.ndarray
     period: float
     periods: int
+    error: np.ndarray | None = None
 
     def participation(self, groups: dict[str, list[int]]) -> tuple[tuple[str, ...], np.ndarray]:
         """Share of each coordinate group in each Schur vector, rows summing to 1."""
@@ -79,6 +86,7 @@ def floquet_spectrum(system: PeriodicSystem, steps: int = 720, *, method: str = 
     acc = np.zeros(N)
     keep = periods // 2
     total = np.zeros(N)
+    per_period = []
     for p in range(periods):
         acc[:] = 0.0
         for i in range(nb):
@@ -86,9 +94,14 @@ def floquet_spectrum(system: PeriodicSystem, steps: int = 720, *, method: str = 
             acc += np.log(np.abs(np.diag(R))) + lb[i]
         if p >= periods - keep:
             total += acc
+            per_period.append(acc / sys_min.period)
     expo = total / (keep * sys_min.period)
     order = np.argsort(-expo, kind="stable")
-    return FloquetSpectrum(exponents=expo[order], vectors=Q[:, order], period=sys_min.period, periods=periods)
+    # convergence estimate: scatter of the per-period values about their mean (large where
+    # multipliers of nearly equal modulus keep exchanging their share, e.g. conservative pairs)
+    err = np.std(np.array(per_period), axis=0) / np.sqrt(max(keep - 1, 1))
+    return FloquetSpectrum(exponents=expo[order], vectors=Q[:, order], period=sys_min.period, periods=periods,
+                           error=err[order])
 
 
 def group_exponents(spec: FloquetSpectrum, groups: dict[str, list[int]]) -> dict[str, float]:
