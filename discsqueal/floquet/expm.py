@@ -91,6 +91,17 @@ _C16 = tuple(1.0 / math.factorial(k) for k in range(17))
 _TAYLOR_MAX_N = 8
 
 
+def _load_compiled():
+    """The numba kernel of the Taylor path (same algorithm), or None without numba."""
+    try:
+        from ._kernels import AVAILABLE, expm_scaled_small
+    except Exception:  # pragma: no cover - a broken numba install falls back to numpy
+        return None
+    return expm_scaled_small if AVAILABLE else None
+
+
+_compiled = _load_compiled()
+
 _T16_COEF = np.array([[_C16[4 * j + k] for k in (1, 2, 3)] for j in range(4)])  # block j: c_{4j+1..4j+3}
 
 
@@ -141,6 +152,8 @@ def expm_scaled(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     X = np.asarray(X)
     if not np.issubdtype(X.dtype, np.inexact):
         X = X.astype(float)
+    if X.shape[-1] <= _TAYLOR_MAX_N and X.dtype == np.float64 and X.size and _compiled is not None:
+        return _compiled(X)
     batch = X.shape[:-2]
     norm = np.max(np.sum(np.abs(X), axis=-2), axis=-1) if X.size else np.zeros(batch)
     nmax = float(np.max(norm, initial=0.0))

@@ -65,7 +65,7 @@ class LocalExecutor(SerialExecutor):
         Multiprocessing start method, ``"spawn"`` (default) or ``"forkserver"``;
         never ``"fork"``, which copies gmsh's and BLAS's state into children.
     blas_threads
-        BLAS/OpenMP threads per worker (default: CPUs // workers, at least 1),
+        BLAS/OpenMP threads per worker (default 1, for results identical across executors),
         set through ``OPENBLAS_NUM_THREADS``, ``OMP_NUM_THREADS`` and
         ``MKL_NUM_THREADS`` unless they are set already; as Dask's nanny does,
         so that workers do not oversubscribe the cores.
@@ -83,7 +83,10 @@ class LocalExecutor(SerialExecutor):
         if context not in ("spawn", "forkserver"):
             raise ParameterError("context", context, "", "'spawn' or 'forkserver'")
         self.workers = n
-        threads = str(blas_threads or max(1, (os.cpu_count() or 1) // n))
+        # one BLAS thread per worker by default, as Dask's nanny does: threaded BLAS can change
+        # the last bits of a result with the thread count, and a study must give the same
+        # numbers whatever the executor and the number of workers
+        threads = str(blas_threads or 1)
         names = [k for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS") if k not in os.environ]
         try:  # the children inherit the environment when they start: start them all now
             os.environ.update({k: threads for k in names})

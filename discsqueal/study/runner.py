@@ -76,7 +76,20 @@ def _fe(task: Task) -> tuple[Any, int]:
 
 
 def run_task(task: Task) -> dict[str, Any]:
-    """Worker side: all samples of one geometry.  A failing sample becomes a record with its error."""
+    """Worker side: all samples of one geometry.  A failing sample becomes a record with its error.
+
+    BLAS runs single-threaded inside the task (threadpoolctl), whatever the
+    process it runs in, so that every executor gives the same bits.
+    """
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - a dependency; without it rely on the executors' environment
+        return _run_task(task)
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _run_task(task)
+
+
+def _run_task(task: Task) -> dict[str, Any]:
     from ..pipeline import analyse
 
     records = []
