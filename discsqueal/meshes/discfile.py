@@ -127,46 +127,33 @@ class _Reader:
             if k not in allowed:
                 raise self.fail(f"{where}.{k}", "unknown key (allowed: " + ", ".join(allowed) + ")")
 
-    def num(self, t: dict[str, Any], where: str, key: str, conv: Callable[[float], float] = _ident,
-            default: Any = ...) -> Any:
+    def _get(self, t: dict[str, Any], where: str, key: str, default: Any, ok: Callable[[Any], bool], what: str) -> Any:
+        """``t[key]`` checked by ``ok`` (message "must be <what>"), or ``default`` when absent."""
         if key not in t:
             if default is ...:
                 raise self.fail(f"{where}.{key}", "missing key")
             return default
         v = t[key]
-        if isinstance(v, bool) or not isinstance(v, (int, Decimal, float)):
-            raise self.fail(f"{where}.{key}", f"must be a number, got {_type(v)} {_show(v)}")
+        if not ok(v):
+            raise self.fail(f"{where}.{key}", f"must be {what}, got {_type(v)} {_show(v)}")
+        return v
+
+    def num(self, t: dict[str, Any], where: str, key: str, conv: Callable[[float], float] = _ident,
+            default: Any = ...) -> Any:
+        v = self._get(t, where, key, default,
+                      lambda v: not isinstance(v, bool) and isinstance(v, (int, Decimal, float)), "a number")
+        if key not in t:
+            return v  # the default, unconverted
         return _finite_or_fail(self, f"{where}.{key}", conv(v))
 
     def int(self, t: dict[str, Any], where: str, key: str, default: Any = ...) -> Any:
-        if key not in t:
-            if default is ...:
-                raise self.fail(f"{where}.{key}", "missing key")
-            return default
-        v = t[key]
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise self.fail(f"{where}.{key}", f"must be an integer, got {_type(v)} {_show(v)}")
-        return v
+        return self._get(t, where, key, default, lambda v: not isinstance(v, bool) and isinstance(v, int), "an integer")
 
     def str(self, t: dict[str, Any], where: str, key: str, default: Any = ...) -> Any:
-        if key not in t:
-            if default is ...:
-                raise self.fail(f"{where}.{key}", "missing key")
-            return default
-        v = t[key]
-        if not isinstance(v, str):
-            raise self.fail(f"{where}.{key}", f"must be a string, got {_type(v)} {_show(v)}")
-        return v
+        return self._get(t, where, key, default, lambda v: isinstance(v, str), "a string")
 
     def bool(self, t: dict[str, Any], where: str, key: str, default: Any = ...) -> Any:
-        if key not in t:
-            if default is ...:
-                raise self.fail(f"{where}.{key}", "missing key")
-            return default
-        v = t[key]
-        if not isinstance(v, bool):
-            raise self.fail(f"{where}.{key}", f"must be true or false, got {_type(v)} {_show(v)}")
-        return v
+        return self._get(t, where, key, default, lambda v: isinstance(v, bool), "true or false")
 
     def nums(self, t: dict[str, Any], where: str, key: str, conv: Callable[[float], float]) -> tuple[float, ...]:
         v = t.get(key, [])
