@@ -29,7 +29,6 @@ are in the key names, as in disc files::
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
@@ -151,7 +150,3 @@ def read_conditions(path: str | PathLike[str]) -> Conditions:
     except UnicodeDecodeError as exc:
         raise FileFormatError(f"{p}: cannot read file (not UTF-8 text: {exc.reason} at byte {exc.start})") from None
     return parse_conditions(_decode(text, str(p)), str(p))
-
-
-def angle_deg(contact: Contact) -> float:
-    return math.degrees(contact.angle)

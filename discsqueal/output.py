@@ -12,7 +12,7 @@ import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -88,10 +88,3 @@ def save_figure(path: str | os.PathLike, fig: Any, dpi: int = 150) -> Path:
     with atomic_path(target, suffix=target.suffix) as tmp:
         fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=target.suffix.lstrip(".") or "png")
     return target
-
-
-def write_with(path: str | os.PathLike, writer: Callable[[Path], None]) -> Path:
-    """Generic atomic write: ``writer(tmp_path)`` produces the file."""
-    with atomic_path(path) as tmp:
-        writer(tmp)
-    return Path(path)

@@ -252,12 +252,11 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         A precomputed :class:`FEStage` of this geometry (e.g. from a cache keyed
         by :func:`geometry_key`): the FE solve is skipped.
     """
-    from .fem.analytic import analytic_mode
     from .fem.perturbation import estimate_split
     from .floquet import floquet_analysis
     from .floquet.maps import ROUNDOFF, critical_value
     from .reduced.contact import default_n_time
-    from .reduced.doublet import doublet_system
+    from .reduced.doublet import doublet_reduced_model, split_omegas
     from .reduced.model import build_reduced_model, periodic_system
     from .reduced.polar import grid_sector_quadrature
 
@@ -312,19 +311,15 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         if st.critical_friction:
             crit = float(critical_value(lambda v: periodic_system(model, friction=v, readings=rd), upper=st.friction_max,
                                         threshold=thr, scan=21, xtol=1e-4, settings=fs, form=rd.state_form)[0])
-        # the paper's analytic model with the FE split imposed
-        amode = analytic_mode(geometry.disc, d.n, d.m)
-        aps = doublet_system(system, d.n, d.split_percent, readings=rd, m=d.m)
-        ares = run(aps)
+        # the paper's analytic model with the FE split imposed (one quadrature for both uses)
+        amodel = doublet_reduced_model(system, d.n, d.m)
+        om = split_omegas(amodel.omegas[0], d.split_percent, rd.split_on)
+        ares = run(periodic_system(amodel, omegas=om, readings=rd))
         acrit = float("nan")
         if st.critical_friction:
-            from .reduced.doublet import doublet_reduced_model, split_omegas
-
-            amodel = doublet_reduced_model(system, d.n, d.m)
-            om = split_omegas(amode.omega, d.split_percent, rd.split_on)
             acrit = float(critical_value(lambda v: periodic_system(amodel, friction=v, omegas=om, readings=rd),
-                                         upper=st.friction_max, threshold=ROUNDOFF * amode.omega, scan=21, xtol=1e-4,
-                                         settings=fs, form=rd.state_form)[0])
+                                         upper=st.friction_max, threshold=ROUNDOFF * amodel.omegas[0], scan=21,
+                                         xtol=1e-4, settings=fs, form=rd.state_form)[0])
         est = estimate_split(geometry, d.n, d.m, hole_model="polarized").split_percent
         verdicts.append(DoubletVerdict(
             n=d.n, m=d.m, f_low_hz=d.f_low_hz, f_high_hz=d.f_high_hz, split_percent=d.split_percent,

@@ -17,7 +17,6 @@ print); the boundaries are computed with both presets.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +27,7 @@ from .floquet.maps import FloquetSettings, StabilityMap, critical_boundary, stab
 from .floquet.result import floquet_analysis
 from .output import save_figure, write_json, write_netcdf, write_text
 from .parameters import seo_kang_2025
-from .reduced.doublet import doublet_reduced_model, doublet_system
+from .reduced.doublet import doublet_system
 from .reduced.readings import DERIVED, PAPER
 
 TABLE2_HZ = {1: 1012, 2: 1366, 3: 2673, 4: 4629, 5: 7089, 6: 10022, 7: 13418}
@@ -200,7 +199,7 @@ def reproduce(out: Path, *, quick: bool = False, progress: bool = False) -> dict
             ds[f"{name}_{var}"] = da
     for name, bl in bounds.items():
         for b in bl:
-            ds[f"boundary_{name}_n{b.n}"] = xr.DataArray(b.critical, dims=[f"boundary_split"], coords={"boundary_split": b.split},
+            ds[f"boundary_{name}_n{b.n}"] = xr.DataArray(b.critical, dims=["boundary_split"], coords={"boundary_split": b.split},
                                                           attrs={"long_name": "critical friction coefficient", "readings": name})
     ds.attrs.update({"source": "discsqueal reproduce", "paper": "Seo & Kang, Lubricants 2025, 13, 69", "quick": int(quick)})
     write_netcdf(out / "maps.nc", ds)

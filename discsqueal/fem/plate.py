@@ -102,7 +102,6 @@ class PlateSystem:
 def _scatter(basis, Ke: np.ndarray) -> sp.csr_matrix:
     """Global sparse matrix from element matrices Ke (n_el, Nbfun, Nbfun)."""
     dofs = basis.element_dofs  # (Nbfun, n_el)
-    nb = dofs.shape[0]
     rows = np.broadcast_to(dofs.T[:, :, None], Ke.shape).ravel()
     cols = np.broadcast_to(dofs.T[:, None, :], Ke.shape).ravel()
     return sp.coo_matrix((Ke.ravel(), (rows, cols)), shape=(basis.N, basis.N)).tocsr()

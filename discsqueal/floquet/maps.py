@@ -23,6 +23,7 @@ import numpy as np
 from ..errors import ParameterError, check_choice, check_int, check_positive
 from ..parameters import BrakeSystem
 from ..reduced.doublet import doublet_reduced_model, split_omegas
+from ..reduced.modes import analytic_doublet
 from ..reduced.model import periodic_system
 from ..reduced.periodic import PeriodicSystem
 from ..reduced.readings import DEFAULT, ModelReadings
@@ -266,7 +267,7 @@ def stability_map(
                                 error_estimate=error_estimate)
         expo, zeta = out[0], out[1]
         errs = out[2] if error_estimate else None
-    thr = ROUNDOFF * doublet_reduced_model(system, n).omegas[0]
+    thr = ROUNDOFF * analytic_doublet(system.disc, n).omegas[0]  # cached mode, no quadrature
     return StabilityMap(n=n, x_name=xn, x_values=xv, y_name=yn, y_values=yv, exponent=expo, damping_ratio=zeta,
                         readings=readings, settings=settings, system=system, attrs={"threshold": thr},
                         error=errs if error_estimate else None)

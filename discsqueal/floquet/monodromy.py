@@ -17,7 +17,6 @@ revolution remains representable.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
