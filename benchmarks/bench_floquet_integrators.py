@@ -19,7 +19,7 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from discsqueal.floquet import floquet_analysis  # noqa: E402
+from discsqueal.floquet import FloquetSettings, floquet_analysis
 from discsqueal.reduced.periodic import PeriodicSystem  # noqa: E402
 
 try:
@@ -79,7 +79,7 @@ def timed(system, k, method, sample, repeat=7):
     best, x = np.inf, None
     for _ in range(repeat if k <= 12000 else 1):  # best of `repeat`
         t = time.perf_counter()
-        x = float(floquet_analysis(system, k, method=method, sample=sample).floquet_exponent)
+        x = float(floquet_analysis(system, FloquetSettings(steps=k, method=method, sample=sample, over="revolution")).floquet_exponent)
         best = min(best, time.perf_counter() - t)
     return x, best
 

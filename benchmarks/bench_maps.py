@@ -37,7 +37,8 @@ import numpy as np  # noqa: E402
 import scipy.linalg  # noqa: E402
 
 from discsqueal.floquet import floquet_analysis  # noqa: E402
-from discsqueal.floquet.maps import FloquetSettings, stability_map  # noqa: E402
+from discsqueal.analysis.maps import stability_map
+from discsqueal.floquet import FloquetSettings  # noqa: E402
 from discsqueal.parameters import seo_kang_2025  # noqa: E402
 from discsqueal.reduced.doublet import doublet_reduced_model, doublet_system  # noqa: E402
 from discsqueal.reduced.readings import PAPER  # noqa: E402
@@ -100,14 +101,14 @@ def main() -> None:
     ref = {}
     for e, u in pts:
         ps = doublet_system(system, n, e, readings=PAPER, friction=u, model=model)
-        ref[(e, u)] = float(floquet_analysis(ps, 2**14, method="magnus4", form="exact", over="minimal").floquet_exponent)
+        ref[(e, u)] = float(floquet_analysis(ps, FloquetSettings(steps=2**14, method="magnus4", over="minimal")).floquet_exponent)
     rows = []
     for method, sample in (("piecewise", "left"), ("magnus4", "left")):
         for k in (720, 1440, 2880, 4320, 5760, 11520, 23040):
             errs = []
             for e, u in pts:
                 ps = doublet_system(system, n, e, readings=PAPER, friction=u, model=model)
-                x = float(floquet_analysis(ps, k, method=method, sample=sample, form="exact", over="minimal").floquet_exponent)
+                x = float(floquet_analysis(ps, FloquetSettings(steps=k, method=method, sample=sample, over="minimal")).floquet_exponent)
                 errs.append(abs(x - ref[(e, u)]) / abs(ref[(e, u)]))
             if max(errs) <= 1e-6 or k == 23040:
                 st = FloquetSettings(steps=k, method=method, sample=sample, over="minimal")

@@ -57,7 +57,8 @@ def main(argv: list[str] | None = None) -> None:
 
     from distributed import Client, LocalCluster
 
-    from discsqueal.study import DaskExecutor, LocalExecutor, read_study
+    from discsqueal.files.study import read_study
+    from discsqueal.study import DaskExecutor, LocalExecutor
 
     study = read_study(STUDY).with_(samples=args.samples)
     load0 = ", ".join(f"{x:.1f}" for x in os.getloadavg())

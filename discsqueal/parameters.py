@@ -14,13 +14,8 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
-from .errors import (
-    ParameterError,
-    check_choice,
-    check_nonnegative,
-    check_positive,
-    check_range,
-)
+from .errors import ParameterError, check_choice, check_positive, check_range
+from .quantities import QUANTITIES
 
 EdgeCondition = Literal["clamped", "simply_supported", "free"]
 EDGE_CONDITIONS: tuple[str, ...] = ("clamped", "simply_supported", "free")
@@ -143,27 +138,21 @@ class Contact:
     center: float = 0.0
 
     def __post_init__(self) -> None:
-        ri = check_positive("contact.inner_radius", self.inner_radius, "m")
-        ro = check_positive("contact.outer_radius", self.outer_radius, "m")
+        ri = QUANTITIES["contact_inner_radius"].check_si(self.inner_radius)
+        ro = QUANTITIES["contact_outer_radius"].check_si(self.outer_radius)
         if not ri < ro:
-            raise ParameterError("contact.inner_radius", ri, "m", f"(0, {ro:.6g})", "must be below contact.outer_radius")
-        ang = check_range("contact.angle", self.angle, 0.0, 2 * math.pi, "rad", lo_open=True, hi_open=True)
-        if not 0.0 < ang < 2 * math.pi:  # pragma: no cover - guarded above
-            raise ParameterError("contact.angle", math.degrees(ang), "deg", "(0, 360)")
+            raise ParameterError("contact.inner_radius", ri * 1e3, "mm", f"(0, {ro * 1e3:.6g})", "must be below contact.outer_radius")
         object.__setattr__(self, "inner_radius", ri)
         object.__setattr__(self, "outer_radius", ro)
-        object.__setattr__(self, "angle", ang)
-        object.__setattr__(self, "stiffness", check_nonnegative("contact.stiffness", self.stiffness, "N/m^3"))
-        object.__setattr__(self, "pre_stress", check_nonnegative("contact.pre_stress", self.pre_stress, "Pa"))
-        object.__setattr__(self, "friction", check_range("contact.friction", self.friction, 0.0, 10.0, why="Coulomb friction coefficient"))
-        object.__setattr__(self, "center", check_range("contact.center", self.center, -2 * math.pi, 2 * math.pi, "rad"))
+        for name in ("angle", "stiffness", "pre_stress", "friction", "center"):
+            object.__setattr__(self, name, QUANTITIES[name].check_si(getattr(self, name)))
 
     @classmethod
     def from_degrees(cls, *, angle_deg: float, center_deg: float = 0.0, **kw: float) -> "Contact":
         """Build with angles in degrees (the unit users think in)."""
-        a = check_range("contact.angle_deg", angle_deg, 0.0, 360.0, "deg", lo_open=True, hi_open=True)
-        c = check_range("contact.center_deg", center_deg, -360.0, 360.0, "deg")
-        return cls(angle=math.radians(a), center=math.radians(c), **kw)
+        a = QUANTITIES["angle"].check(angle_deg, "contact.angle_deg")
+        c = QUANTITIES["center"].check(center_deg, "contact.center_deg")
+        return cls(angle=QUANTITIES["angle"].to_si(a), center=QUANTITIES["center"].to_si(c), **kw)
 
     @property
     def angle_deg(self) -> float:
@@ -186,7 +175,7 @@ class Operation:
     speed: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "speed", check_positive("operation.speed", self.speed, "rad/s"))
+        object.__setattr__(self, "speed", QUANTITIES["speed"].check_si(self.speed))
 
     @property
     def revolution_period(self) -> float:

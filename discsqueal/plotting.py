@@ -1,6 +1,10 @@
 """Figures (matplotlib, imported here only).  Every function takes ``ax=None`` and returns the axes.
 
 Numerics never import this module; compute first, then plot the result object.
+This module never changes the matplotlib backend (a notebook keeps its own;
+scripts and the CLI without a display get matplotlib's non-interactive default).
+Axis labels come from the registry (:mod:`discsqueal.quantities`), modes are
+labelled "n = 4, m = 0" (n first).
 """
 
 from __future__ import annotations
@@ -9,26 +13,25 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .quantities import QUANTITIES, mode_title
+
+#: Colour of each verdict in every figure.
+VERDICT_COLOURS = {"stable": "tab:blue", "marginal": "tab:orange", "unstable": "tab:red", "unresolved": "0.5"}
+
 
 def _axes(ax: Any = None, figsize: tuple[float, float] = (5.0, 4.0)) -> Any:
     if ax is not None:
         return ax
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=figsize, layout="constrained")
     return ax
 
 
-_LABELS = {
-    "split": r"frequency split $\varepsilon_n$ [%]",
-    "friction": r"friction coefficient $\mu$",
-    "angle": r"contact angle $\theta_c$ [deg]",
-    "stiffness": r"contact stiffness $k_c$ [N/m$^3$]",
-    "pre_stress": r"pre-stress $p_o$ [Pa]",
-}
+def label(name: str) -> str:
+    """Axis label of a registry quantity (description, symbol, unit)."""
+    q = QUANTITIES.get(name)
+    return q.label if q is not None else name
 
 
 def plot_stability_map(smap: Any, ax: Any = None, boundary: Any = None) -> Any:
@@ -50,8 +53,8 @@ def plot_stability_map(smap: Any, ax: Any = None, boundary: Any = None) -> Any:
     if boundary is not None:
         ax.plot(boundary.split, boundary.critical, "y--", lw=1.5, label="root-found boundary")
         ax.legend(loc="best", fontsize=8)
-    ax.set_xlabel(_LABELS.get(smap.x_name, smap.x_name))
-    ax.set_ylabel(_LABELS.get(smap.y_name, smap.y_name))
+    ax.set_xlabel(label(smap.x_name))
+    ax.set_ylabel(label(smap.y_name))
     ax.set_title(f"n = {smap.n} ({smap.readings.name} readings)")
     return ax
 
@@ -60,12 +63,16 @@ def plot_boundaries(boundaries: Sequence[Any], ax: Any = None) -> Any:
     """Critical friction (or stiffness) versus split for several doublets."""
     ax = _axes(ax)
     for b in boundaries:
+        if b.stable_everywhere:
+            # nothing to draw: say so in the legend instead of an empty entry
+            ax.plot([], [], " ", label=f"n = {b.n}: stable up to {b.upper:g} at every split")
+            continue
         ax.plot(b.split, b.critical, label=f"n = {b.n}")
         s, c = b.minimum()
         if np.isfinite(c):
             ax.plot([s], [c], "o", color=ax.lines[-1].get_color(), ms=4)
-    ax.set_xlabel(_LABELS["split"])
-    ax.set_ylabel("critical " + _LABELS.get(boundaries[0].parameter, boundaries[0].parameter))
+    ax.set_xlabel(label("split"))
+    ax.set_ylabel("critical " + label(boundaries[0].parameter))
     ax.legend()
     ax.grid(alpha=0.3)
     return ax
@@ -74,16 +81,13 @@ def plot_boundaries(boundaries: Sequence[Any], ax: Any = None) -> Any:
 def plot_verdicts(result: Any, ax: Any = None) -> Any:
     """Split and largest Floquet exponent of every analysed doublet (``discsqueal analyse``)."""
     if ax is None:
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt
 
         fig, (ax0, ax) = plt.subplots(2, 1, figsize=(6, 5.5), layout="constrained", sharex=True)
     else:
         ax0 = None
     vs = result.verdicts
-    labels = [f"({v.m},{v.n})" for v in vs]
+    labels = [f"{mode_title(v.n, v.m)}\n{v.f_low_hz:.0f} Hz" for v in vs]
     x = np.arange(len(vs))
     if ax0 is not None:
         ax0.bar(x - 0.2, [v.split_percent for v in vs], 0.4, label="FE")
@@ -91,15 +95,20 @@ def plot_verdicts(result: Any, ax: Any = None) -> Any:
         ax0.set_ylabel("split [%]")
         ax0.set_yscale("symlog", linthresh=1e-4)
         ax0.legend(fontsize=8)
-        ax0.set_title(f"{result.name}: mu = {result.system.contact.friction}")
-    colors = ["tab:red" if not v.stable else "tab:blue" for v in vs]
-    ax.bar(x - 0.2, [v.floquet_exponent for v in vs], 0.4, color=colors, label="FE 2x2 model")
-    ax.bar(x + 0.2, [v.analytic_floquet_exponent for v in vs], 0.4, color="0.6", label="paper model, FE split")
+        ax0.set_title(f"{result.name}: friction {result.system.contact.friction}")
+    colors = [VERDICT_COLOURS.get(v.verdict, "0.5") for v in vs]
+    ax.bar(x - 0.2, [v.floquet_exponent for v in vs], 0.4, color=colors)
+    ax.bar(x + 0.2, [v.analytic_floquet_exponent for v in vs], 0.4, color="0.75")
+    from matplotlib.patches import Patch
+
+    seen = [k for k in VERDICT_COLOURS if any(v.verdict == k for v in vs)]
+    handles = [Patch(color=VERDICT_COLOURS[k], label=f"FE 2x2 model: {k}") for k in seen]
+    handles.append(Patch(color="0.75", label="paper model, FE split"))
     ax.axhline(0, color="k", lw=0.8)
-    ax.set_xticks(x, labels)
-    ax.set_xlabel("doublet (m, n)")
+    ax.set_xticks(x, labels, fontsize=7)
+    ax.set_xlabel("doublet")
     ax.set_ylabel("largest Floquet exponent [1/s]")
-    ax.legend(fontsize=8)
+    ax.legend(handles=handles, fontsize=7)
     return ax
 
 
@@ -159,7 +168,7 @@ def plot_splits(table: Any, ax: Any = None, floor: float | None = None) -> Any:
         ax.axhline(floor, color="k", ls=":", lw=1, label="numerical floor")
     ax.set_yscale("log")
     ax.set_xlabel("nodal diameters n")
-    ax.set_ylabel(_LABELS["split"])
+    ax.set_ylabel(label("split"))
     if ds:
         ax.set_xticks(sorted({d.n for d in ds}))
         ax.legend(fontsize=8)
@@ -173,9 +182,6 @@ def plot_fe_doublets(fe_modes: Any, table: Any, axes: Any = None) -> Any:
     Returns the array of the three axes (created in one figure if ``axes`` is None).
     """
     if axes is None:
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt
 
         _, axes = plt.subplots(1, 3, figsize=(14.0, 4.2), layout="constrained")
@@ -187,7 +193,7 @@ def plot_fe_doublets(fe_modes: Any, table: Any, axes: Any = None) -> Any:
             ax.text(0.5, 0.5, "no doublets", ha="center", va="center", transform=ax.transAxes)
     else:
         psi = "" if not np.isfinite(d.orientation_deg) else rf", $\psi$ = {d.orientation_deg:.1f}$^\circ$"
-        plot_mode_shape(fe_modes, d.low, axes[0], f"(n, m) = ({d.n}, {d.m}) low: {d.f_low_hz:.1f} Hz{psi}")
+        plot_mode_shape(fe_modes, d.low, axes[0], f"{mode_title(d.n, d.m)} low: {d.f_low_hz:.1f} Hz{psi}")
         plot_mode_shape(fe_modes, d.high, axes[1],
                         f"high: {d.f_high_hz:.1f} Hz (split {d.split_percent:.3g} %)")
     plot_splits(table, axes[2])
@@ -198,7 +204,7 @@ def plot_fe_doublets(fe_modes: Any, table: Any, axes: Any = None) -> Any:
 def plot_split_comparison(comparison: Any, ax: Any = None) -> Any:
     """FE split and first-order estimates versus imperfection size (log-log).
 
-    ``comparison`` is a :class:`~discsqueal.fem.perturbation.SplitComparison`.
+    ``comparison`` is a :class:`~discsqueal.analysis.splits.SplitComparison`.
     """
     ax = _axes(ax)
     rows = comparison.rows
@@ -210,8 +216,8 @@ def plot_split_comparison(comparison: Any, ax: Any = None) -> Any:
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(comparison.label)
-    ax.set_ylabel(_LABELS["split"])
-    ax.set_title(f"(n, m) = ({comparison.n}, {comparison.m})")
+    ax.set_ylabel(label("split"))
+    ax.set_title(mode_title(comparison.n, comparison.m))
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
     return ax
@@ -229,7 +235,7 @@ def plot_cea_floquet(cmap: Any, ax: Any = None) -> Any:
     from matplotlib.colors import BoundaryNorm, ListedColormap
     from matplotlib.patches import Patch
 
-    from .floquet.frozen import AGREEMENT
+    from .analysis.cea import AGREEMENT
 
     ax = _axes(ax)
     X, Y = np.meshgrid(cmap.x_values, cmap.y_values)
@@ -240,8 +246,8 @@ def plot_cea_floquet(cmap: Any, ax: Any = None) -> Any:
     handles = [Patch(facecolor=c, edgecolor="k", lw=0.3, label=f"{name} ({100 * frac[name]:.0f} %)")
                for c, name in zip(_AGREEMENT_COLOURS, AGREEMENT)]
     ax.legend(handles=handles, loc="lower right", fontsize=7, framealpha=0.85)
-    ax.set_xlabel(_LABELS.get(cmap.x_name, cmap.x_name))
-    ax.set_ylabel(_LABELS.get(cmap.y_name, cmap.y_name))
+    ax.set_xlabel(label(cmap.x_name))
+    ax.set_ylabel(label(cmap.y_name))
     ax.set_title(f"n = {cmap.n}: frozen CEA vs Floquet ({cmap.readings.name})")
     return ax
 
@@ -315,7 +321,7 @@ def plot_study_histogram(report: Any, quantity: str = "floquet_exponent", ax: An
             ax.hist(vals, bins=max(5, min(30, vals.size // 2)), alpha=0.55, label=f"n = {s.n}, m = {s.m}")
     if quantity != "split_percent":
         ax.axvline(0.0, color="k", lw=0.8, ls="--")
-    ax.set_xlabel(r"split $\varepsilon_n$ [%]" if quantity == "split_percent" else "largest Floquet exponent [1/s]")
+    ax.set_xlabel(label("split") if quantity == "split_percent" else "largest Floquet exponent [1/s]")
     ax.set_ylabel("samples")
     ax.legend(fontsize=7)
     ax.set_title(_grid_label(report.grid[grid_point]), fontsize=8)
@@ -335,3 +341,34 @@ def plot_study_sensitivity(report: Any, doublet: int = 0, ax: Any = None, grid_p
     ax.set_xlabel(r"Spearman $\rho$ with the Floquet exponent")
     ax.set_title(f"n = {s.n}, m = {s.m} ({s.valid} samples)", fontsize=9)
     return ax
+
+
+def write_study_figures(report: Any, out: Any, which: tuple[str, ...]) -> dict[str, str]:
+    """The PNG figures of a study report named in ``which`` (:data:`~discsqueal.study.design.FIGURES`), written atomically."""
+    from pathlib import Path
+
+    import matplotlib.pyplot as plt
+
+    from .output import save_figure as save
+
+    out = Path(out)
+    files = {}
+    if "probability" in which:
+        ax = plot_instability_probability(report)
+        files["probability"] = str(save(out / "probability.png", ax.figure))
+        plt.close(ax.figure)
+    if "histograms" in which:
+        fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+        plot_study_histogram(report, "split_percent", ax=axes[0])
+        plot_study_histogram(report, "floquet_exponent", ax=axes[1])
+        files["histograms"] = str(save(out / "histograms.png", fig))
+        plt.close(fig)
+    if "sensitivity" in which and report.variables and report.doublets:
+        nd = len(report.doublets)
+        fig, axes = plt.subplots(1, nd, figsize=(4.2 * nd, 3.8), squeeze=False)
+        for j in range(nd):
+            plot_study_sensitivity(report, doublet=j, ax=axes[0, j])
+        fig.tight_layout()
+        files["sensitivity"] = str(save(out / "sensitivity.png", fig))
+        plt.close(fig)
+    return files

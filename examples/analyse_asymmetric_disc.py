@@ -12,10 +12,10 @@ run as a script, prints the verdict table and writes the verdict figure.
 from dataclasses import replace
 from pathlib import Path
 
-from discsqueal.conditions import read_conditions
+from discsqueal.files.conditions import read_conditions
 from discsqueal.meshes import MeshSettings
-from discsqueal.meshes.discfile import load_disc
-from discsqueal.pipeline import analyse
+from discsqueal.files.disc import load_disc
+from discsqueal.analysis.pipeline import analyse
 
 HERE = Path(__file__).parent
 geometry = load_disc(HERE / "discs" / "ring_holes.toml")

@@ -15,8 +15,10 @@ from pathlib import Path
 import numpy as np
 
 from discsqueal import seo_kang_2025
-from discsqueal.floquet.frozen import AGREEMENT, cea_floquet_map, frozen_eigenvalues
-from discsqueal.floquet.maps import FloquetSettings, critical_boundary
+from discsqueal.analysis.cea import AGREEMENT, cea_floquet_map
+from discsqueal.floquet.frozen import frozen_eigenvalues
+from discsqueal.analysis.maps import critical_boundary
+from discsqueal.floquet import FloquetSettings
 from discsqueal.reduced.doublet import doublet_reduced_model, doublet_system
 from discsqueal.reduced.readings import DERIVED, PAPER
 
@@ -82,7 +84,7 @@ def time_domain_table() -> list[dict]:
         mc = float(critical_boundary(SYSTEM, n, [split], readings=rd, settings=ref, scan=21, xtol=1e-7).critical[0])
         mu = np.array([mc - delta, mc + delta, *far])
         ps = doublet_system(SYSTEM, n, split, readings=rd, friction=mu)
-        fl = floquet_analysis(ps, ref.steps, method="magnus4", form="exact", over="minimal").floquet_exponent
+        fl = floquet_analysis(ps, FloquetSettings(steps=ref.steps, method="magnus4", over="minimal")).floquet_exponent
         g = growth_rate(ps, periods=periods, discard=discard, seed=n)
         for k in range(mu.size):
             rows.append(dict(readings=rd.name, n=n, split=split, mu=float(mu[k]), mu_crit=mc, floquet=float(fl[k]),
@@ -134,7 +136,7 @@ def _figures(maps: dict, out: Path) -> None:
     for ax, (rd, n, split, dmu) in zip(axs, ((DERIVED, 4, 0.5, 0.01), (PAPER, 7, 0.0, -0.003))):
         mc = float(critical_boundary(SYSTEM, n, [split], readings=rd, settings=ref, scan=21, xtol=1e-7).critical[0])
         ps = doublet_system(SYSTEM, n, split, readings=rd, friction=mc + dmu)
-        fl = float(floquet_analysis(ps, ref.steps, method="magnus4", form="exact", over="minimal").floquet_exponent)
+        fl = float(floquet_analysis(ps, FloquetSettings(steps=ref.steps, method="magnus4", over="minimal")).floquet_exponent)
         g = growth_rate(ps, periods=4, discard=1, seed=n)
         rng = np.random.default_rng(n)
         eta0 = rng.standard_normal(ps.state_size)

@@ -28,11 +28,11 @@ from dataclasses import dataclass
 from decimal import Decimal
 from typing import Any
 
-from discsqueal.conditions import parse_conditions
+from discsqueal.files.conditions import parse_conditions
 from discsqueal.fem.perturbation import estimate_split
 from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings, PointMass, ThicknessHarmonic
 from discsqueal.parameters import seo_kang_disc
-from discsqueal.pipeline import analyse, fe_stage
+from discsqueal.analysis.pipeline import analyse, fe_stage
 
 DISC = seo_kang_disc()
 

@@ -15,16 +15,15 @@ from pathlib import Path
 
 import numpy as np
 
+from discsqueal.analysis.critical import critical_value
+from discsqueal.files.disc import load_disc
 from discsqueal.fem.eigen import solve_modes
 from discsqueal.fem.identify import identify_modes
-from discsqueal.floquet.maps import ROUNDOFF, FloquetSettings, critical_value
+from discsqueal.floquet import FloquetSettings, floquet_analysis, roundoff_threshold
 from discsqueal.meshes import MeshSettings, mesh_disc
-from discsqueal.meshes.discfile import load_disc
 from discsqueal.parameters import seo_kang_2025
-from discsqueal.reduced.contact import default_n_time
-from discsqueal.reduced.fe_projection import tabulate_fe
-from discsqueal.reduced.model import build_reduced_model, periodic_system
-from discsqueal.reduced.polar import contact_polar_grid, grid_sector_quadrature
+from discsqueal.reduced.fe_projection import fe_projection
+from discsqueal.reduced.model import periodic_system
 from discsqueal.reduced.readings import DERIVED
 
 HERE = Path(__file__).parent
@@ -34,20 +33,21 @@ pair = identify_modes(modes).doublet(4, 0)
 
 #: pad span angles in deg (Table 1: 40)
 ANGLES_DEG = np.linspace(30.0, 60.0, 7)
+SETTINGS = FloquetSettings()
 base = seo_kang_2025()
-# the modes are tabulated once on a polar grid over the contact radii; each pad angle
-# only changes the quadrature weights over that grid
-n_time = default_n_time(16)
-grid = contact_polar_grid(base.contact, n_time)
-shapes = tabulate_fe(modes, [pair.low, pair.high], grid)
+# the modes are tabulated once on a polar grid over the contact radii (fe_projection);
+# each pad angle only changes the quadrature weights over that grid
+values = fe_projection(modes, base, max_order=16, indices=[pair.low, pair.high]).values
 critical = []
 for c in ANGLES_DEG:
     system = base.with_contact(angle=math.radians(c))
-    model = build_reduced_model(shapes, system.contact, system.operation.speed, system.disc.thickness,
-                                n_time=n_time, quadrature=grid_sector_quadrature(system.contact, grid), doublet_n=4)
-    crit = critical_value(lambda mu: periodic_system(model, friction=mu, readings=DERIVED), upper=1.0,
-                          threshold=ROUNDOFF * model.omegas[0], scan=11, xtol=1e-4, settings=FloquetSettings())
-    critical.append(float(crit[0]))
+    model = fe_projection(modes, system, max_order=16, values=values).model(doublet_n=4)
+
+    def exponent(mu, model=model):
+        return floquet_analysis(periodic_system(model, friction=mu, readings=DERIVED), SETTINGS).floquet_exponent
+
+    thr = roundoff_threshold(periodic_system(model, readings=DERIVED))
+    critical.append(float(critical_value(exponent, upper=1.0, threshold=thr, scan=11, xtol=1e-4)[0]))
 critical = np.array(critical)
 
 #: headline: the critical friction coefficient at the paper's 40 deg pad

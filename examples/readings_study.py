@@ -10,7 +10,8 @@ examples/readings_study.py`` prints the table and writes a figure.
 import numpy as np
 
 from discsqueal import seo_kang_2025
-from discsqueal.floquet.maps import FloquetSettings, critical_boundary
+from discsqueal.analysis.maps import critical_boundary
+from discsqueal.floquet import FloquetSettings
 from discsqueal.reduced.readings import DERIVED, PAPER
 
 SYSTEM = seo_kang_2025()

@@ -20,8 +20,8 @@ revolution simulated, 2x2 against the model with the four lowest modes);
 import time
 
 from discsqueal import seo_kang_2025
-from discsqueal.floquet.maps import FloquetSettings
-from discsqueal.floquet.nmode import truncation_study
+from discsqueal.floquet import FloquetSettings
+from discsqueal.analysis.truncation import truncation_study
 
 SYSTEM = seo_kang_2025()
 SETTINGS = FloquetSettings(steps=720)
@@ -47,7 +47,7 @@ def beyond_the_set(at: dict[int, float], sizes=(14, 20, 26)) -> list[tuple[int, 
     meant to be the critical mu of the 26-mode model: an exponent there near
     zero means the critical mu has converged.
     """
-    from discsqueal.floquet.nmode import candidate_orders, group_exponent, nested_mode_sets
+    from discsqueal.analysis.truncation import candidate_orders, group_exponent, nested_mode_sets
     from discsqueal.reduced.model import build_reduced_model
     from discsqueal.reduced.modes import analytic_mode_set
     from discsqueal.reduced.readings import DERIVED
@@ -87,7 +87,7 @@ def time_domain_check(orders=((4, 0), (0, 0), (1, 0), (2, 0), (3, 0)), friction:
         shapes = analytic_mode_set(SYSTEM.disc, oo)
         model = build_reduced_model(shapes, SYSTEM.contact, SYSTEM.operation.speed, SYSTEM.disc.thickness)
         ps = periodic_system(model, friction=friction, readings=DERIVED)
-        g = group_exponents(floquet_spectrum(ps, SETTINGS.steps), default_groups(ps))["(0,4)"]
+        g = group_exponents(floquet_spectrum(ps, FloquetSettings(steps=SETTINGS.steps)), default_groups(ps))["n=4,m=0"]
         m = ps.n_modes
         q0 = np.zeros(m)
         q0[:2] = (1.0, 0.3)
@@ -120,7 +120,7 @@ if __name__ == "__main__":
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from discsqueal.floquet.nmode import combine
+    from discsqueal.analysis.truncation import combine
     from discsqueal.output import save_figure, write_netcdf
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])

@@ -232,12 +232,12 @@ CASES: list[Case] = [
     cond_case("cond-unknown-analysis-key", "unknown key", sub(COND, "steps = 720", "stepz = 720"),
               "[analysis].stepz: unknown key"),
     cond_case("cond-unit-missing", "wrong unit", sub(COND, "angle_deg = 40", "angle = 40"), "[contact].angle: unknown key"),
-    cond_case("cond-friction-negative", "out of range", sub(COND, "friction = 0.5", "friction = -0.1"), "contact.friction"),
+    cond_case("cond-friction-negative", "out of range", sub(COND, "friction = 0.5", "friction = -0.1"), "[contact].friction: -0.1 is invalid: valid range is [0, 10]"),
     cond_case("cond-friction-string", "wrong type", sub(COND, "friction = 0.5", 'friction = "high"'),
               "[contact].friction: must be a number"),
     cond_case("cond-angle-zero", "out of range", sub(COND, "angle_deg = 40", "angle_deg = 0"), "[contact].angle_deg"),
     cond_case("cond-angle-400", "out of range", sub(COND, "angle_deg = 40", "angle_deg = 400"), "[contact].angle_deg"),
-    cond_case("cond-center-720", "out of range", sub(COND, "center_deg = 0", "center_deg = 720"), "[contact].center_deg: must be in [-360, 360] deg"),
+    cond_case("cond-center-720", "out of range", sub(COND, "center_deg = 0", "center_deg = 720"), "[contact].center_deg: 720 deg is invalid: valid range is [-360, 360] deg"),
     cond_case("cond-contact-outside-disc", "contact off the disc", sub(COND, "outer_radius_mm = 150", "outer_radius_mm = 200"),
               "contact.outer_radius"),
     cond_case("cond-contact-on-hub", "contact off the disc", sub(COND, "inner_radius_mm = 90", "inner_radius_mm = 10"),
@@ -245,8 +245,8 @@ CASES: list[Case] = [
     cond_case("cond-contact-inverted", "inconsistent sizes", sub(COND, "inner_radius_mm = 90", "inner_radius_mm = 160"),
               "contact.inner_radius"),
     cond_case("cond-stiffness-negative", "negative size", sub(COND, "stiffness_N_per_m3 = 0.35e11", "stiffness_N_per_m3 = -1e9"),
-              "contact.stiffness"),
-    cond_case("cond-speed-zero", "out of range", sub(COND, "speed_rad_s = 3", "speed_rad_s = 0"), "operation.speed"),
+              "[contact].stiffness_N_per_m3: -1E+9 N/m^3 is invalid: valid range is >= 0 N/m^3"),
+    cond_case("cond-speed-zero", "out of range", sub(COND, "speed_rad_s = 3", "speed_rad_s = 0"), "[operation].speed_rad_s: 0 rad/s is invalid"),
     cond_case("cond-steps-zero", "too few time steps", sub(COND, "steps = 720", "steps = 0"), "steps"),
     cond_case("cond-steps-float", "wrong type", sub(COND, "steps = 720", "steps = 7.5"), "[analysis].steps: must be an integer"),
     cond_case("cond-readings-unknown", "unknown choice", sub(COND, 'readings = "derived"', 'readings = "exact"'),
@@ -268,7 +268,7 @@ CASES: list[Case] = [
              ("analyse", "{d}/disc.toml", "{d}/nope.toml", "--out", "{d}/out"), "nope.toml", {"disc.toml": DISC}),
     cli_case("cond-none-given", "missing section", ("analyse", "{d}/disc.toml", "--out", "{d}/out"), "[contact]",
              {"disc.toml": DISC}),
-    cli_case("cond-in-disc-file-bad", "out of range", ("analyse", "{d}/disc.toml", "--out", "{d}/out"), "contact.friction",
+    cli_case("cond-in-disc-file-bad", "out of range", ("analyse", "{d}/disc.toml", "--out", "{d}/out"), "[contact].friction: 11 is invalid",
              {"disc.toml": DISC + "\n" + sub(COND, "friction = 0.5", "friction = 11")}),
     cli_case("analyse-bad-disc", "hole cuts an edge", ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/out"),
              "cuts the outer edge", {"disc.toml": sub(DISC, "pitch_radius_mm = 45", "pitch_radius_mm = 146"), "cond.toml": COND}),
@@ -279,7 +279,7 @@ CASES: list[Case] = [
     cli_case("stability-missing-n", "usage", ("stability", "--json"), "--n"),
     cli_case("stability-n-not-int", "wrong type", ("stability", "--n", "four"), "--n"),
     cli_case("stability-n-negative", "out of range", ("stability", "--n", "-1", "--json"), "n"),
-    cli_case("stability-mu-negative", "out of range", ("stability", "--n", "4", "--mu", "-0.5", "--json"), "contact.friction"),
+    cli_case("stability-mu-negative", "out of range", ("stability", "--n", "4", "--mu", "-0.5", "--json"), "--mu = -0.5 is invalid: valid range is [0, 10]"),
     cli_case("stability-mu-string", "wrong type", ("stability", "--n", "4", "--mu", "high"), "--mu"),
     cli_case("stability-split-range", "out of range", ("stability", "--n", "4", "--split", "150", "--json"), "--split"),
     cli_case("stability-steps-zero", "too few time steps", ("stability", "--n", "4", "--steps", "0", "--json"), "steps"),
@@ -291,8 +291,8 @@ CASES: list[Case] = [
     cli_case("stability-angle-400", "out of range", ("stability", "--n", "4", "--angle-deg", "400", "--json"), "--angle-deg"),
     cli_case("stability-contact-outside", "contact off the disc",
              ("stability", "--n", "4", "--contact-outer-mm", "200", "--json"), "contact.outer_radius"),
-    cli_case("stability-speed-zero", "out of range", ("stability", "--n", "4", "--speed", "0", "--json"), "operation.speed"),
-    cli_case("stability-kc-negative", "negative size", ("stability", "--n", "4", "--kc", "-1", "--json"), "contact.stiffness"),
+    cli_case("stability-speed-zero", "out of range", ("stability", "--n", "4", "--speed", "0", "--json"), "--speed = 0 rad/s is invalid"),
+    cli_case("stability-kc-negative", "negative size", ("stability", "--n", "4", "--kc", "-1", "--json"), "--kc = -1 N/m^3 is invalid"),
     cli_case("map-axis-unknown", "unknown choice", ("map", "--n", "4", "--x", "speed:0:1:5", "--out", "{d}/out"), "--x"),
     cli_case("map-axis-format", "malformed argument", ("map", "--n", "4", "--x", "split:0:1", "--out", "{d}/out"), "--x"),
     cli_case("map-axis-number", "wrong type", ("map", "--n", "4", "--y", "friction:a:1:5", "--out", "{d}/out"), "--y"),
@@ -339,7 +339,7 @@ _STUDY_CASES: list[Case] = [
 ]
 
 try:  # the study file format belongs to the study subpackage; test it when it is there
-    import discsqueal.study.studyfile  # noqa: F401
+    import discsqueal.files.study  # noqa: F401
 
     CASES += _STUDY_CASES
 except ImportError:  # pragma: no cover

@@ -31,17 +31,19 @@ def test_stability_json(capsys):
     code, out, err = run(capsys, "stability", "--n", "4", "--mu", "0.3", "--split", "0.2", "--json", "--readings", "paper")
     assert code == 0, err
     d = json.loads(out)
-    assert set(["spectral_radius", "floquet_exponent", "multipliers", "stable"]) <= set(d)
+    assert set(["spectral_radius", "floquet_exponent", "multipliers", "verdict"]) <= set(d)
+    assert "stable" not in d  # one verdict, not two
     assert len(d["multipliers"]) == 4 and len(d["multipliers"][0]) == 2
-    assert d["floquet_exponent"] > 0 and d["stable"] is False  # n = 4, mu = 0.3 is unstable (paper readings)
+    assert d["floquet_exponent"] > 0 and d["verdict"] == "unstable"  # n = 4, mu = 0.3 is unstable (paper readings)
     code, out, _ = run(capsys, "stability", "--n", "2", "--mu", "0.5", "--json")
-    assert json.loads(out)["stable"] is True  # n = 1..3 are stable at mu = 0.5
+    assert json.loads(out)["verdict"] == "stable"  # n = 1..3 are stable at mu = 0.5
 
 
 @pytest.mark.parametrize(
     "argv, needle",
     [
-        (["stability", "--n", "4", "--mu", "-0.1"], "contact.friction"),
+        (["stability", "--n", "4", "--mu", "-0.1"], "--mu = -0.1"),
+        (["stability", "--n", "4", "--friction", "-0.1"], "--friction = -0.1"),
         (["stability", "--n", "0"], "n = 0"),
         (["stability", "--n", "4", "--split", "150"], "--split"),
         (["stability", "--n", "4", "--angle-deg", "400"], "--angle-deg"),
@@ -49,7 +51,7 @@ def test_stability_json(capsys):
         (["stability", "--n", "4", "--method", "euler"], "method"),
         (["stability", "--n", "4", "--readings", "tuned"], "readings"),
         (["stability", "--n", "4", "--contact-inner-mm", "10"], "contact.inner_radius"),
-        (["stability", "--n", "4", "--speed", "0"], "operation.speed"),
+        (["stability", "--n", "4", "--speed", "0"], "--speed = 0 rad/s"),
         (["stability", "--n", "four"], "invalid int"),
         (["stability"], "--n"),
         (["map", "--n", "4", "--x", "split:0:1"], "--x"),

@@ -142,7 +142,8 @@ def test_export_formats(tmp_path, disc_file):
     from discsqueal.errors import FileFormatError, OptionalDependencyError
     from discsqueal.fem.eigen import solve_modes
     from discsqueal.fem.export import vertex_values, write_modes
-    from discsqueal.meshes import mesh_disc, read_disc
+    from discsqueal.files.disc import read_disc
+    from discsqueal.meshes import mesh_disc
 
     df = read_disc(disc_file)
     fm = solve_modes(mesh_disc(df.geometry, df.mesh), n_modes=4)

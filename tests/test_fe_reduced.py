@@ -5,8 +5,9 @@ import pytest
 
 from discsqueal.errors import ParameterError
 from discsqueal.fem.eigen import solve_modes
-from discsqueal.floquet import floquet_analysis
-from discsqueal.floquet.maps import ROUNDOFF, critical_boundary
+from discsqueal.floquet import FloquetSettings, floquet_analysis
+from discsqueal.analysis.maps import critical_boundary
+from discsqueal.floquet import ROUNDOFF
 from discsqueal.meshes import DiscGeometry, Hole, MeshSettings, mesh_disc
 from discsqueal.parameters import seo_kang_2025
 from discsqueal.reduced.doublet import doublet_reduced_model, split_omegas
@@ -65,7 +66,7 @@ def test_fe_critical_friction_matches_analytic(aligned_n4, plain_modes):
 
     def expo(eps, mu):
         ps = periodic_system(fe, omegas=split_omegas(omega, eps), friction=mu, readings=PAPER)
-        return float(floquet_analysis(ps, 720, form=PAPER.state_form, over="minimal").floquet_exponent)
+        return float(floquet_analysis(ps, FloquetSettings(steps=720, over="minimal")).floquet_exponent)
 
     for e, mc in zip(splits, ref):
         assert expo(e, mc - 1e-3) <= thr

@@ -8,7 +8,7 @@ import pytest
 import scipy.linalg
 
 from discsqueal.errors import ParameterError
-from discsqueal.floquet import METHODS, floquet_analysis, monodromy
+from discsqueal.floquet import METHODS, FloquetSettings, floquet_analysis, monodromy
 from discsqueal.floquet.expm import expm, expm_scaled
 from discsqueal.floquet.interaction import divided_difference_exp
 from discsqueal.reduced.periodic import PeriodicSystem, constant_system
@@ -75,10 +75,10 @@ def test_constant_coefficients_equal_expm(method, sample, m):
     C = sign * 0.4 * np.eye(m) + 0.05 * rng.standard_normal((6, m, m))
     T = 1.7
     sys = constant_system(K, C, T)
-    mono = monodromy(sys, 13, method=method, sample=sample)
+    mono = monodromy(sys, FloquetSettings(steps=13, method=method, sample=sample, over="revolution"))
     ref = scipy.linalg.expm(sys.state_matrix(np.zeros(1))[:, 0] * T)
     assert np.allclose(mono.full(), ref, rtol=1e-10, atol=1e-10 * np.abs(ref).max())
-    res = floquet_analysis(sys, 13, method=method, sample=sample)
+    res = floquet_analysis(sys, FloquetSettings(steps=13, method=method, sample=sample, over="revolution"))
     rho = np.sort_complex(np.linalg.eigvals(ref))
     assert np.allclose(np.sort_complex(res.multipliers), rho, rtol=1e-10, atol=1e-12)
     stable = np.max(np.linalg.eigvals(sys.state_matrix(np.zeros(1))[:, 0]).real, axis=-1) <= 0
@@ -88,7 +88,7 @@ def test_constant_coefficients_equal_expm(method, sample, m):
 @pytest.mark.parametrize("method,sample", ALL)
 def test_liouville(method, sample):
     sys = random_system(1, m=2)
-    mono = monodromy(sys, 200, method=method, sample=sample)
+    mono = monodromy(sys, FloquetSettings(steps=200, method=method, sample=sample, over="revolution"))
     sign, logdet = np.linalg.slogdet(mono.matrix)
     logdet = logdet + 4 * mono.log_scale
     expected = sys.mean_trace() * sys.revolution_period
@@ -106,9 +106,9 @@ def test_conservative_system_on_unit_circle(method, sample):
     sys = PeriodicSystem(period=math.pi, harmonics=np.arange(3), K_cos=np.stack([K0, K1, z[0]]),
                          K_sin=np.stack([z[0], z[0], K2]), C_cos=z, C_sin=z)
     assert np.all(np.linalg.eigvalsh(sys.K(np.linspace(0, math.pi, 50))) > 0)
-    res = floquet_analysis(sys, 150, method=method, sample=sample)
+    res = floquet_analysis(sys, FloquetSettings(steps=150, method=method, sample=sample, over="revolution"))
     assert np.max(np.abs(np.abs(res.multipliers) - 1.0)) < 1e-9
-    assert res.stable
+    assert res.marginal  # neutrally stable: within the round-off level of zero
 
 
 MATHIEU_Q1 = {"a0": -0.45513860, "b1": -0.11024882, "a1": 1.85910807,
@@ -117,7 +117,7 @@ MATHIEU_Q1 = {"a0": -0.45513860, "b1": -0.11024882, "a1": 1.85910807,
 
 @pytest.mark.parametrize("name", MATHIEU_Q1)
 def test_mathieu_characteristic_values(name):
-    mono = monodromy(mathieu(MATHIEU_Q1[name], 1.0), 400, method="magnus4")
+    mono = monodromy(mathieu(MATHIEU_Q1[name], 1.0), FloquetSettings(steps=400, method="magnus4", over="revolution"))
     assert abs(abs(np.trace(mono.full())) - 2.0) < 2e-6
 
 
@@ -125,14 +125,15 @@ def test_mathieu_characteristic_values(name):
                                       (3.0, True), (4.1, False), (5.5, True)])
 def test_mathieu_stability_intervals(a, stable):
     # stable between a_r and b_{r+1}, unstable between b_r and a_r and below a_0
-    res = floquet_analysis(mathieu(a, 1.0), 400, method="magnus4")
-    assert bool(res.stable) is stable
-    mono = monodromy(mathieu(a, 1.0), 400, method="magnus4")
+    res = floquet_analysis(mathieu(a, 1.0), FloquetSettings(steps=400, method="magnus4", over="revolution"))
+    # the undamped Mathieu equation is conservative: "stable" intervals are neutral (marginal)
+    assert bool(not res.unstable) is stable and bool(res.marginal) is stable
+    mono = monodromy(mathieu(a, 1.0), FloquetSettings(steps=400, method="magnus4", over="revolution"))
     assert bool(abs(np.trace(mono.full())) < 2.0) is stable
 
 
 def _matrix_errors(method, sample, ks, sys, ref):
-    return [np.max(np.abs(monodromy(sys, k, method=method, sample=sample).full() - ref)) for k in ks]
+    return [np.max(np.abs(monodromy(sys, FloquetSettings(steps=k, method=method, sample=sample, over="revolution")).full() - ref)) for k in ks]
 
 
 @pytest.mark.parametrize("method,sample,order,ks", [
@@ -144,7 +145,7 @@ def _matrix_errors(method, sample, ks, sys, ref):
 ])
 def test_convergence_order(method, sample, order, ks):
     sys = random_system(2, m=2)
-    ref = monodromy(sys, 600, method="magnus6").full()
+    ref = monodromy(sys, FloquetSettings(steps=600, method="magnus6", over="revolution")).full()
     err = _matrix_errors(method, sample, ks, sys, ref)
     h = sys.revolution_period / np.array(ks)
     rate = np.polyfit(np.log(h), np.log(err), 1)[0]
@@ -154,7 +155,7 @@ def test_convergence_order(method, sample, order, ks):
 def test_overflow_guard():
     # q'' - 1400 q' + 4.8e5 q = 0: roots 800 and 600 1/s; rho = e^1680 overflows
     sys = constant_system(np.array([[4.8e5]]), np.array([[-1400.0]]), 2.1, frequency_scale=700.0)
-    res = floquet_analysis(sys, 720)
+    res = floquet_analysis(sys, FloquetSettings(steps=720, over="revolution"))
     assert np.isfinite(res.log_multipliers).all()
     assert res.log_spectral_radius == pytest.approx(800 * 2.1, rel=1e-10)
     assert res.floquet_exponent == pytest.approx(800.0, rel=1e-10)
@@ -168,11 +169,11 @@ def test_overflow_guard():
 @pytest.mark.parametrize("method", ["piecewise", "magnus4", "interaction"])
 def test_batch_equals_loop(method):
     sys = random_system(3, m=2, batch=(3, 4))
-    res = floquet_analysis(sys, 40, method=method)
+    res = floquet_analysis(sys, FloquetSettings(steps=40, method=method, over="revolution"))
     assert res.floquet_exponent.shape == (3, 4) and res.multipliers.shape == (3, 4, 4)
     for i in range(3):
         for j in range(4):
-            r = floquet_analysis(sys[i, j], 40, method=method)
+            r = floquet_analysis(sys[i, j], FloquetSettings(steps=40, method=method, over="revolution"))
             assert np.allclose(r.log_multipliers, res.log_multipliers[i, j], rtol=1e-11, atol=1e-11)
             assert r.floquet_exponent == pytest.approx(res.floquet_exponent[i, j], rel=1e-11, abs=1e-12)
 
@@ -180,38 +181,38 @@ def test_batch_equals_loop(method):
 @pytest.mark.parametrize("method,sample", ALL)
 def test_minimal_period_power(method, sample):
     sys = random_system(4, m=2, harmonics=(0, 3, 6), period=3.0)
-    rev = monodromy(sys, 120, method=method, sample=sample)
-    mn = monodromy(sys, 120, method=method, sample=sample, over="minimal")
+    rev = monodromy(sys, FloquetSettings(steps=120, method=method, sample=sample, over="revolution"))
+    mn = monodromy(sys, FloquetSettings(steps=120, method=method, sample=sample, over="minimal"))
     assert mn.power == 3 and mn.steps == 40 and mn.period == pytest.approx(1.0)
     P = np.linalg.matrix_power(mn.matrix, 3) * np.exp(3 * mn.log_scale - rev.log_scale)
     assert np.max(np.abs(P - rev.matrix)) < 1e-10 * np.max(np.abs(rev.matrix))
-    r1 = floquet_analysis(sys, 120, method=method, sample=sample)
-    r2 = floquet_analysis(sys, 120, method=method, sample=sample, over="minimal")
+    r1 = floquet_analysis(sys, FloquetSettings(steps=120, method=method, sample=sample, over="revolution"))
+    r2 = floquet_analysis(sys, FloquetSettings(steps=120, method=method, sample=sample, over="minimal"))
     assert np.allclose(np.sort_complex(r1.exponents), np.sort_complex(r2.exponents), atol=1e-9)
     assert r2.steps == 120 and r2.period == pytest.approx(3.0)
 
 
 def test_minimal_period_rounds_steps_up():
     sys = random_system(4, m=1, harmonics=(0, 4), period=2.0)
-    assert monodromy(sys, 10, over="minimal").steps == 3
+    assert monodromy(sys, FloquetSettings(steps=10, over="minimal")).steps == 3
 
 
 @pytest.mark.parametrize("method,sample", [("piecewise", "left"), ("piecewise", "midpoint"),
                                            ("magnus4", "left")])
 def test_error_estimate_bounds_true_error(method, sample):
     sys = random_system(5, m=2)
-    ref = floquet_analysis(sys, 600, method="magnus6").floquet_exponent
-    res = floquet_analysis(sys, 64, method=method, sample=sample, error_estimate=True)
+    ref = floquet_analysis(sys, FloquetSettings(steps=600, method="magnus6", over="revolution")).floquet_exponent
+    res = floquet_analysis(sys, FloquetSettings(steps=64, method=method, sample=sample, over="revolution"), error_estimate=True)
     true = abs(res.floquet_exponent - ref)
     # Richardson: asymptotically equal to the true error (x 3 conservative for piecewise-left,
     # whose multipliers converge at order 2, see FloquetResult.error_estimate)
     assert true > 0 and true <= 1.25 * res.error_estimate and res.error_estimate <= 20 * true
-    assert floquet_analysis(sys, 64, method=method).error_estimate is None
+    assert floquet_analysis(sys, FloquetSettings(steps=64, method=method, over="revolution")).error_estimate is None
 
 
 def test_result_attributes_and_dict():
     sys = random_system(6, m=2, batch=(2,))
-    res = floquet_analysis(sys, 50, method="magnus4")
+    res = floquet_analysis(sys, FloquetSettings(steps=50, method="magnus4", over="revolution"))
     lam = res.exponents
     assert np.allclose(np.exp(lam * res.period), res.multipliers, rtol=1e-10)
     assert np.all(np.abs(lam.imag - 2.0) <= math.pi / res.period + 1e-12)  # near reference 2 rad/s
@@ -226,14 +227,14 @@ def test_result_attributes_and_dict():
 def test_interaction_handles_defective_mean():
     # K = C = 0: A0 is a Jordan block, the interaction method falls back to A0 = 0
     sys = constant_system(np.zeros((1, 1)), np.zeros((1, 1)), 2.0)
-    assert np.allclose(monodromy(sys, 5, method="interaction").full(), [[1.0, 2.0], [0.0, 1.0]])
+    assert np.allclose(monodromy(sys, FloquetSettings(steps=5, method="interaction", over="revolution")).full(), [[1.0, 2.0], [0.0, 1.0]])
 
 
 # -- validation ----------------------------------------------------------------
 @pytest.mark.parametrize("steps", [0, -3, 2.5, "10", True, None])
 def test_steps_validation(steps):
     with pytest.raises(ParameterError, match="steps"):
-        monodromy(random_system(), steps)
+        monodromy(random_system(), FloquetSettings(steps=steps, over="revolution"))
 
 
 @pytest.mark.parametrize("kw", [{"method": "rk4"}, {"sample": "right"}, {"form": "weird"},
@@ -241,7 +242,15 @@ def test_steps_validation(steps):
 def test_choice_validation(kw):
     (name, value), = kw.items()
     with pytest.raises(ParameterError, match=rf"{name} = '{value}'.*one of"):
-        floquet_analysis(random_system(), 10, **kw)
+        if name == "form":
+            random_system().with_(form=value)
+        else:
+            FloquetSettings(steps=10, **kw)
+
+
+def test_settings_handed_over_whole():
+    with pytest.raises(ParameterError, match="settings"):
+        floquet_analysis(random_system(), 10)
 
 
 def test_methods_listed():

@@ -7,8 +7,10 @@ import pytest
 
 from discsqueal.errors import ParameterError
 from discsqueal.floquet import floquet_analysis
-from discsqueal.floquet.frozen import AGREEMENT, cea_floquet_map, frozen_eigenvalues
-from discsqueal.floquet.maps import FloquetSettings, stability_map
+from discsqueal.analysis.cea import AGREEMENT, cea_floquet_map
+from discsqueal.floquet.frozen import frozen_eigenvalues
+from discsqueal.analysis.maps import stability_map
+from discsqueal.floquet import FloquetSettings
 from discsqueal.parameters import seo_kang_2025
 from discsqueal.reduced.doublet import doublet_system
 from discsqueal.reduced.periodic import constant_system
@@ -31,7 +33,7 @@ def test_constant_system_frozen_eigenvalues_are_the_eigenvalues():
             assert np.allclose(np.sort_complex(fr.eigenvalues[b, j]), ref, atol=1e-12)
     assert np.allclose(fr.max_real, fr.mean_real, atol=1e-13)
     # constant coefficients: the Floquet exponent is the frozen max real part
-    fl = floquet_analysis(sys, 8, method="magnus4").floquet_exponent
+    fl = floquet_analysis(sys, FloquetSettings(steps=8, method="magnus4", over="revolution")).floquet_exponent
     assert np.allclose(fl, fr.max_real, atol=1e-9)
 
 
@@ -83,7 +85,7 @@ def test_cea_floquet_map_categories():
     m = cea_floquet_map(SYSTEM, 4, ("split", sp), ("friction", mu), readings=PAPER, settings=FAST, n_angles=16)
     ref = stability_map(SYSTEM, 4, ("split", sp), ("friction", mu), readings=PAPER, settings=FAST)
     assert np.array_equal(m.floquet_exponent, ref.exponent)
-    assert m.threshold == ref.threshold
+    assert np.array_equal(m.threshold, ref.threshold)
     ps = doublet_system(SYSTEM, 4, sp[None, :], readings=PAPER, friction=mu[:, None])
     fr = frozen_eigenvalues(ps, 16)
     assert np.allclose(m.cea_max_real, fr.max_real) and np.allclose(m.cea_mean_real, fr.mean_real)
@@ -139,8 +141,8 @@ def test_zero_split_floquet_is_cea_of_the_rotating_frame(readings, n):
     its eigenvalues' real parts are the Floquet exponents, while the frozen CEA (all angles
     equivalent at zero split) misses the :math:`2wJ` coupling.
     """
-    ps = doublet_system(SYSTEM, n, 0.0, readings=readings, friction=0.2)
-    fl = float(floquet_analysis(ps, 5760, method="magnus4", over="minimal").floquet_exponent)
+    ps = doublet_system(SYSTEM, n, 0.0, readings=readings, friction=0.2).with_(form="exact")  # the exact first-order form
+    fl = float(floquet_analysis(ps, FloquetSettings(steps=5760, method="magnus4", over="minimal")).floquet_exponent)
     K0, C0 = ps.K(np.zeros(1))[0], ps.C(np.zeros(1))[0]
     J = np.array([[0.0, -1.0], [1.0, 0.0]])
     w = -n * SYSTEM.operation.speed

@@ -17,12 +17,8 @@ from discsqueal.meshes import (
     MeshSettings,
     PointMass,
     ThicknessHarmonic,
-    dumps_disc,
-    load_disc,
-    loads_disc,
-    read_disc,
-    reads_disc,
 )
+from discsqueal.files.disc import dumps_disc, load_disc, loads_disc, read_disc, reads_disc
 from discsqueal.parameters import Material, seo_kang_disc
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "discs"

@@ -7,7 +7,8 @@ import pytest
 
 from discsqueal.errors import ParameterError
 from discsqueal.floquet import floquet_analysis
-from discsqueal.floquet.maps import FloquetSettings, critical_boundary, stability_map
+from discsqueal.analysis.maps import critical_boundary, stability_map
+from discsqueal.floquet import FloquetSettings
 from discsqueal.parameters import seo_kang_2025
 from discsqueal.reduced.doublet import doublet_system
 from discsqueal.reduced.readings import DERIVED, PAPER
@@ -24,17 +25,17 @@ def test_map_equals_pointwise_analysis():
     for i, u in enumerate(mu):
         for j, e in enumerate(sp):
             ps = doublet_system(SYSTEM, 5, e, readings=PAPER, friction=u)
-            ref = floquet_analysis(ps, 360, form=PAPER.state_form, over="minimal").floquet_exponent
+            ref = floquet_analysis(ps, FloquetSettings(steps=360, over="minimal")).floquet_exponent
             assert m.exponent[i, j] == pytest.approx(float(ref), rel=1e-10, abs=1e-10)
 
 
 def test_angle_and_stiffness_maps_match_pointwise():
     m = stability_map(SYSTEM, 4, ("split", [0.1, 0.5]), ("angle", [30.0, 50.0]), readings=DERIVED, settings=FAST)
     ps = doublet_system(SYSTEM.with_contact(angle=math.radians(50.0)), 4, 0.1, readings=DERIVED)
-    assert m.exponent[1, 0] == pytest.approx(float(floquet_analysis(ps, 360, over="minimal").floquet_exponent), rel=1e-10)
+    assert m.exponent[1, 0] == pytest.approx(float(floquet_analysis(ps, FloquetSettings(steps=360, over="minimal")).floquet_exponent), rel=1e-10)
     k = stability_map(SYSTEM, 4, ("stiffness", [1e10, 5e10]), ("split", [0.2]), readings=DERIVED, settings=FAST)
     ps = doublet_system(SYSTEM, 4, 0.2, readings=DERIVED, stiffness=5e10)
-    assert k.exponent[0, 1] == pytest.approx(float(floquet_analysis(ps, 360, over="minimal").floquet_exponent), rel=1e-10)
+    assert k.exponent[0, 1] == pytest.approx(float(floquet_analysis(ps, FloquetSettings(steps=360, over="minimal")).floquet_exponent), rel=1e-10)
 
 
 def test_boundary_is_a_root_of_the_exponent():
@@ -44,8 +45,8 @@ def test_boundary_is_a_root_of_the_exponent():
     for e, mc in zip(sp, b.critical):
         below = doublet_system(SYSTEM, 4, e, readings=PAPER, friction=mc - 1e-4)
         above = doublet_system(SYSTEM, 4, e, readings=PAPER, friction=mc + 1e-4)
-        assert floquet_analysis(below, 360, form="symmetric", over="minimal").floquet_exponent < 0
-        assert floquet_analysis(above, 360, form="symmetric", over="minimal").floquet_exponent > 0
+        assert floquet_analysis(below.with_(form="symmetric"), FloquetSettings(steps=360, over="minimal")).floquet_exponent < 0
+        assert floquet_analysis(above.with_(form="symmetric"), FloquetSettings(steps=360, over="minimal")).floquet_exponent > 0
 
 
 def test_paper_readings_put_the_minimum_at_a_nonzero_split():
@@ -65,7 +66,9 @@ def test_conservative_points_are_not_unstable():
 
 def test_map_validation():
     with pytest.raises(ParameterError, match="x axis"):
-        stability_map(SYSTEM, 4, ("speed", [1.0]), ("friction", [0.1]))
+        stability_map(SYSTEM, 4, ("thickness", [1.0]), ("friction", [0.1]))
+    with pytest.raises(ParameterError, match="speed values"):
+        stability_map(SYSTEM, 4, ("speed", [0.0, 1.0]), ("friction", [0.1]))
     with pytest.raises(ParameterError, match="y axis"):
         stability_map(SYSTEM, 4, ("split", [1.0]), ("split", [0.1]))
     with pytest.raises(ParameterError, match="angle values"):
@@ -86,3 +89,15 @@ def test_map_to_xarray_roundtrip(tmp_path):
     assert ds["floquet_exponent"].attrs["units"] == "1/s"
     assert np.allclose(ds["floquet_exponent"].values, m.exponent)
     assert ds.attrs["readings_name"] == "derived"
+
+
+def test_speed_axis_rebuilds_the_model_per_value():
+    """A speed axis (a quantity that changes the model, not only its coefficients) equals per-point runs."""
+    from discsqueal import Operation
+
+    speeds, mus = [1.5, 3.0], [0.2, 0.6]
+    m = stability_map(SYSTEM, 5, ("speed", speeds), ("friction", mus), settings=FAST, error_estimate=False)
+    for i, mu in enumerate(mus):
+        for j, om in enumerate(speeds):
+            ps = doublet_system(SYSTEM.with_(operation=Operation(speed=om)), 5, 0.0, friction=mu)
+            assert m.exponent[i, j] == pytest.approx(float(floquet_analysis(ps, FAST).floquet_exponent), rel=1e-12)

@@ -12,12 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from discsqueal.fem.perturbation import (
-    compare_doublets,
-    compare_splits,
-    estimate_split,
-    hole_matrices,
-)
+from discsqueal.analysis.splits import compare_doublets, compare_splits
+from discsqueal.fem.perturbation import estimate_split, hole_matrices
 from discsqueal.fem.analytic import analytic_mode
 from discsqueal.meshes import DiscGeometry, Hole, MeshSettings, PointMass, ThicknessHarmonic
 from discsqueal.parameters import seo_kang_disc

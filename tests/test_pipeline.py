@@ -6,11 +6,13 @@ import math
 import numpy as np
 import pytest
 
-from discsqueal.conditions import parse_conditions
+from discsqueal.files.conditions import parse_conditions
 from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings
-from discsqueal.meshes.discfile import _decode
+from discsqueal.files.toml import decode as _decode
 from discsqueal.parameters import seo_kang_disc
-from discsqueal.pipeline import analyse, classify, fe_stage, geometry_key
+from discsqueal.analysis.fe import geometry_key
+from discsqueal.analysis.pipeline import analyse, fe_stage
+from discsqueal.floquet import verdict as classify
 
 COARSE = MeshSettings(size=0.03, boundary_size=0.006)
 GEOM = DiscGeometry(disc=seo_kang_disc(), bolt_patterns=(BoltHolePattern(count=5, hole_radius=0.006, pitch_radius=0.045),),
@@ -46,7 +48,7 @@ def test_verdicts_for_the_band(result):
     # FE-backed and analytic (split imposed) models agree for these near-axisymmetric modes
     assert v4.floquet_exponent == pytest.approx(v4.analytic_floquet_exponent, rel=1e-2)  # coarse test mesh
     assert v4.critical_friction == pytest.approx(v4.analytic_critical_friction, abs=2e-3)
-    assert v4.verdict == "unstable" and not v4.stable
+    assert v4.verdict == "unstable"
 
 
 def test_diagnostics_present_and_small(result):
@@ -82,9 +84,10 @@ def test_fe_stage_is_deterministic_and_keyed():
     a = fe_stage(GEOM, mesh_settings=COARSE, band_hz=(4000.0, 8000.0))
     b = fe_stage(GEOM, mesh_settings=COARSE, band_hz=(4000.0, 8000.0))
     assert np.array_equal(a.fe_modes.omega, b.fe_modes.omega)
-    assert a.key == b.key == geometry_key(GEOM, COARSE, (4000.0, 8000.0), "argyris")
+    # keyed by what the FE solve depends on: the solve band runs from 0 Hz to 1.03 x the top of the analysis band
+    assert a.key == b.key == geometry_key(GEOM, COARSE, (0.0, 8000.0 * 1.03), "argyris")
     other = GEOM.with_(bolt_patterns=(BoltHolePattern(count=5, hole_radius=0.006, pitch_radius=0.046),))
-    assert geometry_key(other, COARSE, (4000.0, 8000.0), "argyris") != a.key
+    assert geometry_key(other, COARSE, (0.0, 8000.0 * 1.03), "argyris") != a.key
 
 
 @pytest.mark.parametrize("x, err, thr, want", [(5.0, 0.1, 1e-5, "unstable"), (-5.0, 0.1, 1e-5, "stable"),

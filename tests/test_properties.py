@@ -19,10 +19,12 @@ import pytest
 from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
+from discsqueal.floquet import FloquetSettings
 from discsqueal.errors import DiscsquealError, ParameterError
 from discsqueal.parameters import EDGE_CONDITIONS, AnnularDisc, Material, seo_kang_2025, seo_kang_disc
 
-from discsqueal.meshes.discfile import _decode, _parse, dumps_disc, loads_disc, reads_disc
+from discsqueal.files.disc import dumps_disc, loads_disc, parse_disc as _parse, reads_disc
+from discsqueal.files.toml import decode as _decode
 from discsqueal.meshes.geometry import BoltHolePattern, DiscGeometry, Hole, PointMass, ThicknessHarmonic
 from discsqueal.meshes.gmsh_mesh import MeshSettings
 
@@ -165,7 +167,7 @@ def _mutate(draw, doc: dict) -> dict:
 @FAST
 @given(st.text(max_size=200))
 def test_garbage_text_raises_only_discsqueal_errors(text):
-    from discsqueal.conditions import parse_conditions
+    from discsqueal.files.conditions import parse_conditions
 
     with pytest.raises(DiscsquealError):
         loads_disc(text)
@@ -188,7 +190,7 @@ def test_wrong_values_in_disc_files_raise_only_discsqueal_errors(data):
 @settings(max_examples=150, deadline=None)
 @given(st.data())
 def test_wrong_values_in_conditions_raise_only_discsqueal_errors(data):
-    from discsqueal.conditions import parse_conditions
+    from discsqueal.files.conditions import parse_conditions
 
     doc = _mutate(data.draw, _decode(TEMPLATE_CONDITIONS, "<t>"))
     try:
@@ -424,9 +426,9 @@ def test_mirror_image_disc():
         d = tab.doublet(4)
         model = fe_reduced_model(fm, [d.low, d.high], system.with_contact(center=centre), max_order=16, doublet_n=4)
         ps = periodic_system(model, readings=DERIVED)
-        sums.append(float(np.sum(floquet_spectrum(ps, 720, form=DERIVED.state_form).exponents)))
-        assert math.isclose(sums[-1], float(ps.mean_trace(DERIVED.state_form)), rel_tol=1e-9)
-        res0 = floquet_analysis(periodic_system(model, readings=DERIVED, friction=0.0), 720, over="minimal")
+        sums.append(float(np.sum(floquet_spectrum(ps, FloquetSettings(steps=720)).exponents)))
+        assert math.isclose(sums[-1], float(ps.mean_trace()), rel_tol=1e-9)
+        res0 = floquet_analysis(periodic_system(model, readings=DERIVED, friction=0.0), FloquetSettings(steps=720, over="minimal"))
         assert abs(float(res0.floquet_exponent)) < 1e-9 * float(np.mean(model.omegas))
     assert math.isclose(sums[0], sums[1], rel_tol=1e-6)
 
@@ -465,8 +467,7 @@ def test_contact_centre_rotation_is_a_time_shift(n, split, mu, centre, readings)
 
     rd = READINGS_PRESETS[readings]
     base = seo_kang_2025()
-    x = [float(floquet_analysis(doublet_system(s, n, split, readings=rd, friction=mu), 720, over="minimal",
-                                form=rd.state_form).floquet_exponent) for s in (base, base.with_contact(center=centre))]
+    x = [float(floquet_analysis(doublet_system(s, n, split, readings=rd, friction=mu), FloquetSettings(steps=720, over="minimal")).floquet_exponent) for s in (base, base.with_contact(center=centre))]
     omega = float(doublet_system(base, n, 0.0).reference_frequency)
     assert abs(x[1] - x[0]) <= 1e-9 * omega
 
@@ -484,7 +485,7 @@ def test_frictionless_doublet_is_conservative(n, split, kc, po, readings):
 
     rd = READINGS_PRESETS[readings]
     ps = doublet_system(seo_kang_2025(), n, split, readings=rd, friction=0.0, stiffness=kc, pre_stress=po)
-    res = floquet_analysis(ps, 720, over="minimal", form=rd.state_form)
+    res = floquet_analysis(ps, FloquetSettings(steps=720, over="minimal"))
     assert abs(float(res.floquet_exponent)) < 1e-9 * float(ps.reference_frequency)
 
 
@@ -506,8 +507,8 @@ def test_mean_exponent_falls_linearly_with_friction(n, split, mu, readings):
     sums = []
     for m in mu:
         ps = doublet_system(seo_kang_2025(), n, split, readings=rd, friction=m)
-        total = float(np.sum(floquet_spectrum(ps, 720, form=rd.state_form).exponents))
-        assert math.isclose(total, float(ps.mean_trace(rd.state_form)), rel_tol=1e-8, abs_tol=1e-9)
+        total = float(np.sum(floquet_spectrum(ps, FloquetSettings(steps=720)).exponents))
+        assert math.isclose(total, float(ps.mean_trace()), rel_tol=1e-8, abs_tol=1e-9)
         sums.append(total)
     assert sums[0] > sums[1] > sums[2]
     slope = (sums[1] - sums[0]) / (mu[1] - mu[0])

@@ -112,7 +112,7 @@ def test_batch_assembly_matches_pointwise():
 
 def test_n_mode_set_blocks_equal_doublets_and_couple():
     shapes = analytic_mode_set(SYSTEM.disc, [(4, 0), (5, 0), (0, 0)])
-    assert shapes.labels[0].startswith("(0,4)") and len(shapes.labels) == 5
+    assert shapes.labels[0].startswith("n=4,m=0") and len(shapes.labels) == 5
     model = build_reduced_model(shapes, SYSTEM.contact, 3.0, SYSTEM.disc.thickness)
     ps = periodic_system(model, readings=DERIVED)
     one = doublet_system(SYSTEM, 4, 0.0, readings=DERIVED)

@@ -8,7 +8,8 @@ import pytest
 
 from discsqueal.cli import main
 from discsqueal.errors import FileFormatError
-from discsqueal.study import clopper_pearson_interval, loads_study, read_study, wilson_interval
+from discsqueal.files.study import loads_study, read_study
+from discsqueal.study import clopper_pearson_interval, wilson_interval
 from discsqueal.study.sampling import apply_geometry, draw, sample_conditions, variables
 
 ROOT = Path(__file__).resolve().parents[1]

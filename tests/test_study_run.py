@@ -19,7 +19,8 @@ import pytest
 import xarray as xr
 
 from discsqueal.cli import main
-from discsqueal.study import LocalExecutor, SerialExecutor, loads_study, run_study
+from discsqueal.files.study import loads_study
+from discsqueal.study import LocalExecutor, SerialExecutor, run_study
 from discsqueal.study.runner import plan, run_task
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -64,11 +65,12 @@ def study_file(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def local_run(study_file, tmp_path_factory):
-    from discsqueal.study import read_study
+    from discsqueal.files.study import read_study
+    from discsqueal.plotting import write_study_figures
 
     out = tmp_path_factory.mktemp("local")
     with LocalExecutor(workers=2) as ex:
-        res = run_study(read_study(study_file), ex, out=out)
+        res = run_study(read_study(study_file), ex, out=out, figures=write_study_figures)
     return res
 
 
@@ -100,7 +102,8 @@ def test_local_run_records_failures_and_solves_each_geometry_once(local_run):
 
 def test_dask_local_cluster_gives_identical_results(local_run, study_file, tmp_path):
     import distributed  # a test dependency (pyproject [test] extra)
-    from discsqueal.study import DaskExecutor, read_study
+    from discsqueal.files.study import read_study
+    from discsqueal.study import DaskExecutor
 
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
@@ -166,7 +169,7 @@ def test_worker_side_failure_is_recorded_and_does_not_stop_the_study(tmp_path):
 
 
 def test_fe_stage_is_cached_per_worker_process(study_file):
-    from discsqueal.study import read_study
+    from discsqueal.files.study import read_study
     from discsqueal.study import runner
 
     runner._FE_CACHE.clear()
@@ -180,7 +183,7 @@ def test_fe_stage_is_cached_per_worker_process(study_file):
 @pytest.mark.slow
 def test_example_tolerance_study_headline(tmp_path):
     """The first 2 of the example's 32 samples (a replicate's draws do not depend on the sample count)."""
-    from discsqueal.study import read_study
+    from discsqueal.files.study import read_study
 
     study = read_study(ROOT / "examples/studies/five_bolt_tolerance.toml").with_(samples=2)
     res = run_study(study, LocalExecutor(workers=2), out=tmp_path, write=False)

@@ -14,7 +14,8 @@ import scipy.linalg
 
 from discsqueal.errors import ParameterError
 from discsqueal.floquet import floquet_analysis
-from discsqueal.floquet.maps import FloquetSettings, critical_boundary
+from discsqueal.analysis.maps import critical_boundary
+from discsqueal.floquet import FloquetSettings
 from discsqueal.floquet.timedomain import growth_rate, simulate
 from discsqueal.parameters import seo_kang_2025
 from discsqueal.reduced.doublet import doublet_system
@@ -26,7 +27,7 @@ REF = FloquetSettings(steps=5760, method="magnus4")
 
 
 def reference(ps):
-    return floquet_analysis(ps, REF.steps, method="magnus4", form="exact", over="minimal").floquet_exponent
+    return floquet_analysis(ps, FloquetSettings(steps=REF.steps, method="magnus4", over="minimal")).floquet_exponent
 
 
 def test_constant_coefficients_match_expm():
@@ -46,7 +47,7 @@ def test_mathieu_growth_rate_and_solve_ivp_method():
     """x'' + (a - 2q cos 2t) x = 0 inside the first tongue: growth at the Floquet exponent."""
     sys = PeriodicSystem(period=math.pi, harmonics=np.array([0, 1]), K_cos=np.array([[[1.0]], [[-1.2]]]),
                          K_sin=np.zeros((2, 1, 1)), C_cos=np.zeros((2, 1, 1)), C_sin=np.zeros((2, 1, 1)))
-    fl = floquet_analysis(sys, 400, method="magnus4").floquet_exponent
+    fl = floquet_analysis(sys, FloquetSettings(steps=400, method="magnus4", over="revolution")).floquet_exponent
     assert fl > 0.2
     for method in ("dop853", "DOP853"):
         g = growth_rate(sys, periods=12, discard=4, seed=1, rtol=1e-10, method=method)

@@ -1,4 +1,4 @@
-"""N-mode critical friction and the truncation study (discsqueal.floquet.nmode)."""
+"""N-mode critical friction and the truncation study (discsqueal.analysis.truncation)."""
 
 import math
 from dataclasses import replace
@@ -8,9 +8,9 @@ import pytest
 
 from discsqueal import seo_kang_2025
 from discsqueal.errors import ParameterError
-from discsqueal.floquet import floquet_analysis
-from discsqueal.floquet.maps import critical_boundary
-from discsqueal.floquet.nmode import (TruncationStudy, candidate_orders, combine, critical_friction_n_mode,
+from discsqueal.floquet import FloquetSettings, floquet_analysis
+from discsqueal.analysis.maps import critical_boundary
+from discsqueal.analysis.truncation import (TruncationStudy, candidate_orders, combine, critical_friction_n_mode,
                                       group_exponent, nested_mode_sets, truncation_study)
 from discsqueal.floquet.spectrum import floquet_spectrum, group_exponents
 from discsqueal.floquet.participation import default_groups
@@ -35,7 +35,7 @@ def test_one_doublet_matches_critical_boundary(readings, split):
     ref = critical_boundary(SYSTEM, n, [split], readings=readings, scan=11, xtol=1e-5).critical[0]
     model = doublet_reduced_model(SYSTEM, n)
     om = split_omegas(model.omegas[0], split, readings.split_on)
-    crit = critical_friction_n_mode(model, "(0,4)", readings=readings, omegas=om, xtol=1e-4)
+    crit = critical_friction_n_mode(model, "n=4,m=0", readings=readings, omegas=om, xtol=1e-4)
     assert crit == pytest.approx(ref, abs=1e-3)
     # the same by coordinate indices
     assert critical_friction_n_mode(model, [0, 1], readings=readings, omegas=om, xtol=1e-3) == pytest.approx(ref, abs=2e-3)
@@ -50,21 +50,21 @@ def test_block_decoupled_doublets_keep_their_own_exponents():
     for b in blocks:
         mask[np.ix_(b, b)] = True
     dec = replace(ps, **{k: np.where(mask, getattr(ps, k), 0.0) for k in ("K_cos", "K_sin", "C_cos", "C_sin")})
-    spec = floquet_spectrum(dec, 720)
+    spec = floquet_spectrum(dec, FloquetSettings(steps=720))
     got = group_exponents(spec, default_groups(dec))
-    for n, name in ((4, "(0,4)"), (5, "(0,5)")):
-        own = floquet_analysis(doublet_system(SYSTEM, n, readings=DERIVED, friction=0.5), 720, over="minimal")
+    for n, name in ((4, "n=4,m=0"), (5, "n=5,m=0")):
+        own = floquet_analysis(doublet_system(SYSTEM, n, readings=DERIVED, friction=0.5), FloquetSettings(steps=720, over="minimal"))
         assert got[name] == pytest.approx(float(own.floquet_exponent), abs=0.02)
     # and the coupled model differs (the test is not vacuous)
-    coupled = group_exponents(floquet_spectrum(ps, 720), default_groups(ps))
-    assert abs(coupled["(0,4)"] - got["(0,4)"]) > 0.05 or abs(coupled["(0,5)"] - got["(0,5)"]) > 0.05
+    coupled = group_exponents(floquet_spectrum(ps, FloquetSettings(steps=720)), default_groups(ps))
+    assert abs(coupled["n=4,m=0"] - got["n=4,m=0"]) > 0.05 or abs(coupled["n=5,m=0"] - got["n=5,m=0"]) > 0.05
 
 
 def test_time_domain_growth_matches_spectrum():
     """An N-mode configuration (the (0,4) and (1,4) doublets, period T/8): simulation vs QR spectrum."""
     model = model_of([(4, 0), (4, 1)])
     ps = periodic_system(model, friction=0.5, readings=DERIVED)
-    top = float(floquet_spectrum(ps, 720).exponents[:2].mean())
+    top = float(floquet_spectrum(ps, FloquetSettings(steps=720)).exponents[:2].mean())
     gr = growth_rate(ps, periods=3, discard=1, n_initial=1, rtol=1e-8)
     assert top > 10.0
     assert float(gr.rate) == pytest.approx(top, rel=0.03, abs=0.5)
@@ -82,7 +82,7 @@ def test_nested_sets_and_candidates():
 def test_group_validation():
     model = doublet_reduced_model(SYSTEM, 4)
     with pytest.raises(ParameterError, match="group"):
-        group_exponent(model, "(0,5)", 0.5, readings=DERIVED)
+        group_exponent(model, "n=5,m=0", 0.5, readings=DERIVED)
     with pytest.raises(ParameterError, match="group"):
         group_exponent(model, [0, 7], 0.5, readings=DERIVED)
 

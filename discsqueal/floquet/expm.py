@@ -94,7 +94,7 @@ _TAYLOR_MAX_N = 8
 def _load_compiled():
     """The numba kernel of the Taylor path (same algorithm), or None without numba."""
     try:
-        from ._kernels import AVAILABLE, expm_scaled_small
+        from .kernels import AVAILABLE, expm_scaled_small
     except Exception:  # pragma: no cover - a broken numba install falls back to numpy
         return None
     return expm_scaled_small if AVAILABLE else None

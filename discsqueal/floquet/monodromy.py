@@ -21,16 +21,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError, check_choice, check_int
-from ..reduced.periodic import STATE_FORMS, PeriodicSystem
+from ..errors import ParameterError
+from ..reduced.periodic import PeriodicSystem
 from . import integrators
 from .product import chain, tree_product
+from .settings import PAPER_METHOD, FloquetSettings
 
-__all__ = ["Monodromy", "monodromy", "METHODS", "SAMPLES", "OVER"]
-
-METHODS: tuple[str, ...] = ("piecewise", "magnus4", "magnus6", "interaction")
-SAMPLES: tuple[str, ...] = ("left", "midpoint")
-OVER: tuple[str, ...] = ("revolution", "minimal")
+__all__ = ["Monodromy", "minimal_period", "monodromy", "stepper"]
 
 _CHUNK_ELEMENTS = 2_000_000  # step matrices held at once: batch * chunk * N * N
 
@@ -85,15 +82,17 @@ class Monodromy:
             return self.matrix * np.exp(self.log_scale)[..., None, None]
 
 
-def _stepper(system: PeriodicSystem, h: float, method: str, form: str, sample: str) -> integrators.Stepper:
-    if method == "interaction":
+def stepper(system: PeriodicSystem, h: float, settings: FloquetSettings) -> integrators.Stepper:
+    """The step propagator of ``settings.method`` for steps of ``h`` seconds (state form of the system)."""
+    if settings.method == "interaction":
         from .interaction import interaction
 
-        return interaction(system, h, form, sample)
-    return getattr(integrators, method)(system, h, form, sample)
+        return interaction(system, h, system.form, settings.sample)
+    return getattr(integrators, settings.method)(system, h, system.form, settings.sample)
 
 
-def _minimal(system: PeriodicSystem, steps: int) -> tuple[PeriodicSystem, int, int]:
+def minimal_period(system: PeriodicSystem, steps: int) -> tuple[PeriodicSystem, int, int]:
+    """``(system over its minimal period, p periods per revolution, steps per minimal period)``."""
     sys_min = system.with_minimal_period()
     ratio = float(system.revolution_period) / sys_min.period
     p = int(round(ratio))
@@ -105,71 +104,41 @@ def _minimal(system: PeriodicSystem, steps: int) -> tuple[PeriodicSystem, int, i
     return sys_min, p, -(-steps // p)
 
 
-def monodromy(
-    system: PeriodicSystem,
-    steps: int = 720,
-    *,
-    method: str = "piecewise",
-    sample: str = "left",
-    form: str = "exact",
-    over: str = "revolution",
-) -> Monodromy:
+def monodromy(system: PeriodicSystem, settings: FloquetSettings = PAPER_METHOD) -> Monodromy:
     r"""Monodromy matrix over one revolution (or over the minimal period).
 
     Parameters
     ----------
     system
-        Batched periodic system :math:`\ddot q + C(t)\dot q + K(t)q = 0`.
-    steps
-        Integer k >= 1: steps per revolution (``over="revolution"``) or the
-        number from which the steps per minimal period, ``ceil(k / p)``, are
-        derived (``over="minimal"``).
-    method
-        ``"piecewise"`` (:math:`\prod e^{A(t_j)h}`, the paper's Eqs. 36-38),
-        ``"magnus4"`` (4th-order Magnus, two Gauss points), ``"magnus6"``
-        (6th order, three Gauss points) or
-        ``"interaction"`` (4th-order exponential integrator in the interaction
-        picture of the mean state matrix).  On the brake doublet ``magnus4``
-        is the cheapest to 1e-6 (benchmarks/bench_floquet_integrators.py);
-        ``magnus6`` and ``interaction`` need ``|A| h`` resolved (see their
-        docstrings).
-    sample
-        ``"left"`` (:math:`t_j = jh`, order 1) or ``"midpoint"``
-        (:math:`t_j=(j+\tfrac12)h`, order 2); only used by ``"piecewise"``.
-    form
-        State-matrix form, see :meth:`PeriodicSystem.state_matrix`.
-    over
-        ``"revolution"``: integrate over ``system.revolution_period``.
-        ``"minimal"``: integrate over the minimal period
-        :math:`T_{min} = T_{rev}/p` of :meth:`PeriodicSystem.with_minimal_period`;
-        the revolution monodromy is then :math:`\Phi(T_{min})^p`
-        (``power = p``).
+        Batched periodic system :math:`\ddot q + C(t)\dot q + K(t)q = 0` (its
+        :attr:`~discsqueal.reduced.periodic.PeriodicSystem.form` is integrated).
+    settings
+        :class:`~discsqueal.floquet.settings.FloquetSettings`: ``steps`` k per
+        revolution; ``method`` ``"piecewise"`` (:math:`\prod e^{A(t_j)h}`, the
+        paper's Eqs. 36-38), ``"magnus4"``, ``"magnus6"`` or ``"interaction"``;
+        ``sample`` left points (order 1) or midpoints (order 2) of the
+        piecewise product; ``over="minimal"`` integrates the minimal period
+        :math:`T_{min} = T_{rev}/p` (``ceil(k / p)`` steps) and the revolution
+        monodromy is :math:`\Phi(T_{min})^p` (``power = p``).
 
     Returns
     -------
     Monodromy
         Normalised matrix, log scale, period, steps, method, power.
 
-    Raises
-    ------
-    ParameterError
-        For a non-integer or < 1 ``steps`` or an unknown choice.
     """
-    steps = check_int("steps", steps, 1)
-    check_choice("method", method, METHODS)
-    check_choice("sample", sample, SAMPLES)
-    check_choice("form", form, STATE_FORMS)
-    check_choice("over", over, OVER)
+    if not isinstance(settings, FloquetSettings):
+        raise ParameterError("settings", type(settings).__name__, "", "a FloquetSettings")
     if not isinstance(system, PeriodicSystem):
         raise ParameterError("system", type(system).__name__, "", "a PeriodicSystem")
-    if over == "minimal":
-        system, power, k = _minimal(system, steps)
+    if settings.over == "minimal":
+        system, power, k = minimal_period(system, settings.steps)
         period = system.period
     else:
-        power, k = 1, steps
+        power, k = 1, settings.steps
         period = float(system.revolution_period)
     h = period / k
-    step = _stepper(system, h, method, form, sample)
+    step = stepper(system, h, settings)
     n = system.state_size
     batch = int(np.prod(system.batch_shape, dtype=int))
     chunk = max(1, _CHUNK_ELEMENTS // max(1, batch * n * n))
@@ -179,4 +148,4 @@ def monodromy(
         part = tree_product(*step(t0))
         acc = part if acc is None else chain(part, acc)
     assert acc is not None
-    return Monodromy(acc[0], acc[1], float(period), k, method, sample, form, power)
+    return Monodromy(acc[0], acc[1], float(period), k, settings.method, settings.sample, system.form, power)

@@ -24,9 +24,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError, check_choice, check_int
+from ..errors import ParameterError, check_choice
 from ..reduced.periodic import PeriodicSystem
-from .monodromy import METHODS, monodromy
+from .monodromy import monodromy
+from .settings import FloquetSettings
+
+#: Default settings of :func:`participation`: 4th-order Magnus, 720 steps per revolution.
+PARTICIPATION_SETTINGS = FloquetSettings(steps=720, method="magnus4", over="revolution")
 
 __all__ = ["Participation", "default_groups", "participation"]
 
@@ -91,7 +95,7 @@ class Participation:
 
 
 def default_groups(system: PeriodicSystem) -> dict[str, list[int]]:
-    """Group coordinates by the label part before the first space (``"(0,4) cos"`` -> ``"(0,4)"``).
+    """Group coordinates by the label part before the first space (``"n=4,m=0 cos"`` -> ``"n=4,m=0"``).
 
     Without labels every coordinate is its own group ``"q0"``, ``"q1"``, ...
     """
@@ -120,9 +124,7 @@ def participation(
     system: PeriodicSystem,
     groups: dict[str, list[int]] | None = None,
     *,
-    steps: int = 720,
-    method: str = "magnus4",
-    over: str = "revolution",
+    settings: FloquetSettings = PARTICIPATION_SETTINGS,
 ) -> Participation:
     r"""Floquet modes of ``system`` and the participation of coordinate groups.
 
@@ -133,9 +135,9 @@ def participation(
     groups
         Name -> coordinate indices, a partition of ``0..m-1``; default
         :func:`default_groups` (doublets and singlets from the labels).
-    steps, method, over
-        Monodromy settings (:func:`~discsqueal.floquet.monodromy.monodromy`,
-        exact state form).  ``over="minimal"`` gives the same eigenvectors
+    settings
+        Monodromy settings (:func:`~discsqueal.floquet.monodromy.monodromy`).
+        ``over="minimal"`` gives the same eigenvectors
         (:math:`\Phi(T_{rev}) = \Phi(T_{min})^p`).
 
     Returns
@@ -146,10 +148,8 @@ def participation(
         raise ParameterError("system", type(system).__name__, "", "a PeriodicSystem")
     if system.batch_shape != ():
         raise ParameterError("system batch shape", system.batch_shape, "", "() (one system; index a batch first)")
-    steps = check_int("steps", steps, 1)
-    check_choice("method", method, METHODS)
     names, members = _check_groups(default_groups(system) if groups is None else groups, system.n_modes)
-    mono = monodromy(system, steps, method=method, form="exact", over=over)
+    mono = monodromy(system, settings)
     mu, V = np.linalg.eig(mono.matrix)
     T = mono.period
     with np.errstate(divide="ignore"):

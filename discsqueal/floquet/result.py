@@ -24,10 +24,52 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..reduced.periodic import PeriodicSystem
 from .monodromy import Monodromy, monodromy
+from .settings import PAPER_METHOD, ROUNDOFF, FloquetSettings
 
-__all__ = ["FloquetResult", "floquet_analysis", "log_multipliers"]
+__all__ = ["VERDICTS", "FloquetResult", "floquet_analysis", "log_multipliers", "roundoff_threshold", "verdict"]
+
+#: The verdicts: the three of a resolved exponent, in order of danger, and
+#: ``"unresolved"`` for a non-finite exponent (never a confident verdict).
+VERDICTS: tuple[str, ...] = ("stable", "marginal", "unstable", "unresolved")
+
+
+def verdict(exponent: Any, error: Any = None, threshold: Any = 0.0) -> Any:
+    r"""``"unstable"``, ``"stable"`` or ``"marginal"``: the one verdict of the package.
+
+    .. math::
+
+        \text{unstable if } \sigma > \tau,\quad \text{stable if } \sigma < -\tau,
+        \quad \text{marginal otherwise},\qquad \tau = \max(\text{threshold}, \text{error})
+
+    Parameters
+    ----------
+    exponent
+        Largest Floquet exponent(s) sigma in 1/s (scalar or array).
+    error
+        Estimated error of the exponent in 1/s (NaN or None: not estimated).
+    threshold
+        Round-off level in 1/s (:func:`roundoff_threshold`).
+
+    Returns
+    -------
+    str or numpy array of str
+        A non-finite exponent is ``"unresolved"``.
+    """
+    x = np.asarray(exponent, float)
+    err = np.zeros_like(x) if error is None else np.nan_to_num(np.asarray(error, float), nan=0.0, posinf=np.inf)
+    tol = np.maximum(np.asarray(threshold, float), err)
+    out = np.where(x > tol, "unstable", np.where(x < -tol, "stable", "marginal"))
+    out = np.where(np.isfinite(x), out, "unresolved")
+    return str(out) if out.ndim == 0 else out
+
+
+def roundoff_threshold(system: PeriodicSystem) -> np.ndarray:
+    r"""Round-off level of the exponent, :math:`10^{-9}\max(\omega_{ref}, 2\pi/T)` in 1/s, shape ``batch``."""
+    ref = np.abs(np.asarray(system.reference_frequency, float))
+    return ROUNDOFF * np.maximum(ref, 2.0 * math.pi / float(system.revolution_period))
 
 
 def log_multipliers(m: Monodromy) -> np.ndarray:
@@ -83,10 +125,14 @@ class FloquetResult:
         As in :class:`~discsqueal.floquet.monodromy.Monodromy`.
     order
         Convergence order p of the integrator.
+    threshold
+        Round-off level of the exponent in 1/s, shape ``batch``
+        (:func:`roundoff_threshold`).
 
     Derived attributes are :attr:`multipliers`, :attr:`spectral_radius`,
     :attr:`log_spectral_radius`, :attr:`exponents`, :attr:`floquet_exponent`,
-    :attr:`damping_ratio` and :attr:`stable`.
+    :attr:`damping_ratio`, :attr:`verdict` and the masks :attr:`stable`,
+    :attr:`marginal`, :attr:`unstable`.
     """
 
     log_multipliers: np.ndarray
@@ -99,6 +145,7 @@ class FloquetResult:
     form: str = "exact"
     power: int = 1
     order: int = 1
+    threshold: np.ndarray | float = 0.0
 
     @cached_property
     def multipliers(self) -> np.ndarray:
@@ -147,25 +194,25 @@ class FloquetResult:
         with np.errstate(divide="ignore", invalid="ignore"):
             return -lam.real / np.abs(lam)
 
-    def is_stable(self, tol: float = 0.0, rtol: float = 1e-9) -> np.ndarray:
-        r"""``floquet_exponent <= tol + rtol * s``, shape ``batch``.
-
-        Parameters
-        ----------
-        tol
-            Absolute threshold in 1/s.
-        rtol
-            Relative slack, against :math:`s=\max(\max_i|\lambda_i|, 2\pi/T)`,
-            that absorbs rounding: a conservative system whose multipliers
-            lie on the unit circle to 1e-12 counts as stable.
-        """
-        s = np.maximum(np.max(np.abs(self.exponents), axis=-1), 2.0 * math.pi / self.period)
-        return self.floquet_exponent <= tol + rtol * s
+    @cached_property
+    def verdict(self) -> Any:
+        """:func:`verdict` of :attr:`floquet_exponent` with its error estimate and round-off threshold."""
+        return verdict(self.floquet_exponent, self.error_estimate, self.threshold)
 
     @cached_property
     def stable(self) -> np.ndarray:
-        """:meth:`is_stable` with its defaults (tol = 0, rtol = 1e-9), shape ``batch``."""
-        return self.is_stable()
+        """``verdict == "stable"``, shape ``batch``."""
+        return np.asarray(self.verdict) == "stable"
+
+    @cached_property
+    def unstable(self) -> np.ndarray:
+        """``verdict == "unstable"``, shape ``batch``."""
+        return np.asarray(self.verdict) == "unstable"
+
+    @cached_property
+    def marginal(self) -> np.ndarray:
+        """``verdict == "marginal"``: the exponent is within its error (or round-off) of zero."""
+        return np.asarray(self.verdict) == "marginal"
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict; complex arrays as nested ``[re, im]`` pairs."""
@@ -185,27 +232,26 @@ class FloquetResult:
             "exponents": pairs(self.exponents),
             "floquet_exponent": np.asarray(self.floquet_exponent).tolist(),
             "damping_ratio": np.asarray(self.damping_ratio).tolist(),
-            "stable": np.asarray(self.stable).tolist(),
             "error_estimate": err,
+            "verdict": np.asarray(self.verdict).tolist(),
         }
 
 
 def floquet_analysis(
     system: PeriodicSystem,
-    steps: int = 720,
+    settings: FloquetSettings = PAPER_METHOD,
     *,
-    method: str = "piecewise",
-    sample: str = "left",
-    form: str = "exact",
-    over: str = "revolution",
     error_estimate: bool = False,
 ) -> FloquetResult:
     r"""Floquet multipliers and exponents of ``system`` over one revolution.
 
     Parameters
     ----------
-    system, steps, method, sample, form, over
-        As in :func:`~discsqueal.floquet.monodromy.monodromy`.
+    system
+        Batched :class:`~discsqueal.reduced.periodic.PeriodicSystem` (its state
+        form travels with it).
+    settings
+        :class:`~discsqueal.floquet.settings.FloquetSettings`, handed over whole.
     error_estimate
         Also integrate with about half the steps and return the Richardson
         estimate :math:`|x(k)-x(k')|/((k/k')^p-1)` (k' = round(k/2)) of the
@@ -215,13 +261,14 @@ def floquet_analysis(
     -------
     FloquetResult
     """
-    kw = dict(method=method, sample=sample, form=form, over=over)
-    m = monodromy(system, steps, **kw)
+    if not isinstance(settings, FloquetSettings):
+        raise ParameterError("settings", type(settings).__name__, "", "a FloquetSettings (discsqueal.floquet.FloquetSettings)")
+    m = monodromy(system, settings)
     res = _result(m, system)
     if not error_estimate:
         return res
-    half = max(1, round(steps / 2))
-    m2 = monodromy(system, half, **kw)
+    half = settings.with_(steps=max(1, round(settings.steps / 2)))
+    m2 = monodromy(system, half)
     with np.errstate(divide="ignore", invalid="ignore"):
         r = m.steps / m2.steps
         x2 = _result(m2, system).floquet_exponent
@@ -251,4 +298,5 @@ def _result(
         form=m.form,
         power=m.power,
         order=m.order,
+        threshold=roundoff_threshold(system),
     )

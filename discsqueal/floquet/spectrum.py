@@ -27,8 +27,9 @@ import numpy as np
 
 from ..errors import ParameterError, check_int
 from ..reduced.periodic import PeriodicSystem
-from .monodromy import _minimal, _stepper
+from .monodromy import minimal_period, stepper
 from .product import tree_product
+from .settings import PAPER_METHOD, FloquetSettings
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,23 +58,22 @@ class FloquetSpectrum:
         return names, P / P.sum(axis=1, keepdims=True)
 
 
-def floquet_spectrum(system: PeriodicSystem, steps: int = 720, *, method: str = "piecewise", sample: str = "left",
-                     form: str = "exact", periods: int = 8, block: int = 8) -> FloquetSpectrum:
+def floquet_spectrum(system: PeriodicSystem, settings: FloquetSettings = PAPER_METHOD, *, periods: int = 8,
+                     block: int = 8) -> FloquetSpectrum:
     """All Floquet exponents of one (unbatched) system by QR iteration over ``periods`` periods.
 
-    The minimal period of the system is used (``steps`` per revolution scaled
-    accordingly); the second half of the periods is averaged.  ``block``
+    The minimal period of the system is used (``settings.steps`` per
+    revolution scaled accordingly); the second half of the periods is averaged.  ``block``
     consecutive step propagators are multiplied (vectorised) between
     re-orthonormalisations; their growth ratio over a block must stay far
     below 1e16.
     """
     if not isinstance(system, PeriodicSystem) or system.batch_shape != ():
         raise ParameterError("system", getattr(system, "batch_shape", None), "", "one unbatched PeriodicSystem")
-    steps = check_int("steps", steps, 1)
     periods = check_int("periods", periods, 2, 1000)
-    sys_min, _, k = _minimal(system, steps)
+    sys_min, _, k = minimal_period(system, settings.steps)
     h = sys_min.period / k
-    E, ls = _stepper(sys_min, h, method, form, sample)(h * np.arange(k))
+    E, ls = stepper(sys_min, h, settings)(h * np.arange(k))
     N = E.shape[-1]
     # group the steps into blocks of ``block`` (vectorised products), re-orthonormalise per block
     nb = -(-k // block)

@@ -27,9 +27,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import check_choice, check_int, check_range
+from ..errors import check_choice, check_int
 from ..fem.analytic import AnalyticMode
 from ..parameters import BrakeSystem, Contact
+from ..quantities import QUANTITIES
 from .model import ReducedModel, build_reduced_model, periodic_system
 from .modes import analytic_doublet
 from .periodic import PeriodicSystem
@@ -88,9 +89,7 @@ def angular_matrices(n: int, angle: float, speed: float, t: np.ndarray) -> tuple
 def split_omegas(omega: float, split_percent: np.ndarray | float, split_on: str = "sin") -> np.ndarray:
     """Doublet frequencies ``(..., 2)``: the ``split_on`` mode detuned by ``(1 + eps/100)``."""
     check_choice("split_on", split_on, ("sin", "cos"))
-    eps = np.asarray(split_percent, float)
-    if np.any(~np.isfinite(eps)) or np.any(eps <= -100):
-        check_range("split_percent", float(eps.ravel()[0]) if eps.ndim else float(eps), -100, 100, "%", lo_open=True)
+    eps = QUANTITIES["split"].check_all(split_percent, "split_percent")
     hi = omega * (1.0 + eps / 100.0)
     lo = np.full_like(hi, omega)
     return np.stack([lo, hi], -1) if split_on == "sin" else np.stack([hi, lo], -1)

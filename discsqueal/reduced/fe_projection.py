@@ -23,13 +23,14 @@ with :math:`\partial_\varphi = x\partial_y - y\partial_x` and
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
 
 from ..errors import ParameterError
 from ..parameters import BrakeSystem
-from .contact import default_n_time
+from .contact import ContactQuadrature, default_n_time
 from .model import ReducedModel, build_reduced_model
 from .polar import PolarGrid, PolarModeValues, contact_polar_grid, grid_sector_quadrature, material_mask, polar_derivatives
 
@@ -99,6 +100,76 @@ def tabulate_fe(fe_modes: Any, indices: Sequence[int], grid: PolarGrid, *, label
     )
 
 
+@dataclass(frozen=True, eq=False)
+class FEProjection:
+    """FE modes tabulated on the contact's polar grid, with the contact quadrature: builds reduced models.
+
+    :meth:`model` gives the reduced model of any subset of the tabulated modes
+    (a doublet, or all of them for the N-mode model); this is the one way an
+    FE-backed reduced model is built (``analyse``, studies and tests).
+    """
+
+    values: PolarModeValues
+    quadrature: ContactQuadrature
+    system: BrakeSystem
+    n_time: int
+
+    @property
+    def n_modes(self) -> int:
+        return int(self.values.w.shape[0])
+
+    def model(self, indices: Sequence[int] | None = None, *, doublet_n: int | None = None) -> ReducedModel:
+        """Reduced model of the tabulated modes ``indices`` (default: all)."""
+        idx = list(range(self.n_modes)) if indices is None else [int(i) for i in indices]
+        if not idx or min(idx) < 0 or max(idx) >= self.n_modes:
+            raise ParameterError("indices", idx, "", f"mode indices in [0, {self.n_modes - 1}]")
+        sys = self.system
+        return build_reduced_model(self.values.subset(idx), sys.contact, sys.operation.speed, sys.disc.thickness,
+                                   n_time=self.n_time, quadrature=self.quadrature, doublet_n=doublet_n)
+
+
+def fe_projection(
+    fe_modes: Any,
+    system: BrakeSystem,
+    *,
+    max_order: int,
+    indices: Sequence[int] | None = None,
+    values: PolarModeValues | None = None,
+    n_r: int = 16,
+    min_points: int = 1440,
+    labels: Sequence[str] | None = None,
+    nodal_diameters: Sequence[int] | None = None,
+) -> FEProjection:
+    """Tabulate FE modes on the polar grid of ``system.contact`` and its sector quadrature.
+
+    Parameters
+    ----------
+    fe_modes
+        :class:`~discsqueal.fem.eigen.FEModes`.
+    system
+        Disc, contact and speed.
+    max_order
+        Highest angular harmonic to resolve in the products of mode shapes
+        (sets the number of time samples per revolution,
+        :func:`~discsqueal.reduced.contact.default_n_time`); FE modes of a
+        perturbed disc carry harmonics beyond their nominal n.
+    indices
+        Modes to tabulate (default: all).
+    values
+        An existing tabulation on the same grid (e.g. cached per geometry and
+        contact radii: the grid does not depend on the contact angle).
+    n_r, min_points, labels, nodal_diameters
+        Grid resolution and mode labels (:func:`tabulate_fe`).
+    """
+    n_time = default_n_time(max_order)
+    if values is None:
+        grid = contact_polar_grid(system.contact, n_time, n_r=n_r, min_points=min_points)
+        idx = list(range(fe_modes.n_modes)) if indices is None else list(indices)
+        values = tabulate_fe(fe_modes, idx, grid, labels=labels, nodal_diameters=nodal_diameters)
+    quad = grid_sector_quadrature(system.contact, values.grid)
+    return FEProjection(values=values, quadrature=quad, system=system, n_time=n_time)
+
+
 def fe_reduced_model(
     fe_modes: Any,
     indices: Sequence[int],
@@ -111,29 +182,10 @@ def fe_reduced_model(
     nodal_diameters: Sequence[int] | None = None,
     doublet_n: int | None = None,
 ) -> ReducedModel:
-    """Reduced model of the FE modes ``indices`` under ``system.contact``.
-
-    Parameters
-    ----------
-    max_order
-        Highest angular harmonic to resolve in the products of mode shapes
-        (sets the number of time samples per revolution,
-        :func:`~discsqueal.reduced.contact.default_n_time`); FE modes of a
-        perturbed disc carry harmonics beyond their nominal n.
-    """
-    n_time = default_n_time(max_order)
-    grid = contact_polar_grid(system.contact, n_time, n_r=n_r, min_points=min_points)
-    shapes = tabulate_fe(fe_modes, indices, grid, labels=labels, nodal_diameters=nodal_diameters)
-    quad = grid_sector_quadrature(system.contact, grid)
-    return build_reduced_model(
-        shapes,
-        system.contact,
-        system.operation.speed,
-        system.disc.thickness,
-        n_time=n_time,
-        quadrature=quad,
-        doublet_n=doublet_n,
-    )
+    """Reduced model of the FE modes ``indices`` under ``system.contact`` (:func:`fe_projection`, then :meth:`FEProjection.model`)."""
+    proj = fe_projection(fe_modes, system, max_order=max_order, indices=indices, n_r=n_r, min_points=min_points,
+                         labels=labels, nodal_diameters=nodal_diameters)
+    return proj.model(doublet_n=doublet_n)
 
 
 def align_pair(values: PolarModeValues, reference: PolarModeValues) -> np.ndarray:

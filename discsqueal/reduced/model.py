@@ -211,4 +211,5 @@ def periodic_system(
         reference_frequency=np.mean(omb, axis=-1),
         revolution_period=t.revolution_period,
         labels=tuple(model.shapes.labels),
+        form=readings.state_form,
     )

@@ -32,6 +32,7 @@ import numpy as np
 from ..errors import ParameterError, check_choice, check_int
 from ..fem.analytic import AnalyticMode, analytic_mode
 from ..parameters import AnnularDisc
+from ..quantities import mode_label
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,7 +91,7 @@ class AnalyticModeShapes:
 
     @property
     def labels(self) -> tuple[str, ...]:
-        return tuple(f"({md.m},{md.n}) {k}" for md, k in zip(self.modes, self.kinds))
+        return tuple(f"{mode_label(md.n, md.m)} {k}" for md, k in zip(self.modes, self.kinds))
 
     def evaluate(self, r: np.ndarray, phi: np.ndarray) -> ModeValues:
         r, phi = np.broadcast_arrays(np.asarray(r, float), np.asarray(phi, float))

@@ -61,7 +61,12 @@ class PeriodicSystem:
     revolution_period
         2 pi / Omega in s, for reporting; ``period`` may be a fraction of it.
     labels
-        One label per coordinate (e.g. ``"n=4 cos"``).
+        One label per coordinate (e.g. ``"n=4,m=0 cos"``).
+    form
+        First-order state form the Floquet stage integrates (see
+        :meth:`state_matrix`): ``"exact"`` (default), or the paper's
+        ``"symmetric"`` / ``"literal"`` readings.  The system carries it, so
+        no caller passes it separately.
     """
 
     period: float
@@ -74,9 +79,11 @@ class PeriodicSystem:
     reference_frequency: np.ndarray | float = 0.0
     revolution_period: float | None = None
     labels: tuple[str, ...] = field(default=())
+    form: StateForm = "exact"
 
     def __post_init__(self) -> None:
         check_positive("period", self.period, "s")
+        check_choice("form", self.form, STATE_FORMS)
         check_positive("frequency_scale", self.frequency_scale, "rad/s")
         h = np.asarray(self.harmonics, dtype=int).reshape(-1)
         if h.size == 0 or np.any(h < 0) or len(set(h.tolist())) != h.size:
@@ -130,8 +137,8 @@ class PeriodicSystem:
         """C at times t (s): shape ``batch + (len(t), m, m)``."""
         return self._series(self.C_cos, self.C_sin, t)
 
-    def state_matrix(self, t: np.ndarray, form: StateForm = "exact") -> np.ndarray:
-        r"""First-order matrices A(t), shape ``batch + (len(t), 2m, 2m)``.
+    def state_matrix(self, t: np.ndarray, form: StateForm | None = None) -> np.ndarray:
+        r"""First-order matrices A(t), shape ``batch + (len(t), 2m, 2m)``, in ``form`` (default :attr:`form`).
 
         ``"exact"``: :math:`\eta=[q;\dot q/\omega_s]`,
         :math:`A=\begin{bmatrix}0&\omega_s I\\-K/\omega_s&-C\end{bmatrix}`,
@@ -146,7 +153,7 @@ class PeriodicSystem:
         :math:`C^2/4`, the literal reading of the text-extracted Eq. (35); not a
         similarity transform, kept only to show its effect.
         """
-        check_choice("form", form, STATE_FORMS)
+        form = self.form if form is None else check_choice("form", form, STATE_FORMS)
         K = self.K(t)
         C = self.C(t)
         m = self.n_modes
@@ -166,7 +173,7 @@ class PeriodicSystem:
             A[..., m:, m:] = -0.5 * C
         return A
 
-    def mean_trace(self, form: StateForm = "exact") -> np.ndarray:
+    def mean_trace(self) -> np.ndarray:
         """Time average of trace A(t) (for Liouville's identity), shape ``batch``."""
         h0 = np.flatnonzero(self.harmonics == 0)
         if h0.size == 0:

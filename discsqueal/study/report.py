@@ -25,20 +25,20 @@ import math
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
 QUANTILES = (0.05, 0.5, 0.95)
 
-#: Float fields of a doublet verdict kept per sample (``stable`` as 1/0).
+#: Float fields of a doublet verdict kept per sample (``unstable`` as 1/0, from the verdict).
 VERDICT_FIELDS = ("f_low_hz", "f_high_hz", "split_percent", "orientation_deg", "split_estimate_percent",
-                  "floquet_exponent", "damping_ratio", "stable", "critical_friction", "analytic_floquet_exponent",
+                  "floquet_exponent", "damping_ratio", "unstable", "critical_friction", "analytic_floquet_exponent",
                   "analytic_critical_friction", "n_mode_floquet_exponent", "exponent_error", "frequency_error_hz",
                   "split_error_percent")
 _UNITS = {"f_low_hz": "Hz", "f_high_hz": "Hz", "split_percent": "%", "orientation_deg": "deg", "split_estimate_percent": "%",
           "floquet_exponent": "1/s", "analytic_floquet_exponent": "1/s", "n_mode_floquet_exponent": "1/s", "damping_ratio": "1",
-          "stable": "1", "critical_friction": "1", "analytic_critical_friction": "1", "exponent_error": "1/s",
+          "unstable": "1", "critical_friction": "1", "analytic_critical_friction": "1", "exponent_error": "1/s",
           "frequency_error_hz": "Hz", "split_error_percent": "%"}
 
 
@@ -153,7 +153,10 @@ def sample_arrays(records: tuple[dict[str, Any], ...], doublets: tuple[tuple[int
         for v in r["verdicts"]:
             j = col[(int(v["n"]), int(v["m"]))]
             for f in VERDICT_FIELDS:
-                x = v.get(f)  # fields newer than a journal are NaN
+                if f == "unstable":
+                    x = float(v["verdict"] == "unstable") if "verdict" in v else None
+                else:
+                    x = v.get(f)  # fields newer than a journal are NaN
                 out[f][i, j] = float(x) if x is not None else np.nan
     return out
 
@@ -196,9 +199,9 @@ def summarize(study: Any, records: tuple[dict[str, Any], ...], draws: Any) -> St
         for j, (n, m) in enumerate(doublets):
             e = arr["floquet_exponent"][rows, j]
             s = arr["split_percent"][rows, j]
-            st = arr["stable"][rows, j]
+            un = arr["unstable"][rows, j]
             ok = ~np.isnan(e)
-            N, k = int(ok.sum()), int((st[ok] == 0).sum())
+            N, k = int(ok.sum()), int((un[ok] == 1).sum())
             lo, hi = ci(k, N, conf)
             sens = [(nm, _spearman(X[rows][ok, c], e[ok])) for c, nm in enumerate(names)]
             sens.sort(key=lambda t: -abs(t[1]) if not math.isnan(t[1]) else 1.0)
@@ -253,51 +256,25 @@ def to_xarray(result: Any) -> Any:
     return ds
 
 
-def write_outputs(result: Any) -> dict[str, str]:
-    """Write ``samples.nc``, ``summary.json`` and the figures (atomically) into ``result.out``."""
-    from ..output import save_figure, write_json, write_netcdf
+#: Draws the named figures of a report into a folder and returns their paths
+#: (:func:`discsqueal.plotting.write_study_figures`; the study layer never imports plotting).
+FigureWriter = Callable[[StudyReport, Path, tuple[str, ...]], dict[str, str]]
+
+
+def write_outputs(result: Any, figures: FigureWriter | None = None) -> dict[str, str]:
+    """Write ``samples.nc``, ``summary.json`` and (with a ``figures`` writer) the figures into ``result.out``."""
+    from ..output import write_json, write_netcdf
 
     out: Path = result.out
     o = result.study.outputs
     files: dict[str, str] = {}
     if o.netcdf:
         files["netcdf"] = str(write_netcdf(out / "samples.nc", to_xarray(result)))
-    if o.figures:
-        files.update(draw_figures(result.report, out, o.figures, save_figure))
+    if o.figures and figures is not None:
+        files.update(figures(result.report, out, o.figures))
     if o.summary:
         summary = result.report.to_dict()
         summary.update({"fe_solves": result.fe_solves, "computed": result.computed, "resumed": result.resumed,
                         "files": dict(files)})
         files["summary"] = str(write_json(out / "summary.json", summary))
-    return files
-
-
-def draw_figures(report: StudyReport, out: Path, which: tuple[str, ...], save: Any) -> dict[str, str]:
-    """The PNG figures named in ``which`` (see :data:`~discsqueal.study.studyfile.FIGURES`)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..plotting import plot_instability_probability, plot_study_histogram, plot_study_sensitivity
-
-    files = {}
-    if "probability" in which:
-        ax = plot_instability_probability(report)
-        files["probability"] = str(save(out / "probability.png", ax.figure))
-        plt.close(ax.figure)
-    if "histograms" in which:
-        fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
-        plot_study_histogram(report, "split_percent", ax=axes[0])
-        plot_study_histogram(report, "floquet_exponent", ax=axes[1])
-        files["histograms"] = str(save(out / "histograms.png", fig))
-        plt.close(fig)
-    if "sensitivity" in which and report.variables and report.doublets:
-        nd = len(report.doublets)
-        fig, axes = plt.subplots(1, nd, figsize=(4.2 * nd, 3.8), squeeze=False)
-        for j in range(nd):
-            plot_study_sensitivity(report, doublet=j, ax=axes[0, j])
-        fig.tight_layout()
-        files["sensitivity"] = str(save(out / "sensitivity.png", fig))
-        plt.close(fig)
     return files

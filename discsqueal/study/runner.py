@@ -3,9 +3,9 @@
 Sample ``i`` is replicate ``r = i % R`` at grid point ``g = i // R`` (``R`` =
 ``[study].samples``).  Its geometry depends on the replicate's draws only, so
 the samples are grouped into tasks by
-:func:`~discsqueal.pipeline.geometry_key`: a task is one geometry and the list
+:func:`~discsqueal.analysis.fe.geometry_key`: a task is one geometry and the list
 of its condition variants, solved by one worker which runs the FE stage once
-(:func:`~discsqueal.pipeline.fe_stage`) and :func:`~discsqueal.pipeline.analyse`
+(:func:`~discsqueal.analysis.pipeline.fe_stage`) and :func:`~discsqueal.analysis.pipeline.analyse`
 once per variant.  Each worker process also keeps the last few FE stages in
 memory (scikit-fem objects are not worth pickling).
 
@@ -24,13 +24,13 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from ..conditions import Conditions
+from ..analysis.conditions import Conditions
 from ..errors import DiscsquealError
 from ..meshes.geometry import DiscGeometry
 from ..meshes.gmsh_mesh import MeshSettings
 from .journal import open_journal
 from .sampling import apply_geometry, draw, sample_conditions
-from .studyfile import Study
+from .design import Study
 
 Progress = Callable[[int, int], None]
 
@@ -61,7 +61,7 @@ def _error(exc: BaseException) -> str:
 
 def _fe(task: Task) -> tuple[Any, int]:
     """The FE stage of ``task`` from this process's cache, or solved (returns the stage and 0 or 1 solves)."""
-    from ..pipeline import fe_stage
+    from ..analysis.pipeline import fe_stage
 
     with _FE_LOCK:
         if task.key in _FE_CACHE:
@@ -90,7 +90,7 @@ def run_task(task: Task) -> dict[str, Any]:
 
 
 def _run_task(task: Task) -> dict[str, Any]:
-    from ..pipeline import analyse
+    from ..analysis.pipeline import analyse
 
     records = []
     try:
@@ -118,7 +118,7 @@ class StudyResult:
     Attributes
     ----------
     study
-        The :class:`~discsqueal.study.studyfile.Study`.
+        The :class:`~discsqueal.study.design.Study`.
     records
         One record per sample, ordered by sample index (``ok``, ``error``, ``verdicts``).
     draws
@@ -154,7 +154,7 @@ def default_out(study: Study) -> Path:
 
 def plan(study: Study) -> tuple[list[dict[str, float]], dict[int, dict[str, Any]], list[Task]]:
     """Draws per replicate, records of samples that fail before any FE work, and the tasks of the others."""
-    from ..pipeline import geometry_key
+    from ..analysis.fe import geometry_key
 
     R = study.samples
     draws = [draw(study, r) for r in range(R)]
@@ -188,13 +188,14 @@ def plan(study: Study) -> tuple[list[dict[str, float]], dict[int, dict[str, Any]
 
 
 def run_study(study: Study, executor: Any = None, *, resume: bool = False, restart: bool = False,
-              out: str | Path | None = None, progress: Progress | None = None, write: bool = True) -> StudyResult:
+              out: str | Path | None = None, progress: Progress | None = None, write: bool = True,
+              figures: Any = None) -> StudyResult:
     """Run (or resume) a study and write its results.
 
     Parameters
     ----------
     study
-        A parsed :class:`~discsqueal.study.studyfile.Study`.
+        A parsed :class:`~discsqueal.study.design.Study`.
     executor
         From :mod:`~discsqueal.study.executors` (default: local processes, one per CPU).
     resume
@@ -208,6 +209,9 @@ def run_study(study: Study, executor: Any = None, *, resume: bool = False, resta
         Called as ``progress(done, total)`` after each task.
     write
         Write the results files (the journal is always written).
+    figures
+        Writer of the figures (the CLI passes
+        :func:`discsqueal.plotting.write_study_figures`); None: no figures.
 
     Raises
     ------
@@ -266,5 +270,5 @@ def run_study(study: Study, executor: Any = None, *, resume: bool = False, resta
                          computed=computed, resumed=resumed, out=folder, seconds=round(time.perf_counter() - t0, 3),
                          executor=getattr(ex, "name", type(ex).__name__), workers=getattr(ex, "workers", 1))
     if write:
-        result.files.update(write_outputs(result))
+        result.files.update(write_outputs(result, figures))
     return result

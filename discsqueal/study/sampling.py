@@ -10,18 +10,20 @@ file order, then holes, then fields) and all in file units (mm, deg, g).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
-from ..conditions import Conditions
+from ..analysis.conditions import Conditions
 from ..meshes.geometry import DiscGeometry, PointMass, ThicknessHarmonic
 from ..parameters import Operation
-from .studyfile import Distribution, Study, Tolerance
+from ..quantities import KEY_SUFFIX, UNITS, by_key
+from .design import Distribution, Study, Tolerance
 
-_DEG = math.pi / 180.0
+_DEG = UNITS["deg"].factor  # file units -> SI, from the registry
+_MM = UNITS["mm"].factor
+_G = UNITS["g"].factor
 
 
 @dataclass(frozen=True)
@@ -53,8 +55,12 @@ class Variable:
 
 
 def _unit(field: str) -> str:
-    for suffix, unit in (("_mm", "mm"), ("_deg", "deg"), ("_g", "g"), ("_Pa", "Pa"), ("_N_per_m3", "N/m^3"), ("_rad_s", "rad/s")):
-        if field.endswith(suffix):
+    """The unit of a file key (units are in the key names)."""
+    q = by_key(field)
+    if q is not None:
+        return q.unit or "1"
+    for unit, suffix in KEY_SUFFIX.items():
+        if suffix and field.endswith(suffix):
             return unit
     return "1"
 
@@ -122,21 +128,21 @@ def apply_geometry(study: Study, draws: dict[str, float]) -> DiscGeometry:
                 for h in range(n):
                     dr = _value(study, draws, i, "dr_mm", h) or 0.0
                     dth = _value(study, draws, i, "dtheta_deg", h) or 0.0
-                    pos[h] = (pos[h][0] + dr * 1e-3, pos[h][1] + dth * _DEG)
+                    pos[h] = (pos[h][0] + dr * _MM, pos[h][1] + dth * _DEG)
                 patterns[t.pattern] = p.with_(position_deviations=tuple(pos))
             else:
                 rad = list(p.radius_deviations or [0.0] * n)
                 for h in range(n):
-                    rad[h] = rad[h] + (_value(study, draws, i, "dR_mm", h) or 0.0) * 1e-3
+                    rad[h] = rad[h] + (_value(study, draws, i, "dR_mm", h) or 0.0) * _MM
                 patterns[t.pattern] = p.with_(radius_deviations=tuple(rad))
         elif t.kind == "thickness_harmonic":
             amp = _value(study, draws, i, "relative_amplitude")
             phase = _value(study, draws, i, "phase_deg") or 0.0
             harmonics.append(ThicknessHarmonic(order=t.order, amplitude=amp, phase=phase * _DEG))
         elif t.kind == "point_mass":
-            r = _value(study, draws, i, "r_mm") * 1e-3
+            r = _value(study, draws, i, "r_mm") * _MM
             th = _value(study, draws, i, "theta_deg") * _DEG
-            masses.append(PointMass.polar(r, th, _value(study, draws, i, "mass_g") * 1e-3))
+            masses.append(PointMass.polar(r, th, _value(study, draws, i, "mass_g") * _G))
     return replace(g, bolt_patterns=tuple(patterns), point_masses=tuple(masses), thickness_harmonics=tuple(harmonics))
 
 
@@ -144,12 +150,15 @@ def apply_conditions(conditions: Conditions, values: dict[str, float]) -> Condit
     """``conditions`` with condition parameters (file units, see ``CONDITION_PARAMETERS``) replaced."""
     if not values:
         return conditions
-    names = {"friction": ("friction", 1.0), "stiffness_N_per_m3": ("stiffness", 1.0), "pre_stress_Pa": ("pre_stress", 1.0),
-             "angle_deg": ("angle", _DEG), "center_deg": ("center", _DEG)}
-    kw = {names[k][0]: v * names[k][1] for k, v in values.items() if k in names}
-    contact = replace(conditions.contact, **kw) if kw else conditions.contact
-    op = Operation(speed=values["speed_rad_s"]) if "speed_rad_s" in values else conditions.operation
-    return replace(conditions, contact=contact, operation=op)
+    contact: dict[str, float] = {}
+    operation: dict[str, float] = {}
+    for k, v in values.items():
+        q = by_key(k)
+        section, attr = q.field.split(".")
+        (contact if section == "contact" else operation)[attr] = q.to_si(float(v))
+    c = replace(conditions.contact, **contact) if contact else conditions.contact
+    op = Operation(**operation) if operation else conditions.operation
+    return replace(conditions, contact=c, operation=op)
 
 
 def sample_conditions(study: Study, draws: dict[str, float], point: dict[str, Any]) -> Conditions:

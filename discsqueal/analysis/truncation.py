@@ -35,12 +35,14 @@ import numpy as np
 
 from ..errors import ParameterError, check_int, check_positive
 from ..fem.analytic import analytic_mode
+from ..floquet.settings import PAPER_METHOD, ROUNDOFF, FloquetSettings
+from ..floquet.spectrum import floquet_spectrum, group_exponents
 from ..parameters import BrakeSystem
+from ..quantities import mode_label
 from ..reduced.model import ReducedModel, build_reduced_model, periodic_system
 from ..reduced.modes import analytic_mode_set
 from ..reduced.readings import READINGS_PRESETS, ModelReadings
-from .maps import PAPER_METHOD, ROUNDOFF, FloquetSettings
-from .spectrum import floquet_spectrum, group_exponents
+from .critical import critical_value
 
 __all__ = [
     "NOISE_FLOOR",
@@ -106,7 +108,7 @@ def group_exponent(
     model
         Parameter-free reduced model (:func:`~discsqueal.reduced.model.build_reduced_model`).
     group
-        Group name from the labels (``"(0,4)"``: the part before the first
+        Group name from the labels (``"n=4,m=0"``: the part before the first
         space, as :func:`~discsqueal.floquet.participation.default_groups`) or
         a list of coordinate indices (the other coordinates keep their label groups).
     friction
@@ -121,8 +123,7 @@ def group_exponent(
     """
     groups, name = _group_of(model, group)
     ps = periodic_system(model, friction=float(friction), omegas=omegas, readings=readings)
-    spec = floquet_spectrum(ps, settings.steps, method=settings.method, sample=settings.sample,
-                            form=readings.state_form, periods=periods)
+    spec = floquet_spectrum(ps, settings, periods=periods)
     return group_exponents(spec, groups)[name]
 
 
@@ -152,7 +153,7 @@ def critical_friction_n_mode(
     model
         Parameter-free reduced model.
     group
-        Group name (``"(0,4)"``) or coordinate indices, see :func:`group_exponent`.
+        Group name (``"n=4,m=0"``) or coordinate indices, see :func:`group_exponent`.
     readings, settings
         Model readings and Floquet settings.
     upper
@@ -164,8 +165,8 @@ def critical_friction_n_mode(
     threshold
         Exponent (1/s) above which the group counts as unstable; default the
         larger of :data:`NOISE_FLOOR` and ``ROUNDOFF`` times the mean natural
-        frequency of the group (the 2x2 maps' guard,
-        :data:`~discsqueal.floquet.maps.ROUNDOFF`).
+        frequency of the group (the round-off level of every verdict,
+        :data:`~discsqueal.floquet.settings.ROUNDOFF`).
     periods
         QR-iteration periods per spectrum.
 
@@ -181,29 +182,13 @@ def critical_friction_n_mode(
     groups, name = _group_of(model, group)
     om = model.omegas if omegas is None else np.asarray(omegas, float)
     thr = max(NOISE_FLOOR, ROUNDOFF * float(np.mean(om[groups[name]]))) if threshold is None else float(threshold)
+    target = groups[name] if name == "target" else name
 
-    def unstable(mu: float) -> bool:
-        e = group_exponent(model, groups[name] if name == "target" else name, mu, readings=readings,
-                           settings=settings, omegas=om, periods=periods)
-        return bool(e > thr)
+    def expo(vals: np.ndarray) -> np.ndarray:
+        return np.array([[group_exponent(model, target, float(mu), readings=readings, settings=settings, omegas=om,
+                                         periods=periods) for mu in row] for row in vals])
 
-    grid = np.linspace(0.0, upper, scan)
-    for k, mu in enumerate(grid):
-        if unstable(float(mu)):
-            if k == 0:
-                return 0.0
-            a, b = float(grid[k - 1]), float(mu)
-            break
-    else:
-        return float("nan")
-    n_iter = int(math.ceil(math.log2(max((grid[1] - grid[0]) / (xtol * upper), 1.0))))
-    for _ in range(n_iter):
-        c = 0.5 * (a + b)
-        if unstable(c):
-            b = c
-        else:
-            a = c
-    return 0.5 * (a + b)
+    return float(critical_value(expo, upper=upper, threshold=thr, scan=scan, xtol=xtol, sequential=True)[0])
 
 
 def candidate_orders(system: BrakeSystem, *, n_max: int = 8, m_max: int = 1, f_max_hz: float = 20000.0
@@ -418,7 +403,7 @@ def truncation_study(
                 raise ParameterError(f"mode_sets[{n}][{k}][0]", orders[0], "", f"({n}, 0): the doublet first")
             shapes = analytic_mode_set(system.disc, orders)
             model = build_reduced_model(shapes, system.contact, system.operation.speed, system.disc.thickness)
-            grp = shapes.labels[0].split(" ", 1)[0]
+            grp = mode_label(n, 0)
             for i, p in enumerate(presets):
                 crit[i, j, k] = critical_friction_n_mode(model, grp, readings=READINGS_PRESETS[p], settings=settings,
                                                          upper=upper, scan=scan, xtol=xtol)

@@ -1,185 +1,36 @@
-"""Study files (TOML): parsed and validated into frozen dataclasses before any work starts.
+"""Study files (TOML): parsed and validated into :class:`~discsqueal.study.design.Study` before any work starts.
 
-A study file names a nominal disc and its conditions, the parameters to sweep
-(a grid, the Cartesian product of all ``[[sweep]]`` s), the tolerances to
-sample (``[[tolerance]]``), the number of Monte Carlo samples per grid point,
-the seed and the outputs wanted.  Units are in the key names, as in disc
-files (mm, deg, g, SI otherwise).  The full format, with every key, is in
-``docs/studies.md``; ``examples/studies/*.toml`` are commented examples.
-
-Every problem raises :class:`~discsqueal.errors.FileFormatError` with one
-line naming the file and the key.
+The full format, with every key, is in ``docs/studies.md``;
+``examples/studies/*.toml`` are commented examples.  Every problem raises
+:class:`~discsqueal.errors.FileFormatError` with one line naming the file and
+the key.
 """
 
 from __future__ import annotations
 
-import hashlib
-import itertools
 import math
-from dataclasses import dataclass, field, replace
 from decimal import Decimal
 from os import PathLike
 from pathlib import Path
 from typing import Any
 
-from ..conditions import Conditions, parse_conditions
-from ..errors import DiscsquealError, FileFormatError
-from ..meshes.discfile import _decode, _parse, _Reader
+from ..analysis.conditions import Conditions
+from ..errors import DiscsquealError
 from ..meshes.geometry import DiscGeometry
-from ..meshes.gmsh_mesh import MeshSettings
+from ..study.design import (CONDITION_PARAMETERS, DISTRIBUTIONS, FIGURES, TOLERANCE_FIELDS, Distribution, Outputs,
+                            Study, Sweep, Tolerance, nominal_condition)
+from .conditions import parse_conditions
+from .disc import parse_disc
+from .toml import TomlReader, decode, read_text
 
-#: Distribution kinds and their parameters (``mean`` may default, see :class:`Distribution`).
-DISTRIBUTIONS = {"normal": ("mean", "sd"), "uniform": ("low", "high")}
-
-#: Contact and operating parameters that can be swept or sampled (file units).
-CONDITION_PARAMETERS = ("friction", "stiffness_N_per_m3", "pre_stress_Pa", "angle_deg", "center_deg", "speed_rad_s")
-
-#: Tolerance kinds and the fields each one draws (file units).
-TOLERANCE_FIELDS: dict[str, tuple[str, ...]] = {
-    "hole_position": ("dr_mm", "dtheta_deg"),
-    "hole_radius": ("dR_mm",),
-    "thickness_harmonic": ("relative_amplitude", "phase_deg"),
-    "point_mass": ("mass_g", "r_mm", "theta_deg"),
-    "conditions": CONDITION_PARAMETERS,
-}
-
-#: Figures a study can draw.
-FIGURES = ("histograms", "probability", "sensitivity")
+__all__ = ["loads_study", "parse_study", "read_study"]
 
 _STUDY_SECTIONS = ("study", "sweep", "tolerance", "outputs", "mesh", "contact", "operation", "analysis")
 _STUDY_KEYS = ("name", "disc", "conditions", "samples", "seed", "out")
 _OUTPUT_KEYS = ("netcdf", "summary", "figures", "confidence", "interval")
 
 
-@dataclass(frozen=True)
-class Distribution:
-    """A scalar distribution in file units.
-
-    Parameters
-    ----------
-    kind
-        ``"normal"`` (``a`` = mean, ``b`` = standard deviation >= 0),
-        ``"uniform"`` (``a`` = low, ``b`` = high > low) or ``"fixed"`` (the value ``a``).
-    a, b
-        The parameters, as above.
-    """
-
-    kind: str
-    a: float
-    b: float = 0.0
-
-    def draw(self, rng: Any) -> float:
-        """One value from ``rng`` (a :class:`numpy.random.Generator`); ``fixed`` draws nothing."""
-        if self.kind == "normal":
-            return float(rng.normal(self.a, self.b))
-        if self.kind == "uniform":
-            return float(rng.uniform(self.a, self.b))
-        return float(self.a)
-
-    @property
-    def random(self) -> bool:
-        """True unless the value is fixed."""
-        return self.kind != "fixed"
-
-
-@dataclass(frozen=True)
-class Tolerance:
-    """One ``[[tolerance]]`` entry: a kind and a distribution per field.
-
-    ``pattern`` is the bolt pattern index (hole kinds), ``order`` the
-    circumferential order (``thickness_harmonic``).
-    """
-
-    kind: str
-    fields: tuple[tuple[str, Distribution], ...]
-    pattern: int = 0
-    order: int = 0
-
-
-@dataclass(frozen=True)
-class Sweep:
-    """One ``[[sweep]]``: a condition parameter (file units) and its values."""
-
-    parameter: str
-    values: tuple[float, ...]
-
-
-@dataclass(frozen=True)
-class Outputs:
-    """What a study writes besides the journal.
-
-    Parameters
-    ----------
-    netcdf
-        All samples with their inputs in ``samples.nc``.
-    summary
-        Statistics in ``summary.json``.
-    figures
-        Subset of :data:`FIGURES`, each a PNG.
-    confidence
-        Level of the confidence interval of the probability of instability, in (0, 1).
-    interval
-        ``"wilson"`` or ``"clopper-pearson"``.
-    """
-
-    netcdf: bool = True
-    summary: bool = True
-    figures: tuple[str, ...] = FIGURES
-    confidence: float = 0.95
-    interval: str = "wilson"
-
-
-@dataclass(frozen=True)
-class Study:
-    """A parsed study file.
-
-    ``samples`` is the number of Monte Carlo replicates per grid point; sample
-    ``i`` is replicate ``i % samples`` at grid point ``i // samples``.  All grid
-    points of one replicate share its tolerance draws (common random numbers),
-    so a sweep of condition parameters reuses each drawn geometry.
-    """
-
-    name: str
-    source: str
-    geometry: DiscGeometry
-    mesh: MeshSettings | None
-    conditions: Conditions
-    sweeps: tuple[Sweep, ...] = ()
-    tolerances: tuple[Tolerance, ...] = ()
-    samples: int = 1
-    seed: int = 0
-    outputs: Outputs = field(default_factory=Outputs)
-    out: str | None = None
-
-    @property
-    def grid(self) -> tuple[dict[str, float], ...]:
-        """Grid points in order (the last sweep varies fastest)."""
-        names = [s.parameter for s in self.sweeps]
-        return tuple(dict(zip(names, combo)) for combo in itertools.product(*(s.values for s in self.sweeps)))
-
-    @property
-    def n_samples(self) -> int:
-        """Total number of samples: grid points x replicates."""
-        return len(self.grid) * self.samples
-
-    def fingerprint(self) -> str:
-        """SHA-256 of everything the numbers depend on (not the outputs or the folder)."""
-        text = repr((self.geometry, self.mesh, self.conditions.contact, self.conditions.operation,
-                     self.conditions.analysis, self.sweeps, self.tolerances, self.samples, self.seed))
-        return hashlib.sha256(text.encode()).hexdigest()
-
-    def with_(self, **changes: Any) -> "Study":
-        return replace(self, **changes)
-
-
-def _read_text(path: Path, what: str) -> str:
-    try:
-        return path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise FileFormatError(f"{path}: cannot read {what}: {e.__class__.__name__}: {e}") from None
-
-
-def _number(rd: _Reader, where: str, v: Any) -> float:
+def _number(rd: TomlReader, where: str, v: Any) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, Decimal)):
         raise rd.fail(where, f"must be a number, got {v!r}")
     x = float(v)
@@ -188,7 +39,7 @@ def _number(rd: _Reader, where: str, v: Any) -> float:
     return x
 
 
-def _distribution(rd: _Reader, where: str, v: Any, mean: float | None) -> Distribution:
+def _distribution(rd: TomlReader, where: str, v: Any, mean: float | None) -> Distribution:
     """A number (fixed) or ``{distribution = "normal", mean = ..., sd = ...}`` / ``{... "uniform", low, high}``."""
     if not isinstance(v, dict):
         return Distribution("fixed", _number(rd, where, v))
@@ -210,15 +61,7 @@ def _distribution(rd: _Reader, where: str, v: Any, mean: float | None) -> Distri
     return Distribution("uniform", lo, hi)
 
 
-def nominal_condition(conditions: Conditions, parameter: str) -> float:
-    """Nominal value of a condition parameter in file units."""
-    c = conditions.contact
-    return {"friction": c.friction, "stiffness_N_per_m3": c.stiffness, "pre_stress_Pa": c.pre_stress,
-            "angle_deg": math.degrees(c.angle), "center_deg": math.degrees(c.center),
-            "speed_rad_s": conditions.operation.speed}[parameter]
-
-
-def _tolerance(rd: _Reader, where: str, t: dict[str, Any], geometry: DiscGeometry, conditions: Conditions) -> Tolerance:
+def _tolerance(rd: TomlReader, where: str, t: dict[str, Any], geometry: DiscGeometry, conditions: Conditions) -> Tolerance:
     kind = rd.str(t, where, "kind")
     if kind not in TOLERANCE_FIELDS:
         raise rd.fail(f"{where}.kind", f"must be one of {', '.join(TOLERANCE_FIELDS)}, got {kind!r}")
@@ -249,7 +92,7 @@ def _tolerance(rd: _Reader, where: str, t: dict[str, Any], geometry: DiscGeometr
     return Tolerance(kind=kind, fields=tuple(fields), pattern=pattern, order=order)
 
 
-def _sweep(rd: _Reader, where: str, t: dict[str, Any]) -> Sweep:
+def _sweep(rd: TomlReader, where: str, t: dict[str, Any]) -> Sweep:
     rd.keys(t, where, ("parameter", "values", "start", "stop", "count"))
     p = rd.str(t, where, "parameter")
     if p not in CONDITION_PARAMETERS:
@@ -268,7 +111,7 @@ def _sweep(rd: _Reader, where: str, t: dict[str, Any]) -> Sweep:
     return Sweep(parameter=p, values=tuple(vals))
 
 
-def _outputs(rd: _Reader, t: dict[str, Any] | None) -> Outputs:
+def _outputs(rd: TomlReader, t: dict[str, Any] | None) -> Outputs:
     t = t or {}
     rd.keys(t, "[outputs]", _OUTPUT_KEYS)
     figs = t.get("figures", list(FIGURES))
@@ -297,30 +140,30 @@ def _merge(base: dict[str, Any], over: dict[str, Any], sections: tuple[str, ...]
 
 def parse_study(doc: dict[str, Any], source: str = "<string>", base: str | PathLike[str] = ".") -> Study:
     """Validate a decoded study document; relative file names are resolved against ``base``."""
-    rd = _Reader(source)
-    for k in doc:
-        if k not in _STUDY_SECTIONS:
-            raise rd.fail(k, f"unknown section or key (allowed sections: {', '.join(_STUDY_SECTIONS)})")
+    rd = TomlReader(source)
+    rd.sections(doc, _STUDY_SECTIONS, "study file")
     s = rd.table(doc, "study", required=True)
     rd.keys(s, "[study]", _STUDY_KEYS)
     for sec in ("mesh", "contact", "operation", "analysis", "outputs"):
         rd.table(doc, sec, required=False)
     base = Path(base)
     disc_path = base / rd.str(s, "[study]", "disc")
-    disc_doc = _decode(_read_text(disc_path, "disc file"), str(disc_path))
-    disc_file = _parse(disc_doc, str(disc_path))  # the disc file alone: its errors name it
+    disc_doc = decode(read_text(disc_path, "disc file"), str(disc_path))
+    disc_file = parse_disc(disc_doc, str(disc_path))  # the disc file alone: its errors name it
     mesh = disc_file.mesh
     if "mesh" in doc:
-        mesh = _parse(_merge(disc_doc, doc, ("mesh",)), source).mesh
+        mesh = parse_disc(_merge(disc_doc, doc, ("mesh",)), source).mesh
     if "conditions" in s:
         cpath = base / rd.str(s, "[study]", "conditions")
-        cdoc, csource = _decode(_read_text(cpath, "conditions file"), str(cpath)), str(cpath)
+        cdoc, csource = decode(read_text(cpath, "conditions file"), str(cpath)), str(cpath)
     else:
         cdoc, csource = disc_file.extra, str(disc_path)
+    strict = "conditions" in s
     if "contact" in cdoc or "contact" not in doc:
-        parse_conditions(cdoc, csource)  # base conditions alone: their errors name their file
+        parse_conditions(cdoc, csource, strict=strict)  # base conditions alone: their errors name their file
     merged = _merge(cdoc, doc, ("contact", "operation", "analysis"))
-    conditions = parse_conditions(merged, source if any(k in doc for k in ("contact", "operation", "analysis")) else csource)
+    conditions = parse_conditions(merged, source if any(k in doc for k in ("contact", "operation", "analysis")) else csource,
+                                  strict=False)
     samples = rd.int(s, "[study]", "samples", default=1)
     if samples < 1:
         raise rd.fail("[study].samples", f"must be an integer >= 1, got {samples}")
@@ -339,7 +182,7 @@ def parse_study(doc: dict[str, Any], source: str = "<string>", base: str | PathL
     return study
 
 
-def _check_overlaps(rd: _Reader, sweeps: tuple[Sweep, ...], tols: tuple[Tolerance, ...]) -> None:
+def _check_overlaps(rd: TomlReader, sweeps: tuple[Sweep, ...], tols: tuple[Tolerance, ...]) -> None:
     seen: dict[tuple, str] = {}
     for i, sw in enumerate(sweeps):
         key = ("conditions", sw.parameter)
@@ -356,9 +199,9 @@ def _check_overlaps(rd: _Reader, sweeps: tuple[Sweep, ...], tols: tuple[Toleranc
             seen[key] = f"[[tolerance]][{i}]"
 
 
-def _check_grid(rd: _Reader, study: Study) -> None:
+def _check_grid(rd: TomlReader, study: Study) -> None:
     """Every grid point must give valid conditions (nominal values of the drawn ones)."""
-    from .sampling import apply_conditions
+    from ..study.sampling import apply_conditions
 
     for i, sw in enumerate(study.sweeps):
         for v in sw.values:
@@ -371,10 +214,10 @@ def _check_grid(rd: _Reader, study: Study) -> None:
 def read_study(path: str | PathLike[str]) -> Study:
     """Read and validate a study file (disc and conditions files relative to it)."""
     p = Path(path)
-    doc = _decode(_read_text(p, "study file"), str(p))
+    doc = decode(read_text(p, "study file"), str(p))
     return parse_study(doc, str(p), base=p.parent)
 
 
 def loads_study(text: str, source: str = "<string>", base: str | PathLike[str] = ".") -> Study:
     """Like :func:`read_study`, from TOML text."""
-    return parse_study(_decode(text, source), source, base=base)
+    return parse_study(decode(text, source), source, base=base)

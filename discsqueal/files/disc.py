@@ -1,5 +1,7 @@
 """TOML disc files: read into :class:`~discsqueal.meshes.geometry.DiscGeometry`, write back.
 
+(The one reader of disc files; :mod:`discsqueal.files.toml` checks every value.)
+
 Units in the file are in the key names, so no one confuses them: lengths in
 mm (``*_mm``), angles in degrees (``*_deg``), point masses in grams
 (``mass_g``), material constants in SI (``youngs_modulus_Pa``,
@@ -33,18 +35,18 @@ exactly ``0.03``), and degrees -> rad uses a 50-digit pi, rounded once.
 
 from __future__ import annotations
 
-import math
-import tomllib
-from decimal import Context, Decimal
 from dataclasses import dataclass, field
+from decimal import Context, Decimal
 from os import PathLike
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from ..errors import DiscsquealError, FileFormatError
+from ..meshes.geometry import BoltHolePattern, DiscGeometry, Hole, PointMass, ThicknessHarmonic
+from ..meshes.gmsh_mesh import MeshSettings
 from ..parameters import EDGE_CONDITIONS, AnnularDisc, Material
-from .geometry import BoltHolePattern, DiscGeometry, Hole, PointMass, ThicknessHarmonic
-from .gmsh_mesh import MeshSettings
+from ..quantities import UNITS
+from .toml import TomlReader, decode, read_text
 
 #: Sections owned by the analysis layer: accepted and passed through unchecked.
 PASSTHROUGH_SECTIONS = ("contact", "operation", "analysis")
@@ -53,25 +55,11 @@ _SECTIONS = ("disc", "material", "bolt_pattern", "hole", "point_mass", "thicknes
 _ARRAY_SECTIONS = ("bolt_pattern", "hole", "point_mass", "thickness_harmonic")
 
 
-def _mm(v: Decimal | int) -> float:
-    # exact decimal shift, then one rounding: "30" -> 0.03 exactly as typing 0.03
-    return float(Decimal(v).scaleb(-3))
-
-
-_g = _mm  # grams -> kg, the same shift
-
-
-def _ident(v: Decimal | int) -> float:
-    return float(v)
-
-
+_mm = UNITS["mm"].to_si  # exact decimal shift: "30" mm -> exactly 0.03 m
+_g = UNITS["g"].to_si
+_rad = UNITS["deg"].to_si  # correctly rounded (50-digit pi): dumps can always find an exact round trip
 _PI = Decimal("3.14159265358979323846264338327950288419716939937510")
 _CTX = Context(prec=50)
-
-
-def _rad(v: Decimal | int) -> float:
-    # correctly rounded deg -> rad (50-digit pi), so that dumps can always find an exact round trip
-    return float(_CTX.divide(_CTX.multiply(Decimal(v), _PI), 180))
 
 
 @dataclass(frozen=True)
@@ -97,130 +85,10 @@ class DiscFile:
     source: str = "<string>"
 
 
-class _Reader:
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, where: str, what: str) -> FileFormatError:
-        return FileFormatError(f"{self.source}: {where}: {what}")
-
-    def table(self, doc: dict[str, Any], name: str, required: bool) -> dict[str, Any] | None:
-        if name not in doc:
-            if required:
-                raise self.fail(f"[{name}]", "missing section")
-            return None
-        t = doc[name]
-        if not isinstance(t, dict):
-            raise self.fail(f"[{name}]", f"must be a table [{name}], got {_type(t)}")
-        return t
-
-    def array(self, doc: dict[str, Any], name: str) -> list[dict[str, Any]]:
-        if name not in doc:
-            return []
-        t = doc[name]
-        if not isinstance(t, list) or not all(isinstance(x, dict) for x in t):
-            raise self.fail(f"[[{name}]]", f"must be an array of tables [[{name}]], got {_type(t)}")
-        return t
-
-    def keys(self, t: dict[str, Any], where: str, allowed: tuple[str, ...]) -> None:
-        for k in t:
-            if k not in allowed:
-                raise self.fail(f"{where}.{k}", "unknown key (allowed: " + ", ".join(allowed) + ")")
-
-    def _get(self, t: dict[str, Any], where: str, key: str, default: Any, ok: Callable[[Any], bool], what: str) -> Any:
-        """``t[key]`` checked by ``ok`` (message "must be <what>"), or ``default`` when absent."""
-        if key not in t:
-            if default is ...:
-                raise self.fail(f"{where}.{key}", "missing key")
-            return default
-        v = t[key]
-        if not ok(v):
-            raise self.fail(f"{where}.{key}", f"must be {what}, got {_type(v)} {_show(v)}")
-        return v
-
-    def num(self, t: dict[str, Any], where: str, key: str, conv: Callable[[float], float] = _ident,
-            default: Any = ...) -> Any:
-        v = self._get(t, where, key, default,
-                      lambda v: not isinstance(v, bool) and isinstance(v, (int, Decimal, float)), "a number")
-        if key not in t:
-            return v  # the default, unconverted
-        return _finite_or_fail(self, f"{where}.{key}", conv(v))
-
-    def int(self, t: dict[str, Any], where: str, key: str, default: Any = ...) -> Any:
-        return self._get(t, where, key, default, lambda v: not isinstance(v, bool) and isinstance(v, int), "an integer")
-
-    def str(self, t: dict[str, Any], where: str, key: str, default: Any = ...) -> Any:
-        return self._get(t, where, key, default, lambda v: isinstance(v, str), "a string")
-
-    def bool(self, t: dict[str, Any], where: str, key: str, default: Any = ...) -> Any:
-        return self._get(t, where, key, default, lambda v: isinstance(v, bool), "true or false")
-
-    def nums(self, t: dict[str, Any], where: str, key: str, conv: Callable[[float], float]) -> tuple[float, ...]:
-        v = t.get(key, [])
-        if not isinstance(v, list):
-            raise self.fail(f"{where}.{key}", f"must be an array of numbers, got {_type(v)}")
-        out = []
-        for i, x in enumerate(v):
-            if isinstance(x, bool) or not isinstance(x, (int, Decimal)):
-                raise self.fail(f"{where}.{key}[{i}]", f"must be a number, got {_type(x)} {x!r}")
-            out.append(_finite_or_fail(self, f"{where}.{key}[{i}]", conv(x)))
-        return tuple(out)
-
-    def pairs(self, t: dict[str, Any], where: str, key: str, conv: tuple[Callable[[float], float], Callable[[float], float]]
-              ) -> tuple[tuple[float, float], ...]:
-        v = t.get(key, [])
-        if not isinstance(v, list):
-            raise self.fail(f"{where}.{key}", f"must be an array of [number, number] pairs, got {_type(v)}")
-        out = []
-        for i, x in enumerate(v):
-            if (not isinstance(x, list) or len(x) != 2
-                    or any(isinstance(y, bool) or not isinstance(y, (int, Decimal)) for y in x)):
-                raise self.fail(f"{where}.{key}[{i}]", f"must be a pair [number, number], got {_show(x)}")
-            w = f"{where}.{key}[{i}]"
-            out.append((_finite_or_fail(self, w, conv[0](x[0])), _finite_or_fail(self, w, conv[1](x[1]))))
-        return tuple(out)
-
-    def position(self, t: dict[str, Any], where: str) -> tuple[float, float]:
-        cart = "x_mm" in t or "y_mm" in t
-        polar = "r_mm" in t or "theta_deg" in t
-        if cart and polar:
-            raise self.fail(where, "give either x_mm, y_mm or r_mm, theta_deg, not both")
-        if polar:
-            r = self.num(t, where, "r_mm", _mm)
-            th = self.num(t, where, "theta_deg", _rad)
-            return r * math.cos(th), r * math.sin(th)
-        if not cart:
-            raise self.fail(f"{where}.x_mm", "missing key (give x_mm, y_mm or r_mm, theta_deg)")
-        return self.num(t, where, "x_mm", _mm), self.num(t, where, "y_mm", _mm)
-
-
-def _type(v: Any) -> str:
-    return {dict: "a table", list: "an array", str: "a string", bool: "a boolean", int: "an integer",
-            Decimal: "a float"}.get(type(v), type(v).__name__)
-
-
-def _show(v: Any) -> str:
-    if isinstance(v, Decimal):
-        return str(v)
-    if isinstance(v, list):
-        return "[" + ", ".join(_show(x) for x in v) + "]"
-    return repr(v)
-
-
-def _finite_or_fail(rd: "_Reader", where: str, x: float) -> float:
-    if not math.isfinite(x):
-        raise rd.fail(where, f"must be a finite number, got {x}")
-    return x
-
-
-def _parse(doc: dict[str, Any], source: str) -> DiscFile:
-    rd = _Reader(source)
-    for k, v in doc.items():
-        if k in PASSTHROUGH_SECTIONS:
-            continue
-        if k not in _SECTIONS:
-            allowed = ", ".join(_SECTIONS + PASSTHROUGH_SECTIONS)
-            raise rd.fail(k, f"unknown section or key (allowed sections: {allowed})")
+def parse_disc(doc: dict[str, Any], source: str = "<string>") -> DiscFile:
+    """A decoded disc-file document -> :class:`DiscFile` (the analysis sections are kept raw)."""
+    rd = TomlReader(source)
+    rd.sections(doc, _SECTIONS + PASSTHROUGH_SECTIONS, "disc file")
     try:
         d = rd.table(doc, "disc", True)
         rd.keys(d, "[disc]", ("name", "inner_radius_mm", "outer_radius_mm", "thickness_mm", "inner_edge", "outer_edge"))
@@ -261,13 +129,13 @@ def _parse(doc: dict[str, Any], source: str) -> DiscFile:
         for i, t in enumerate(rd.array(doc, "hole")):
             w = f"[[hole]][{i}]"
             rd.keys(t, w, ("x_mm", "y_mm", "r_mm", "theta_deg", "radius_mm"))
-            x, y = rd.position(t, w)
+            x, y = rd.position(t, w, _mm, _rad)
             holes.append(Hole(x=x, y=y, radius=rd.num(t, w, "radius_mm", _mm)))
         masses = []
         for i, t in enumerate(rd.array(doc, "point_mass")):
             w = f"[[point_mass]][{i}]"
             rd.keys(t, w, ("x_mm", "y_mm", "r_mm", "theta_deg", "mass_g"))
-            x, y = rd.position(t, w)
+            x, y = rd.position(t, w, _mm, _rad)
             masses.append(PointMass(x=x, y=y, mass=rd.num(t, w, "mass_g", _g)))
         harmonics = []
         for i, t in enumerate(rd.array(doc, "thickness_harmonic")):
@@ -325,13 +193,6 @@ _MESH_KEYS: dict[str, tuple[str, str]] = {
 }
 
 
-def _decode(text: str, source: str) -> dict[str, Any]:
-    try:
-        return tomllib.loads(text, parse_float=Decimal)
-    except tomllib.TOMLDecodeError as e:
-        raise FileFormatError(f"{source}: malformed TOML: {e}") from None
-
-
 def read_disc(path: str | PathLike[str]) -> DiscFile:
     """Read a TOML disc file with its optional ``[mesh]`` settings.
 
@@ -352,16 +213,12 @@ def read_disc(path: str | PathLike[str]) -> DiscFile:
         invalid values; the message names the file and the key.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise FileFormatError(f"{p}: cannot read disc file: {e.__class__.__name__}: {e}") from None
-    return _parse(_decode(text, str(p)), str(p))
+    return parse_disc(decode(read_text(p, "disc file"), str(p)), str(p))
 
 
 def reads_disc(text: str, source: str = "<string>") -> DiscFile:
     """Like :func:`read_disc`, from TOML text."""
-    return _parse(_decode(text, source), source)
+    return parse_disc(decode(text, source), source)
 
 
 def load_disc(path: str | PathLike[str]) -> DiscGeometry:
@@ -492,5 +349,7 @@ def dumps_disc(geometry: DiscGeometry, mesh: MeshSettings | None = None) -> str:
 
 
 def dump_disc(geometry: DiscGeometry, path: str | PathLike[str], mesh: MeshSettings | None = None) -> None:
-    """Write :func:`dumps_disc` text to ``path``."""
-    Path(path).write_text(dumps_disc(geometry, mesh), encoding="utf-8")
+    """Write :func:`dumps_disc` text to ``path`` (atomically)."""
+    from ..output import write_text
+
+    write_text(path, dumps_disc(geometry, mesh))

@@ -21,14 +21,26 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Callable
 
 import numpy as np
 
+from ..errors import ParameterError
+from ..fem.perturbation import estimate_split
+from ..floquet.result import floquet_analysis, roundoff_threshold
+from ..floquet.spectrum import floquet_spectrum
+from ..parameters import BrakeSystem
+from ..quantities import mode_label
+from ..reduced.contact import default_n_time
+from ..reduced.doublet import doublet_reduced_model, split_omegas
+from ..reduced.fe_projection import fe_projection
+from ..reduced.model import periodic_system
 from .conditions import AnalysisSettings, Conditions
-from .errors import ParameterError
-from .parameters import BrakeSystem
+from .critical import critical_value
+from .fe import FEStage, solve_fe
+
+__all__ = ["AnalysisResult", "DoubletVerdict", "analyse", "fe_stage"]
 
 Progress = Callable[[str], None]
 
@@ -46,7 +58,6 @@ class DoubletVerdict:
     split_estimate_percent: float
     floquet_exponent: float
     damping_ratio: float
-    stable: bool
     critical_friction: float
     analytic_floquet_exponent: float
     analytic_critical_friction: float
@@ -121,116 +132,29 @@ class AnalysisResult:
         return ds
 
 
-def classify(exponent: float, error: float, threshold: float) -> str:
-    """``"unstable"``, ``"stable"`` or ``"marginal"`` (exponent within its error estimate of zero).
-
-    ``threshold`` is the round-off level of the exponent (1/s); ``error`` the
-    estimated discretisation error of the exponent (NaN: not estimated).
-    """
-    err = 0.0 if not np.isfinite(error) else float(error)
-    tol = max(float(threshold), err)
-    if exponent > tol:
-        return "unstable"
-    if exponent < -tol:
-        return "stable"
-    return "marginal"
-
-
-def _mesh_errors(geometry: Any, mesh_settings: Any, fe: "FEStage", band_hz, element: str) -> dict[tuple[int, int], tuple[float, float]]:
-    """(frequency error of the lower mode in Hz, split error in %) per doublet, from one coarser solve."""
-    from .fem.accuracy import mesh_errors
-    from .meshes.gmsh_mesh import MeshSettings
-
-    lo, hi = band_hz
-    me = mesh_errors(geometry, mesh_settings or MeshSettings(), fe.table, band_hz=(0.0, hi * 1.03), element=element)
-    return {(d.n, d.m): (float(me.frequency_hz[d.low]), float(me.split_percent[(d.n, d.m)])) for d in fe.table.doublets}
-
-
 def _max_order(n: int) -> int:
     """Angular harmonics resolved for doublet n: the products of perturbed modes carry n +- 8."""
     return 2 * n + 8
 
 
-@dataclass(frozen=True, eq=False)
-class FEStage:
-    """FE modes of one geometry and their identification (reusable across contact conditions).
-
-    ``cache`` holds what :func:`analyse` derives from the modes alone, so that
-    a sweep over contact or operating conditions does it once per geometry:
-    the mesh-error estimate (``"mesh_errors"``) and the modes tabulated on the
-    polar grid of the contact radii (keyed by radii and time samples).
-    """
-
-    fe_modes: Any
-    table: Any
-    key: str
-    timings: dict
-    geometry: Any = None
-    mesh_settings: Any = None
-    band_hz: tuple = (0.0, 15000.0)
-    element: str = "argyris"
-    cache: dict = field(default_factory=dict)
-
-    def mesh_errors(self) -> dict[tuple[int, int], tuple[float, float]]:
-        """(frequency error of the lower mode in Hz, split error in %) per doublet (one coarser solve, cached)."""
-        if "mesh_errors" not in self.cache:
-            self.cache["mesh_errors"] = _mesh_errors(self.geometry, self.mesh_settings, self, self.band_hz, self.element)
-        return self.cache["mesh_errors"]
-
-    def tabulated(self, contact: Any, n_time: int):
-        """All modes on the polar grid of ``contact``'s radii (cached per radii and ``n_time``)."""
-        from .reduced.fe_projection import tabulate_fe
-        from .reduced.polar import contact_polar_grid
-
-        key = ("polar", contact.inner_radius, contact.outer_radius, int(n_time))
-        if key not in self.cache:
-            grid = contact_polar_grid(contact, n_time)
-            labels = [f"({md.m},{md.n}) #{md.index}" for md in self.table.modes]
-            self.cache[key] = tabulate_fe(self.fe_modes, list(range(self.fe_modes.n_modes)), grid, labels=labels,
-                                          nodal_diameters=[md.n for md in self.table.modes])
-        return self.cache[key]
-
-
-def geometry_key(geometry: Any, mesh_settings: Any, band_hz: tuple[float, float], element: str) -> str:
-    """SHA-256 of everything the FE stage depends on (geometry, mesh settings, band, element)."""
-    import hashlib
-
-    from .meshes.discfile import dumps_disc
-    from .meshes.gmsh_mesh import MeshSettings
-
-    text = dumps_disc(geometry, mesh_settings or MeshSettings()) + f"\nband={band_hz!r}\nelement={element}\n"
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
 def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, float] = (0.0, 15000.0),
              element: str = "argyris", progress: Progress | None = None) -> FEStage:
-    """Mesh, FE modes from 0 Hz to the top of the band (+3 %) and their identification.
+    """FE modes from 0 Hz to the top of the band (+3 %), identified (:func:`~discsqueal.analysis.fe.solve_fe`).
 
     The solve always starts at 0 Hz, whatever the lower end of the analysis
     band: the N-mode model needs the lowest modes, whose squared frequencies
     are of the size of the contact stiffness and which change the verdict of
     the squeal-relevant doublets (docs/nmode.md).
     """
-    from .fem.eigen import solve_modes
-    from .fem.identify import identify_modes
-    from .meshes.gmsh_mesh import MeshSettings, mesh_disc
-
-    say = progress or (lambda msg: None)
-    t0 = time.perf_counter()
-    say("meshing")
-    dm = mesh_disc(geometry, mesh_settings or MeshSettings())
-    t1 = time.perf_counter()
-    lo, hi = band_hz
-    say(f"FE modes in {lo:g}..{hi:g} Hz")
-    fm = solve_modes(dm, element=element, band_hz=(0.0, hi * 1.03))
-    t2 = time.perf_counter()
-    if fm.n_modes == 0:
-        raise ParameterError("analysis.band_hz", [lo, hi], "Hz", "a band containing at least one mode")
-    table = identify_modes(fm)
-    t3 = time.perf_counter()
-    return FEStage(fe_modes=fm, table=table, key=geometry_key(geometry, mesh_settings, band_hz, element),
-                   timings={"mesh": round(t1 - t0, 3), "fe_modes": round(t2 - t1, 3), "identify": round(t3 - t2, 3)},
-                   geometry=geometry, mesh_settings=mesh_settings, band_hz=tuple(band_hz), element=element)
+    lo, hi = (float(x) for x in band_hz)
+    try:
+        return solve_fe(geometry, mesh_settings=mesh_settings, band_hz=(0.0, hi * 1.03), element=element,
+                        progress=progress)
+    except ParameterError as exc:
+        if exc.name != "band_hz":
+            raise
+        raise ParameterError("analysis.band_hz", [lo, hi], "Hz",
+                             "a band whose top lies above the lowest mode (modes are solved from 0 Hz to 1.03 x the top)") from None
 
 
 def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None, progress: Progress | None = None,
@@ -242,24 +166,17 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     geometry
         :class:`~discsqueal.meshes.geometry.DiscGeometry`.
     conditions
-        Contact, operation and analysis settings (:mod:`discsqueal.conditions`).
+        Contact, operation and analysis settings (:class:`~discsqueal.analysis.conditions.Conditions`).
     mesh_settings
         :class:`~discsqueal.meshes.gmsh_mesh.MeshSettings` (default: the
         package default).
     progress
         Called with a short message at each stage (e.g. print to stderr).
     fe
-        A precomputed :class:`FEStage` of this geometry (e.g. from a cache keyed
-        by :func:`geometry_key`): the FE solve is skipped.
+        A precomputed :class:`~discsqueal.analysis.fe.FEStage` of this geometry
+        (e.g. from a cache keyed by :func:`~discsqueal.analysis.fe.geometry_key`):
+        the FE solve is skipped.
     """
-    from .fem.perturbation import estimate_split
-    from .floquet import floquet_analysis
-    from .floquet.maps import ROUNDOFF, critical_value
-    from .reduced.contact import default_n_time
-    from .reduced.doublet import doublet_reduced_model, split_omegas
-    from .reduced.model import build_reduced_model, periodic_system
-    from .reduced.polar import grid_sector_quadrature
-
     say = progress or (lambda msg: None)
     st = conditions.analysis
     system = BrakeSystem(disc=geometry.disc, contact=conditions.contact, operation=conditions.operation, name=geometry.name)
@@ -277,59 +194,49 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
 
     say(f"projecting {fm.n_modes} modes onto the contact")
     t1 = time.perf_counter()
-    n_max = max([md.n for md in table.modes] + [1])
-    n_time = default_n_time(_max_order(n_max))
-    allv = fe.tabulated(system.contact, n_time)
-    quad = grid_sector_quadrature(system.contact, allv.grid)
+    max_order = _max_order(max([md.n for md in table.modes] + [1]))
+    proj = fe_projection(fm, system, max_order=max_order, values=fe.tabulated(system.contact, default_n_time(max_order)))
     timings["projection"] = time.perf_counter() - t1
 
-    def model_of(idx: list[int], doublet_n: int | None = None):
-        return build_reduced_model(allv.subset(idx), system.contact, system.operation.speed, system.disc.thickness,
-                                   n_time=n_time, quadrature=quad, doublet_n=doublet_n)
-
-    def run(ps, error_estimate: bool = False):
-        return floquet_analysis(ps, fs.steps, method=fs.method, sample=fs.sample, form=rd.state_form, over="minimal",
-                                error_estimate=error_estimate)
-
-    mesh_err: dict = {}
+    mesh_err = None
     if st.mesh_error:
         say("mesh-error estimate (one coarser FE solve, once per geometry)")
         t1 = time.perf_counter()
         mesh_err = fe.mesh_errors()
         timings["mesh_error"] = time.perf_counter() - t1
 
+    def crit_of(make) -> float:  # noqa: ANN001 - friction -> PeriodicSystem
+        thr = roundoff_threshold(make(0.0))
+        return float(critical_value(lambda v: floquet_analysis(make(v), fs).floquet_exponent, upper=st.friction_max,
+                                    threshold=thr, scan=21, xtol=1e-4)[0])
+
     t1 = time.perf_counter()
     verdicts = []
     for d in doublets:
         say(f"doublet n={d.n}, m={d.m}: Floquet")
-        idx = [d.low, d.high]
-        model = model_of(idx, doublet_n=d.n)
-        res = run(periodic_system(model, readings=rd), error_estimate=True)
-        thr = ROUNDOFF * float(np.mean(model.omegas))
+        model = proj.model([d.low, d.high], doublet_n=d.n)
+        res = floquet_analysis(periodic_system(model, readings=rd), fs, error_estimate=True)
         err = float(np.asarray(res.error_estimate))
         crit = float("nan")
         if st.critical_friction:
-            crit = float(critical_value(lambda v: periodic_system(model, friction=v, readings=rd), upper=st.friction_max,
-                                        threshold=thr, scan=21, xtol=1e-4, settings=fs, form=rd.state_form)[0])
+            crit = crit_of(lambda v: periodic_system(model, friction=v, readings=rd))
         # the paper's analytic model with the FE split imposed (one quadrature for both uses)
         amodel = doublet_reduced_model(system, d.n, d.m)
         om = split_omegas(amodel.omegas[0], d.split_percent, rd.split_on)
-        ares = run(periodic_system(amodel, omegas=om, readings=rd))
+        ares = floquet_analysis(periodic_system(amodel, omegas=om, readings=rd), fs)
         acrit = float("nan")
         if st.critical_friction:
-            acrit = float(critical_value(lambda v: periodic_system(amodel, friction=v, omegas=om, readings=rd),
-                                         upper=st.friction_max, threshold=ROUNDOFF * amodel.omegas[0], scan=21,
-                                         xtol=1e-4, settings=fs, form=rd.state_form)[0])
+            acrit = crit_of(lambda v: periodic_system(amodel, friction=v, omegas=om, readings=rd))
         est = estimate_split(geometry, d.n, d.m, hole_model="polarized").split_percent
+        f_err, s_err = mesh_err.of_doublet(table, d.n, d.m) if mesh_err is not None else (float("nan"),) * 2
         verdicts.append(DoubletVerdict(
             n=d.n, m=d.m, f_low_hz=d.f_low_hz, f_high_hz=d.f_high_hz, split_percent=d.split_percent,
             orientation_deg=d.orientation_deg, split_estimate_percent=float(est),
             floquet_exponent=float(res.floquet_exponent), damping_ratio=float(res.damping_ratio),
-            stable=bool(res.floquet_exponent <= thr), critical_friction=crit,
+            critical_friction=crit,
             analytic_floquet_exponent=float(ares.floquet_exponent), analytic_critical_friction=acrit,
-            exponent_error=err, verdict=classify(float(res.floquet_exponent), err, thr),
-            frequency_error_hz=mesh_err.get((d.n, d.m), (float("nan"),) * 2)[0],
-            split_error_percent=mesh_err.get((d.n, d.m), (float("nan"),) * 2)[1],
+            exponent_error=err, verdict=str(res.verdict),
+            frequency_error_hz=f_err, split_error_percent=s_err,
         ))
     timings["doublets"] = time.perf_counter() - t1
 
@@ -337,7 +244,7 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     if st.n_mode and fm.n_modes >= 2:
         say(f"N-mode model ({fm.n_modes} modes)")
         t1 = time.perf_counter()
-        nm = model_of(list(range(fm.n_modes)))
+        nm = proj.model()
         expo, groups, per_group = _n_mode(nm, rd, fs, table)
         n_mode_exp = float(expo[0])
         dominant = groups[int(np.argmax(per_group[0]))] if per_group.size else ""
@@ -357,12 +264,10 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
 
 
 def _with(v: DoubletVerdict, **kw: Any) -> DoubletVerdict:
-    from dataclasses import replace
-
     return replace(v, **kw)
 
 
-def _n_mode(model, rd, fs, table):
+def _n_mode(model: Any, rd: Any, fs: Any, table: Any) -> tuple[np.ndarray, list[str], np.ndarray]:
     """All Floquet exponents of the N-mode model and the (n, m) group owning each.
 
     Returns ``(exponents, groups, per_group)``: exponents (1/s) of all Floquet
@@ -371,13 +276,10 @@ def _n_mode(model, rd, fs, table):
     group names ``"n=4,m=0"``; ``per_group[j, g]`` the share of group g in
     Floquet mode j (rows sum to 1).
     """
-    from .floquet.spectrum import floquet_spectrum
-    from .reduced.model import periodic_system
-
     ps = periodic_system(model, readings=rd)
-    spec = floquet_spectrum(ps, fs.steps, method=fs.method, sample=fs.sample, form=rd.state_form)
+    spec = floquet_spectrum(ps, fs)
     keys = [(md.n, md.m) for md in table.modes]
-    groups = {f"n={g[0]},m={g[1]}": [i for i, k in enumerate(keys) if k == g] for g in sorted(set(keys))}
+    groups = {mode_label(*g): [i for i, k in enumerate(keys) if k == g] for g in sorted(set(keys))}
     names, per_group = spec.participation(groups)
     return spec.exponents, list(names), per_group
 

@@ -1,0 +1,84 @@
+"""What an analysis is run under: contact, operation and analysis settings (data only).
+
+Files are read into these dataclasses at the edge (:mod:`discsqueal.files`);
+Python users build them directly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from ..errors import ParameterError, check_choice
+from ..floquet.settings import FloquetSettings
+from ..parameters import Contact, Operation
+from ..quantities import QUANTITIES
+from ..reduced.readings import READINGS_PRESETS, ModelReadings
+from .fe import ELEMENTS
+
+__all__ = ["AnalysisSettings", "Conditions"]
+
+
+@dataclass(frozen=True)
+class AnalysisSettings:
+    """What ``discsqueal analyse`` computes, besides the geometry and the contact.
+
+    Parameters
+    ----------
+    band_hz
+        ``(low, high)``: the doublets analysed are those with both frequencies in the band.
+    readings
+        :class:`~discsqueal.reduced.readings.ModelReadings` (default: the ``derived`` preset).
+    floquet
+        :class:`~discsqueal.floquet.settings.FloquetSettings`.
+    critical_friction
+        Also find the critical friction coefficient of each doublet.
+    friction_max
+        Upper end of the critical-friction search.
+    n_mode
+        Also run the N-mode model of all modes below the top of the band.
+    element
+        Kirchhoff plate element, ``"argyris"`` or ``"morley"``.
+    mesh_error
+        Estimate FE frequency and split errors from one coarser solve.
+    """
+
+    band_hz: tuple[float, float] = (0.0, 15000.0)
+    readings: ModelReadings = field(default_factory=lambda: READINGS_PRESETS["derived"])
+    floquet: FloquetSettings = field(default_factory=FloquetSettings)
+    critical_friction: bool = True
+    friction_max: float = 1.0
+    n_mode: bool = True
+    element: str = "argyris"
+    mesh_error: bool = True
+
+    def __post_init__(self) -> None:
+        try:
+            lo, hi = (float(x) for x in self.band_hz)
+        except (TypeError, ValueError):
+            raise ParameterError("analysis.band_hz", self.band_hz, "Hz", "[low, high]") from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo < hi):
+            raise ParameterError("analysis.band_hz", [lo, hi], "Hz", "[low, high] with 0 <= low < high")
+        object.__setattr__(self, "band_hz", (lo, hi))
+        if not isinstance(self.readings, ModelReadings):
+            raise ParameterError("analysis.readings", self.readings, "", "a ModelReadings")
+        if not isinstance(self.floquet, FloquetSettings):
+            raise ParameterError("analysis.floquet", self.floquet, "", "a FloquetSettings")
+        object.__setattr__(self, "friction_max", QUANTITIES["friction_max"].check(self.friction_max, "analysis.friction_max"))
+        check_choice("analysis.element", self.element, ELEMENTS)
+
+    def with_(self, **changes: object) -> "AnalysisSettings":
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Conditions:
+    """Contact, operation and analysis settings of one analysis; ``source`` names where they came from."""
+
+    contact: Contact
+    operation: Operation
+    analysis: AnalysisSettings = field(default_factory=AnalysisSettings)
+    source: str = "<python>"
+
+    def with_(self, **changes: object) -> "Conditions":
+        return replace(self, **changes)

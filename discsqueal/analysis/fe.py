@@ -1,0 +1,149 @@
+"""The FE chain, written once: geometry -> mesh -> plate modes -> identification.
+
+Every driver that needs FE modes of a disc (``modes``, ``analyse``, studies,
+mesh-error estimates, split comparisons) calls :func:`solve_fe`; the result
+(:class:`FEStage`) also caches what is derived from the modes alone (mesh
+errors, the tabulation on the contact's polar grid), so that a sweep over
+contact or operating conditions does that once per geometry.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from ..errors import ParameterError, check_choice
+from ..fem.analytic import frequency_roots
+from ..fem.eigen import FEModes, solve_modes
+from ..fem.identify import ModeTable, identify_modes
+from ..meshes.geometry import DiscGeometry
+from ..meshes.gmsh_mesh import DiscMesh, MeshSettings, mesh_disc
+
+__all__ = ["BAND_MARGIN", "ELEMENTS", "FEStage", "default_band_hz", "geometry_key", "solve_fe"]
+
+Progress = Callable[[str], None]
+
+#: Plate elements offered (Kirchhoff).
+ELEMENTS: tuple[str, ...] = ("argyris", "morley")
+
+#: Relative margin of the default ``modes`` band above the highest requested analytic frequency.
+BAND_MARGIN = 0.10
+
+
+def default_band_hz(disc: Any, n_max: int, m_max: int) -> tuple[float, float]:
+    """``(0, 1.1 max f_{n,m})`` over ``n <= n_max, m <= m_max`` of the nominal (Bessel) disc, in Hz."""
+    top = max(float(frequency_roots(disc, n, m_max + 1)[-1]) for n in range(n_max + 1))
+    return 0.0, (1.0 + BAND_MARGIN) * top / (2.0 * math.pi)
+
+
+def geometry_key(geometry: DiscGeometry, mesh_settings: MeshSettings | None, band_hz: tuple[float, float],
+                 element: str) -> str:
+    """SHA-256 of everything the FE stage depends on (geometry, mesh settings, band, element).
+
+    Built from the ``repr`` of the frozen dataclasses (floats print with their
+    exact round-trip digits), so equal inputs give equal keys on any machine.
+    """
+    text = repr((geometry, mesh_settings or MeshSettings(), tuple(float(x) for x in band_hz), element))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+@dataclass(frozen=True, eq=False)
+class FEStage:
+    """FE modes of one geometry, their identification, and what derives from them alone.
+
+    Attributes
+    ----------
+    mesh
+        The :class:`~discsqueal.meshes.gmsh_mesh.DiscMesh` (``None`` when the
+        stage came from a cache).
+    fe_modes
+        :class:`~discsqueal.fem.eigen.FEModes`.
+    table
+        :class:`~discsqueal.fem.identify.ModeTable`.
+    key
+        :func:`geometry_key` of the inputs.
+    timings
+        Seconds per step (``mesh``, ``fe_modes``, ``identify``).
+    geometry, mesh_settings, band_hz, element
+        The inputs.
+    cache
+        Derived data (mesh-error estimate, polar tabulations), filled on demand.
+    """
+
+    fe_modes: FEModes
+    table: ModeTable
+    key: str
+    timings: dict
+    geometry: DiscGeometry
+    mesh_settings: MeshSettings
+    band_hz: tuple[float, float]
+    element: str = "argyris"
+    mesh: DiscMesh | None = None
+    cache: dict = field(default_factory=dict)
+
+    def mesh_errors(self) -> Any:
+        """Mesh-error estimate of every frequency and split (:func:`~discsqueal.analysis.mesh_errors.mesh_errors`, cached)."""
+        if "mesh_errors" not in self.cache:
+            from .mesh_errors import mesh_errors
+
+            self.cache["mesh_errors"] = mesh_errors(self)
+        return self.cache["mesh_errors"]
+
+    def tabulated(self, contact: Any, n_time: int) -> Any:
+        """All modes on the polar grid of ``contact``'s radii (cached per radii and ``n_time``)."""
+        from ..quantities import mode_label
+        from ..reduced.fe_projection import tabulate_fe
+        from ..reduced.polar import contact_polar_grid
+
+        key = ("polar", contact.inner_radius, contact.outer_radius, int(n_time))
+        if key not in self.cache:
+            grid = contact_polar_grid(contact, n_time)
+            labels = [f"{mode_label(md.n, md.m)} #{md.index}" for md in self.table.modes]
+            self.cache[key] = tabulate_fe(self.fe_modes, list(range(self.fe_modes.n_modes)), grid, labels=labels,
+                                          nodal_diameters=[md.n for md in self.table.modes])
+        return self.cache[key]
+
+
+def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = None,
+             band_hz: tuple[float, float] = (0.0, 15000.0), element: str = "argyris", m_max: int = 3,
+             progress: Progress | None = None) -> FEStage:
+    """Mesh ``geometry``, solve the plate modes in ``band_hz`` and identify them.
+
+    Parameters
+    ----------
+    geometry
+        :class:`~discsqueal.meshes.geometry.DiscGeometry`.
+    mesh_settings
+        :class:`~discsqueal.meshes.gmsh_mesh.MeshSettings` (default: the package default).
+    band_hz
+        ``(low, high)`` in Hz: every mode in the band is solved.
+    element
+        ``"argyris"`` (default) or ``"morley"``.
+    m_max
+        Highest nodal-circle count the identification considers.
+    progress
+        Called with a short message per step.
+    """
+    check_choice("element", element, ELEMENTS)
+    settings = mesh_settings or MeshSettings()
+    lo, hi = (float(x) for x in band_hz)
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo < hi):
+        raise ParameterError("band_hz", [lo, hi], "Hz", "[low, high] with 0 <= low < high")
+    say = progress or (lambda msg: None)
+    t0 = time.perf_counter()
+    say("meshing")
+    dm = mesh_disc(geometry, settings)
+    t1 = time.perf_counter()
+    say(f"{dm.n_elements} triangles, {dm.sectors}-fold mesh symmetry; FE modes in {lo:g}..{hi:g} Hz")
+    fm = solve_modes(dm, element=element, band_hz=(lo, hi))
+    t2 = time.perf_counter()
+    if fm.n_modes == 0:
+        raise ParameterError("band_hz", [lo, hi], "Hz", "a band containing at least one mode")
+    table = identify_modes(fm, m_max=m_max)
+    t3 = time.perf_counter()
+    return FEStage(fe_modes=fm, table=table, key=geometry_key(geometry, settings, (lo, hi), element),
+                   timings={"mesh": round(t1 - t0, 3), "fe_modes": round(t2 - t1, 3), "identify": round(t3 - t2, 3)},
+                   geometry=geometry, mesh_settings=settings, band_hz=(lo, hi), element=element, mesh=dm)

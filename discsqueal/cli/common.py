@@ -1,0 +1,123 @@
+"""What every command shares: the one-line-error parser, progress output, options built from the registry."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any, Callable
+
+from ..floquet.settings import METHOD_HELP, METHODS, SAMPLES, FloquetSettings
+from ..parameters import BrakeSystem, preset
+from ..quantities import QUANTITIES
+from ..reduced.readings import READINGS_PRESETS
+
+__all__ = ["Parser", "SYSTEM_QUANTITIES", "add_floquet_options", "add_system_options", "flag_of", "floquet_settings",
+           "progress_bar", "say", "system_from_args"]
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse that reports a usage error in one line (exit 2)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def say(command: str, quiet: bool) -> Callable[[str], None] | None:
+    """A progress callback printing ``discsqueal COMMAND: message ...`` on stderr, or None."""
+    if quiet:
+        return None
+
+    def emit(msg: str) -> None:
+        print(f"discsqueal {command}: {msg} ...", file=sys.stderr, flush=True)
+
+    return emit
+
+
+def progress_bar(label: str, quiet: bool) -> Callable[[int, int], None] | None:
+    """A tqdm progress bar on stderr (``(done, total)`` callback), or nothing."""
+    if quiet:
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover
+        return None
+    bar: dict[str, Any] = {"b": None}
+
+    def cb(done: int, total: int) -> None:
+        if total <= 0:
+            return
+        if bar["b"] is None:
+            bar["b"] = tqdm(total=total, desc=label, file=sys.stderr, leave=False, disable=None)
+        bar["b"].n = done
+        bar["b"].refresh()
+        if done >= total:
+            bar["b"].close()
+            bar["b"] = None
+
+    return cb
+
+
+#: Registry quantities a command can set on the preset (contact and operation).
+SYSTEM_QUANTITIES = ("friction", "angle", "center", "stiffness", "pre_stress", "speed", "contact_inner_radius",
+                     "contact_outer_radius")
+
+
+class _Given(argparse.Action):
+    """Store the value and remember the flag as the user wrote it (aliases: ``--mu`` for ``--friction``)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
+        setattr(namespace, self.dest, values)
+        given = dict(getattr(namespace, "given_flags", None) or {})
+        given[self.dest] = option_string
+        namespace.given_flags = given
+
+
+def flag_of(args: argparse.Namespace, name: str) -> str:
+    """The flag the user wrote for the registry quantity ``name``."""
+    return (getattr(args, "given_flags", None) or {}).get(name) or QUANTITIES[name].flag
+
+
+def add_system_options(p: argparse.ArgumentParser) -> None:
+    """``--preset``, ``--readings`` and one flag per :data:`SYSTEM_QUANTITIES` entry (from the registry)."""
+    g = p.add_argument_group("system (defaults: the preset)")
+    g.add_argument("--preset", default="seo-kang-2025", help="named parameter set (default: seo-kang-2025, the paper's Table 1)")
+    for name in SYSTEM_QUANTITIES:
+        q = QUANTITIES[name]
+        unit = f" in {q.unit}" if q.unit else ""
+        g.add_argument(*q.flags, dest=name, type=float, metavar="X", action=_Given,
+                       help=f"{q.description} {q.symbol.strip(chr(92))}{unit}, {q.valid}")
+    g.add_argument("--readings", default="derived", choices=tuple(READINGS_PRESETS),
+                   help="model readings preset: derived (default, the physical model) or paper (reproduces the figures)")
+
+
+def system_from_args(args: argparse.Namespace) -> BrakeSystem:
+    """The preset with every given flag applied; a bad value names the flag, in its unit."""
+    sysm = preset(args.preset)
+    contact: dict[str, float] = {}
+    for name in SYSTEM_QUANTITIES:
+        value = getattr(args, name, None)
+        if value is None:
+            continue
+        q = QUANTITIES[name]
+        x = q.check(value, flag_of(args, name))
+        section, attr = q.field.split(".")
+        if section == "contact":
+            contact[attr] = q.to_si(x)
+        else:
+            from ..parameters import Operation
+
+            sysm = sysm.with_(operation=Operation(**{attr: q.to_si(x)}))
+    return sysm.with_contact(**contact) if contact else sysm
+
+
+def add_floquet_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("Floquet integration")
+    g.add_argument("--steps", type=int, default=720, help="time steps per revolution (default 720, as the paper)")
+    g.add_argument("--method", default="piecewise", choices=METHODS,
+                   help="; ".join(f"{m}: {METHOD_HELP[m]}" for m in METHODS))
+    g.add_argument("--sample", default="left", choices=SAMPLES, help="piecewise sampling: left (paper) or midpoint")
+
+
+def floquet_settings(args: argparse.Namespace) -> FloquetSettings:
+    return FloquetSettings(steps=args.steps, method=args.method, sample=args.sample)

@@ -1,0 +1,114 @@
+"""``discsqueal reproduce --out DIR``: the paper's Table 2, Fig. 3 and Figs. 4-6, drawn and written.
+
+The numbers come from :func:`discsqueal.analysis.reproduction.reproduce_paper`;
+this module only writes them (one function per figure).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..output import dumps_json, save_figure, write_json, write_netcdf, write_text
+
+__all__ = ["add_parser", "write_reproduction"]
+
+
+def add_parser(sub: Any) -> None:
+    r = sub.add_parser("reproduce", help="the paper's Table 2, Fig. 3 and Figs. 4-6 into a folder")
+    r.add_argument("--out", default="reproduction")
+    r.add_argument("--quick", action="store_true", help="coarse grids (seconds, for tests)")
+    r.add_argument("--json", action="store_true")
+    r.add_argument("--quiet", action="store_true")
+    r.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..analysis.reproduction import reproduce_paper
+    from .common import say
+
+    quiet = args.quiet or args.json
+    rep = reproduce_paper(quick=args.quick, progress=say("reproduce", quiet))
+    write_reproduction(rep, Path(args.out))
+    if args.json:
+        print(dumps_json(rep.summary))
+    else:
+        for line in rep.lines:
+            print(line)
+    return 0
+
+
+def _table2(rep: Any, out: Path) -> None:
+    csv = "n,paper_hz,discsqueal_hz,rounded_equal\n" + "".join(
+        f"{r['n']},{r['paper_hz']},{r['discsqueal_hz']:.3f},{r['rounded_equal']}\n" for r in rep.table2)
+    write_text(out / "table2.csv", csv)
+
+
+def _fig3(rep: Any, out: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    from ..plotting import plot_convergence
+
+    conv = rep.fig3
+    ax = plot_convergence(np.array(conv["steps"]),
+                          {f"n = {c['n']}, friction {c['friction']}": np.exp(c["log_spectral_radius"]) for c in conv["cases"]},
+                          ylabel="spectral radius over one revolution")
+    ax.set_yscale("log")
+    save_figure(out / "fig3_convergence.png", ax.figure)
+    plt.close(ax.figure)
+
+
+def _map_figures(rep: Any, out: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    from ..plotting import plot_stability_map
+
+    paper = {b.n: b for b in rep.boundaries["paper"]}
+    for name, smap in rep.maps.items():
+        boundary = paper.get(smap.n) if name.startswith("fig4") else None
+        ax = plot_stability_map(smap, boundary=boundary)
+        save_figure(out / f"{name}.png", ax.figure)
+        plt.close(ax.figure)
+
+
+def _boundaries_figure(rep: Any, out: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    from ..plotting import plot_boundaries
+
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4), layout="constrained", sharey=True)
+    plot_boundaries(rep.boundaries["paper"], ax=axs[0]).set_title("paper readings")
+    plot_boundaries(rep.boundaries["derived"], ax=axs[1]).set_title("derived readings")
+    save_figure(out / "fig4_boundaries.png", fig)
+    plt.close(fig)
+
+
+def _netcdf(rep: Any, out: Path) -> None:
+    import xarray as xr
+
+    ds = xr.Dataset()
+    for name, smap in rep.maps.items():
+        d = smap.to_xarray()
+        for var in ("floquet_exponent", "unstable"):
+            ds[f"{name}_{var}"] = d[var].rename({dim: f"{name}_{dim}" for dim in d[var].dims})
+    for name, bl in rep.boundaries.items():
+        for b in bl:
+            ds[f"boundary_{name}_n{b.n}"] = xr.DataArray(b.critical, dims=["boundary_split"],
+                                                          coords={"boundary_split": b.split},
+                                                          attrs={"long_name": "critical friction coefficient", "readings": name})
+    ds.attrs.update({"source": "discsqueal reproduce", "paper": "Seo & Kang, Lubricants 2025, 13, 69", "quick": int(rep.quick)})
+    write_netcdf(out / "maps.nc", ds)
+
+
+def write_reproduction(rep: Any, out: Path) -> None:
+    """Write every file of the reproduction into ``out`` (atomically, one by one)."""
+    out.mkdir(parents=True, exist_ok=True)
+    _table2(rep, out)
+    _fig3(rep, out)
+    _map_figures(rep, out)
+    _boundaries_figure(rep, out)
+    _netcdf(rep, out)
+    write_json(out / "summary.json", rep.summary)

@@ -1,0 +1,117 @@
+"""Conditions files (TOML): ``[contact]``, ``[operation]``, ``[analysis]`` -> :class:`~discsqueal.analysis.conditions.Conditions`.
+
+These sections may stand in the disc file itself or in a second file.  Units
+are in the key names, as in disc files; the keys and their valid ranges come
+from the registry (:mod:`discsqueal.quantities`)::
+
+    [contact]
+    inner_radius_mm = 90          # r_i
+    outer_radius_mm = 150         # r_o
+    angle_deg = 40                # theta_c, in (0, 360)
+    center_deg = 0                # pad centre line, fixed frame (optional, default 0)
+    stiffness_N_per_m3 = 0.35e11  # k_c
+    pre_stress_Pa = 8e5           # p_o
+    friction = 0.5                # mu (the operating point)
+
+    [operation]
+    speed_rad_s = 3               # Omega
+
+    [analysis]                    # all optional
+    band_hz = [3000, 15000]       # doublets analysed: those with both frequencies in the band
+    readings = "derived"          # or "paper"
+    steps = 720                   # Floquet steps per revolution
+    method = "piecewise"          # see discsqueal.floquet.METHODS
+    critical_friction = true      # also find the critical mu of each doublet (bisection)
+    friction_max = 1.0            # upper end of the critical-mu search
+    n_mode = true                 # also the N-mode model of all modes in the band
+    element = "argyris"           # or "morley"
+    mesh_error = true             # estimate FE frequency/split errors from one coarser solve
+"""
+
+from __future__ import annotations
+
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+from ..analysis.conditions import AnalysisSettings, Conditions
+from ..analysis.fe import ELEMENTS
+from ..errors import DiscsquealError
+from ..floquet.settings import METHODS, FloquetSettings
+from ..parameters import Contact, Operation
+from ..quantities import QUANTITIES
+from ..reduced.readings import READINGS_PRESETS
+from .toml import TomlReader, decode, read_text
+
+__all__ = ["ANALYSIS_KEYS", "CONDITION_SECTIONS", "CONTACT_QUANTITIES", "parse_conditions", "read_conditions"]
+
+#: The sections a conditions file holds.
+CONDITION_SECTIONS = ("contact", "operation", "analysis")
+
+#: ``[contact]`` keys, from the registry (required unless a default is given here).
+CONTACT_QUANTITIES = ("contact_inner_radius", "contact_outer_radius", "angle", "center", "stiffness", "pre_stress",
+                      "friction")
+_CONTACT_DEFAULTS = {"center": 0.0}
+
+ANALYSIS_KEYS = ("band_hz", "readings", "steps", "method", "critical_friction", "friction_max", "n_mode", "element",
+                 "mesh_error")
+
+
+def parse_conditions(doc: dict[str, Any], source: str = "<string>", *, strict: bool = True) -> Conditions:
+    """Read the three sections from a decoded TOML document.
+
+    With ``strict`` (a conditions file of its own), any other section or
+    top-level key is refused; a disc file passes ``strict=False`` since its own
+    sections are read by :func:`~discsqueal.files.disc.parse_disc`.
+    """
+    rd = TomlReader(source)
+    if strict:
+        rd.sections(doc, CONDITION_SECTIONS, "conditions file")
+    c = rd.table(doc, "contact", required=True)
+    qs = [QUANTITIES[name] for name in CONTACT_QUANTITIES]
+    rd.keys(c, "[contact]", tuple(q.key for q in qs))
+    kw = {q.field.split(".")[1]: rd.quantity(c, "[contact]", q, _CONTACT_DEFAULTS.get(q.name, ...)) for q in qs}
+    try:
+        contact = Contact(**kw)
+    except DiscsquealError as exc:
+        raise rd.wrap(exc, "[contact]") from None
+    o = rd.table(doc, "operation", required=True)
+    sq = QUANTITIES["speed"]
+    rd.keys(o, "[operation]", (sq.key,))
+    operation = Operation(speed=rd.quantity(o, "[operation]", sq))
+    a = rd.table(doc, "analysis", required=False) or {}
+    rd.keys(a, "[analysis]", ANALYSIS_KEYS)
+    band = a.get("band_hz", None)
+    lo, hi = AnalysisSettings().band_hz
+    if band is not None:
+        if not isinstance(band, list) or len(band) != 2:
+            raise rd.fail("[analysis].band_hz", "must be [low, high] in Hz")
+        lo, hi = rd.nums(a, "[analysis]", "band_hz", float)
+        if not 0 <= lo < hi:
+            raise rd.fail("[analysis].band_hz", f"must satisfy 0 <= low < high, got [{lo:g}, {hi:g}] Hz")
+    readings = rd.choice(a, "[analysis]", "readings", tuple(READINGS_PRESETS), default="derived")
+    element = rd.choice(a, "[analysis]", "element", ELEMENTS, default="argyris")
+    method = rd.choice(a, "[analysis]", "method", METHODS, default="piecewise")
+    fmax = rd.quantity(a, "[analysis]", QUANTITIES["friction_max"], 1.0)
+    steps = rd.int(a, "[analysis]", "steps", default=720)
+    try:
+        floq = FloquetSettings(steps=steps, method=method)
+    except DiscsquealError as exc:
+        raise rd.wrap(exc, "[analysis]") from None
+    analysis = AnalysisSettings(
+        band_hz=(lo, hi),
+        readings=READINGS_PRESETS[readings],
+        floquet=floq,
+        critical_friction=rd.bool(a, "[analysis]", "critical_friction", default=True),
+        friction_max=fmax,
+        n_mode=rd.bool(a, "[analysis]", "n_mode", default=True),
+        element=element,
+        mesh_error=rd.bool(a, "[analysis]", "mesh_error", default=True),
+    )
+    return Conditions(contact=contact, operation=operation, analysis=analysis, source=source)
+
+
+def read_conditions(path: str | PathLike[str]) -> Conditions:
+    """Read and check a conditions file."""
+    p = Path(path)
+    return parse_conditions(decode(read_text(p, "conditions file"), str(p)), str(p))

@@ -1,0 +1,306 @@
+"""The parameter registry: one row per user-facing quantity.
+
+Every place a person names a quantity (CLI flags, TOML keys of disc,
+conditions and study files, map axes, study sweeps and tolerances, plot
+labels, error messages) looks it up here, so that a quantity has one name,
+one unit conversion and one valid range.
+
+A :class:`Quantity` knows
+
+- ``name``: the canonical name (``"friction"``, ``"angle"``), used for map
+  axes and in Python;
+- ``field``: the dataclass field it sets (``"contact.friction"``);
+- ``unit``: the user's (display) unit, in which files and flags are written,
+  and ``si_unit``; conversions go through the exact decimal helpers of
+  :data:`UNITS` (``30`` mm is exactly ``0.03`` m, degrees use a 50-digit pi);
+- ``key``: the file key with its unit (``"angle_deg"``);
+- ``flags``: the CLI flags (first one shown in help);
+- the valid range in display units, checked by :meth:`Quantity.check`, which
+  raises :class:`~discsqueal.errors.ParameterError` naming the parameter as
+  the user wrote it, the value in the user's unit and the range.
+
+Internally everything is SI (:mod:`discsqueal.parameters`); display units are
+converted once, at the edge, with :meth:`Quantity.to_si` /
+:meth:`Quantity.from_si`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from decimal import Context, Decimal
+from typing import Any, Callable
+
+import numpy as np
+
+from .errors import ParameterError, as_float
+
+__all__ = ["QUANTITIES", "Quantity", "UNITS", "Unit", "by_key", "mode_label", "mode_title", "quantity"]
+
+_PI = Decimal("3.14159265358979323846264338327950288419716939937510")
+_CTX = Context(prec=50)
+
+
+def _exact_mm(v: Any) -> float:
+    # exact decimal shift, then one rounding: "30" -> 0.03, the same as typing 0.03
+    return float(Decimal(v).scaleb(-3))
+
+
+def _exact_deg(v: Any) -> float:
+    # correctly rounded deg -> rad (50-digit pi): disc files round-trip exactly
+    return float(_CTX.divide(_CTX.multiply(Decimal(v), _PI), 180))
+
+
+@dataclass(frozen=True)
+class Unit:
+    """A display unit: ``SI value = factor * display value``.
+
+    ``exact`` (optional) converts a decimal file value (``int`` or
+    :class:`~decimal.Decimal`) with one rounding, so that ``30`` mm reads as
+    exactly the float ``0.03``.
+    """
+
+    name: str
+    si: str
+    factor: float = 1.0
+    exact: Callable[[Any], float] | None = None
+
+    def to_si(self, value: Any) -> Any:
+        if self.exact is not None and isinstance(value, (int, Decimal)) and not isinstance(value, bool):
+            return self.exact(value)
+        if isinstance(value, (np.ndarray, list, tuple)):
+            return np.asarray(value, float) * self.factor
+        return float(value) * self.factor if self.factor != 1.0 else float(value)
+
+    def from_si(self, value: Any) -> Any:
+        if isinstance(value, (np.ndarray, list, tuple)):
+            return np.asarray(value, float) / self.factor
+        return float(value) / self.factor if self.factor != 1.0 else float(value)
+
+
+UNITS: dict[str, Unit] = {u.name: u for u in (
+    Unit("", ""),
+    Unit("mm", "m", 1e-3, _exact_mm),
+    Unit("g", "kg", 1e-3, _exact_mm),
+    Unit("deg", "rad", math.pi / 180.0, _exact_deg),
+    Unit("%", "%"),
+    Unit("Pa", "Pa"),
+    Unit("MPa", "Pa", 1e6),
+    Unit("bar", "Pa", 1e5),
+    Unit("N/m^3", "N/m^3"),
+    Unit("N/m", "N/m"),
+    Unit("rad/s", "rad/s"),
+    Unit("rpm", "rad/s", math.pi / 30.0),
+    Unit("Hz", "Hz"),
+    Unit("s", "s"),
+    Unit("kg", "kg"),
+    Unit("mm^2", "m^2", 1e-6),
+    Unit("1/s", "1/s"),
+)}
+
+#: Key suffix per display unit (units are in the key names of every file).
+KEY_SUFFIX = {"": "", "mm": "_mm", "g": "_g", "deg": "_deg", "%": "_percent", "Pa": "_Pa", "MPa": "_MPa", "bar": "_bar",
+              "N/m^3": "_N_per_m3",
+              "N/m": "_N_per_m", "rad/s": "_rad_s", "rpm": "_rpm", "Hz": "_hz", "s": "_s", "kg": "_kg",
+              "mm^2": "_mm2", "1/s": "_per_s"}
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """One user-facing quantity (see the module docstring).
+
+    Parameters
+    ----------
+    name
+        Canonical name.
+    field
+        Dotted dataclass field it sets (``"contact.angle"``), or ``""``.
+    unit
+        Display unit (key of :data:`UNITS`).
+    lo, hi
+        Valid range in the display unit (``None``: unbounded on that side).
+    lo_open, hi_open
+        Whether the range ends are excluded.
+    symbol
+        Mathematical symbol (plot labels, help texts).
+    description
+        Words for help texts and labels.
+    flags
+        CLI flags, the first one canonical.
+    key
+        File key; default ``name`` + the unit suffix of :data:`KEY_SUFFIX`.
+    why
+        Reason for the range, appended to error messages.
+    """
+
+    name: str
+    field: str
+    unit: str
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
+    symbol: str = ""
+    description: str = ""
+    flags: tuple[str, ...] = ()
+    key: str = ""
+    why: str = ""
+
+    def __post_init__(self) -> None:
+        if self.unit not in UNITS:
+            raise ValueError(f"unknown unit {self.unit!r} of quantity {self.name!r}")
+        if not self.key:
+            object.__setattr__(self, "key", self.name + KEY_SUFFIX[self.unit])
+
+    # -- units --------------------------------------------------------------
+    @property
+    def si_unit(self) -> str:
+        return UNITS[self.unit].si
+
+    def to_si(self, value: Any) -> float:
+        """Display unit -> SI (exact decimal conversion for file values)."""
+        return UNITS[self.unit].to_si(value)
+
+    def from_si(self, value: Any) -> Any:
+        """SI -> display unit (arrays allowed)."""
+        return UNITS[self.unit].from_si(value)
+
+    # -- ranges --------------------------------------------------------------
+    @property
+    def valid(self) -> str:
+        """The valid range in words, e.g. ``"(0, 360)"`` or ``">= 0"``."""
+        def f(x: float) -> str:
+            return f"{x:.6g}"
+
+        if self.lo is not None and self.hi is not None:
+            return f"{'(' if self.lo_open else '['}{f(self.lo)}, {f(self.hi)}{')' if self.hi_open else ']'}"
+        if self.lo is not None:
+            return f"{'>' if self.lo_open else '>='} {f(self.lo)}"
+        if self.hi is not None:
+            return f"{'<' if self.hi_open else '<='} {f(self.hi)}"
+        return "a finite number"
+
+    def contains(self, value: float | np.ndarray) -> np.ndarray:
+        """Element-wise: finite and inside the range (display units)."""
+        x = np.asarray(value, float)
+        ok = np.isfinite(x)
+        with np.errstate(invalid="ignore"):
+            if self.lo is not None:
+                ok &= (x > self.lo) if self.lo_open else (x >= self.lo)
+            if self.hi is not None:
+                ok &= (x < self.hi) if self.hi_open else (x <= self.hi)
+        return ok
+
+    def check(self, value: Any, name: str | None = None) -> float:
+        """``value`` (display unit) as a float, or :class:`ParameterError` naming ``name`` (default: the key)."""
+        label = name or self.key
+        x = as_float(label, value, self.unit)
+        if not bool(self.contains(x)):
+            raise ParameterError(label, x, self.unit, self.valid, self.why)
+        return x
+
+    def check_all(self, values: Any, name: str | None = None) -> np.ndarray:
+        """Every element of ``values`` (display units) checked; the first bad one is named."""
+        label = name or self.key
+        try:
+            x = np.asarray(values, float)
+        except (TypeError, ValueError):
+            raise ParameterError(label, values, self.unit, "numbers") from None
+        ok = self.contains(x)
+        if not np.all(ok):
+            bad = x[~ok].ravel()[0] if x.ndim else float(x)
+            raise ParameterError(label, float(bad), self.unit, self.valid, self.why)
+        return x
+
+    def check_si(self, value: Any, name: str | None = None) -> float:
+        """An SI value checked against the range (message in the display unit)."""
+        label = name or self.field or self.name
+        x = as_float(label, value, self.si_unit)
+        disp = self.from_si(x)
+        if not bool(self.contains(disp)):
+            raise ParameterError(label, disp, self.unit, self.valid, self.why)
+        return x
+
+    def check_all_si(self, values: Any, name: str | None = None) -> np.ndarray:
+        """Every element of SI ``values`` checked (message in the display unit)."""
+        label = name or self.field or self.name
+        x = np.asarray(values, float)
+        disp = np.asarray(self.from_si(x), float)
+        ok = self.contains(disp)
+        if not np.all(ok):
+            bad = disp[~ok].ravel()[0] if disp.ndim else float(disp)
+            raise ParameterError(label, float(bad), self.unit, self.valid, self.why)
+        return x
+
+    # -- words ----------------------------------------------------------------
+    @property
+    def label(self) -> str:
+        """Plot/axis label: description, symbol and unit, e.g. ``"contact angle θ_c [deg]"``."""
+        sym = f" ${self.symbol}$" if self.symbol else ""
+        unit = f" [{self.unit}]" if self.unit else ""
+        return f"{self.description}{sym}{unit}"
+
+    @property
+    def flag(self) -> str:
+        return self.flags[0] if self.flags else "--" + self.name.replace("_", "-")
+
+
+_Q = Quantity
+QUANTITIES: dict[str, Quantity] = {q.name: q for q in (
+    # contact (the pad), fixed in space
+    _Q("friction", "contact.friction", "", 0.0, 10.0, symbol=r"\mu", description="friction coefficient",
+       flags=("--friction", "--mu"), why="Coulomb friction coefficient"),
+    _Q("angle", "contact.angle", "deg", 0.0, 360.0, True, True, symbol=r"\theta_c", description="contact angle",
+       flags=("--angle-deg",)),
+    _Q("center", "contact.center", "deg", -360.0, 360.0, symbol=r"\theta_0", description="pad centre angle",
+       flags=("--center-deg",)),
+    _Q("stiffness", "contact.stiffness", "N/m^3", 0.0, symbol="k_c", description="contact stiffness",
+       flags=("--stiffness", "--kc"), key="stiffness_N_per_m3"),
+    _Q("pre_stress", "contact.pre_stress", "Pa", 0.0, symbol="p_o", description="contact pre-stress",
+       flags=("--pre-stress", "--po")),
+    _Q("contact_inner_radius", "contact.inner_radius", "mm", 0.0, lo_open=True, symbol="r_i",
+       description="contact inner radius", flags=("--contact-inner-mm",), key="inner_radius_mm"),
+    _Q("contact_outer_radius", "contact.outer_radius", "mm", 0.0, lo_open=True, symbol="r_o",
+       description="contact outer radius", flags=("--contact-outer-mm",), key="outer_radius_mm"),
+    # operation
+    _Q("speed", "operation.speed", "rad/s", 0.0, lo_open=True, symbol=r"\Omega", description="rotation speed",
+       flags=("--speed",), why="the moving-mode model divides by the speed"),
+    # the doublet
+    _Q("split", "split_percent", "%", -100.0, 100.0, True, True, symbol=r"\varepsilon_n",
+       description="frequency split", flags=("--split",)),
+    # analysis settings
+    _Q("friction_max", "analysis.friction_max", "", 0.0, 10.0, lo_open=True, symbol=r"\mu_{max}",
+       description="upper end of the critical-friction search", flags=("--friction-max",)),
+    _Q("steps", "floquet.steps", "", 1, 10**7, description="Floquet steps per revolution", flags=("--steps",)),
+)}
+
+#: Quantities of the doublet model that a map axis, a sweep or a tolerance can vary.
+VARIABLE = ("split", "friction", "angle", "center", "stiffness", "pre_stress", "speed")
+
+
+def quantity(name: str) -> Quantity:
+    """The registry row of ``name`` (canonical name or file key)."""
+    if name in QUANTITIES:
+        return QUANTITIES[name]
+    q = by_key(name)
+    if q is None:
+        raise ParameterError("quantity", name, "", "one of " + ", ".join(QUANTITIES))
+    return q
+
+
+def by_key(key: str) -> Quantity | None:
+    """The row whose file key is ``key`` (``"angle_deg"``), or None."""
+    for q in QUANTITIES.values():
+        if q.key == key:
+            return q
+    return None
+
+
+def mode_label(n: int, m: int) -> str:
+    """The one label of a mode family in data (groups, JSON keys): ``"n=4,m=0"`` (n first)."""
+    return f"n={int(n)},m={int(m)}"
+
+
+def mode_title(n: int, m: int) -> str:
+    """The same for a person to read (tables, figures): ``"n = 4, m = 0"``."""
+    return f"n = {int(n)}, m = {int(m)}"
