@@ -8,7 +8,7 @@ matrices.
     piecewise-constant (left-point) step exponentials over one revolution.
     Naive: for each grid point, 720 scipy.linalg.expm calls and matrix
     products (sampled on ``--sample`` points and extrapolated).
-    Package: :func:`discsqueal.floquet.maps.stability_map` (batched over the
+    Package: :func:`discsqueal.analysis.maps.stability_map` (batched over the
     grid and the steps, over the short period 2 pi / (2 n Omega), whose 8th
     power is the revolution monodromy).  Prints the ratio and the largest
     exponent difference on the sampled points.

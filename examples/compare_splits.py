@@ -10,7 +10,7 @@ thickness harmonic of order 2n), side by side:
 - the stability verdict (critical friction, largest Floquet exponent at the
   operating point mu = 0.5) of (a) the paper's analytic 2x2 model with the FE
   split imposed and (b) the FE-backed 2x2 model (the real perturbed FE pair),
-  both from :func:`discsqueal.pipeline.analyse`.
+  both from :func:`discsqueal.analysis.pipeline.analyse`.
 
 Module level: a coarse mesh and two patterns (fast; the test suite asserts the
 headline).  The one command::

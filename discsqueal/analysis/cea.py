@@ -135,10 +135,10 @@ def cea_floquet_map(
     n
         Nodal diameters of the doublet.
     x, y
-        ``(axis name, values)`` as in :func:`~discsqueal.floquet.maps.stability_map`.
+        ``(axis name, values)`` as in :func:`~discsqueal.analysis.maps.stability_map`.
     readings, settings
         Model readings and Floquet settings (the Floquet part is
-        :func:`~discsqueal.floquet.maps.stability_map`).
+        :func:`~discsqueal.analysis.maps.stability_map`).
     n_angles
         Freezing angles over :math:`\\pi/n` of rotation.
 

@@ -1,7 +1,7 @@
 """The study journal: one JSON line per finished sample, fsync'ed as it is written.
 
 The first line is a header naming the study's fingerprint
-(:meth:`~discsqueal.study.studyfile.Study.fingerprint`) and its number of
+(:meth:`~discsqueal.study.design.Study.fingerprint`) and its number of
 samples; every further line is one sample record (``{"i": index, ...}``).
 A run killed mid-write leaves at most one torn last line, which
 :func:`open_journal` drops on resume.  Floats are written with ``repr``

@@ -43,7 +43,7 @@ class Variable:
     hole
         Hole index within the bolt pattern (hole kinds), else -1.
     distribution
-        Its :class:`~discsqueal.study.studyfile.Distribution`.
+        Its :class:`~discsqueal.study.design.Distribution`.
     """
 
     name: str
