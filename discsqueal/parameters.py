@@ -2,7 +2,7 @@
 
 All quantities are SI: metres, pascals, kg/m^3, N/m^3, rad, rad/s.  Angles are
 stored in radians; user-facing layers (CLI, TOML files) take degrees and convert
-with :func:`math.radians`.  Split ``eps`` is in percent only at the interface.
+through the registry (:mod:`discsqueal.quantities`).  Split ``eps`` is in percent.
 
 The paper's Table 1 (Seo & Kang, Lubricants 2025, 13, 69) is the preset
 :func:`seo_kang_2025`.
@@ -231,10 +231,10 @@ def seo_kang_2025(**contact_changes: float) -> BrakeSystem:
     value of the paper's Figs. 5 and 6.  Keyword arguments override contact
     fields (SI units).
     """
-    contact = Contact(
+    contact = Contact.from_degrees(
         inner_radius=0.090,
         outer_radius=0.150,
-        angle=math.radians(40.0),
+        angle_deg=40.0,
         stiffness=0.35e11,
         pre_stress=PAPER_BRAKING_PRESSURE,
         friction=0.5,

@@ -272,6 +272,8 @@ QUANTITIES: dict[str, Quantity] = {q.name: q for q in (
     _Q("friction_max", "analysis.friction_max", "", 0.0, 10.0, lo_open=True, symbol=r"\mu_{max}",
        description="upper end of the critical-friction search", flags=("--friction-max",)),
     _Q("steps", "floquet.steps", "", 1, 10**7, description="Floquet steps per revolution", flags=("--steps",)),
+    _Q("tolerance", "analysis.tolerance", "", 1e-4, 0.5, description="convergence tolerance of the mode-count ladder",
+       flags=("--tolerance",), why="relative change of the critical friction over the last two rungs"),
 )}
 
 #: Quantities of the doublet model that a map axis, a sweep or a tolerance can vary.

@@ -41,6 +41,11 @@ class AnalysisSettings:
         Kirchhoff plate element, ``"argyris"`` or ``"morley"``.
     mesh_error
         Estimate FE frequency and split errors from one coarser solve.
+    tolerance
+        Relative change of the critical friction over the last two rungs of the
+        mode-count ladder that counts as converged (default 1 %).
+    ladder
+        Cutoffs of the ladder's N-mode rungs, in multiples of the top of the band.
     """
 
     band_hz: tuple[float, float] = (0.0, 15000.0)
@@ -51,6 +56,8 @@ class AnalysisSettings:
     n_mode: bool = True
     element: str = "argyris"
     mesh_error: bool = True
+    tolerance: float = 0.01
+    ladder: tuple[float, ...] = (1.0, 1.5, 2.0, 2.5, 3.0)
 
     def __post_init__(self) -> None:
         try:
@@ -66,6 +73,16 @@ class AnalysisSettings:
             raise ParameterError("analysis.floquet", self.floquet, "", "a FloquetSettings")
         object.__setattr__(self, "friction_max", QUANTITIES["friction_max"].check(self.friction_max, "analysis.friction_max"))
         check_choice("analysis.element", self.element, ELEMENTS)
+        object.__setattr__(self, "tolerance", QUANTITIES["tolerance"].check(self.tolerance, "analysis.tolerance"))
+        lad = tuple(float(x) for x in self.ladder)
+        if not lad or any(not (1.0 <= x <= 10.0) for x in lad) or list(lad) != sorted(set(lad)):
+            raise ParameterError("analysis.ladder", list(lad), "x band top", "increasing factors in [1, 10]")
+        object.__setattr__(self, "ladder", lad)
+
+    @property
+    def solve_top_hz(self) -> float:
+        """Top of the FE solve: the largest ladder cutoff (+3 %)."""
+        return self.band_hz[1] * max(self.ladder) * 1.03
 
     def with_(self, **changes: object) -> "AnalysisSettings":
         return replace(self, **changes)

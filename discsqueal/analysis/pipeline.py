@@ -2,17 +2,22 @@
 
 :func:`analyse` runs the whole chain for one disc geometry and one set of
 contact and operating conditions and returns an :class:`AnalysisResult`
-(frozen, plain data).  For every doublet whose two frequencies lie in the
-analysis band it reports
+(frozen, plain data).  Its :attr:`AnalysisResult.verdict` is the disc's one
+answer (:mod:`discsqueal.analysis.verdict`): the converged FE-backed N-mode
+model, its mode-count ladder and every unstable Floquet mode.  Beside it, for
+every doublet whose two frequencies lie in the analysis band, the explanation
+columns:
 
 - the FE split and its orientation, and the first-order perturbation estimate
   of the split from the analytic modes;
-- the verdict of the FE-backed 2x2 model (the real, perturbed FE pair with
-  its real split): largest Floquet exponent at the operating point, equivalent
-  damping ratio, stable or not, and the critical friction coefficient;
-- the verdict of the paper's analytic model with the FE split imposed;
-- with the N-mode model (all FE modes in the band in one periodic system):
-  the exponent of the least stable Floquet mode dominated by that doublet.
+- the FE-backed 2x2 model (the real, perturbed FE pair with its real split):
+  largest Floquet exponent at the operating point, equivalent damping ratio,
+  verdict and critical friction coefficient;
+- the paper's analytic model with the FE split imposed;
+- the frozen complex-eigenvalue analysis (CEA) of the 2x2 model: the largest
+  real part over 64 rotor angles;
+- the N-mode model's critical friction and exponent of the Floquet modes
+  dominated by that doublet, and in words where these disagree.
 
 The same inputs give the same numbers (deterministic meshing and start vectors).
 """
@@ -22,16 +27,16 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import asdict, dataclass, field, replace
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
 from ..errors import ParameterError
 from ..fem.perturbation import estimate_split
 from ..floquet.result import floquet_analysis, roundoff_threshold
-from ..floquet.spectrum import floquet_spectrum
+from ..floquet.frozen import frozen_eigenvalues
 from ..parameters import BrakeSystem
-from ..quantities import mode_label
+from ..quantities import mode_label, mode_title
 from ..reduced.contact import default_n_time
 from ..reduced.doublet import doublet_reduced_model, split_omegas
 from ..reduced.fe_projection import fe_projection
@@ -39,6 +44,7 @@ from ..reduced.model import periodic_system
 from .conditions import AnalysisSettings, Conditions
 from .critical import critical_value
 from .fe import FEStage, solve_fe
+from .verdict import SquealVerdict, squeal_verdict
 
 __all__ = ["AnalysisResult", "DoubletVerdict", "analyse", "fe_stage"]
 
@@ -66,11 +72,17 @@ class DoubletVerdict:
     verdict: str = ""
     frequency_error_hz: float = float("nan")
     split_error_percent: float = float("nan")
+    n_mode_critical_friction: float = float("nan")
+    cea_max_real: float = float("nan")
+
+    @property
+    def label(self) -> str:
+        return mode_label(self.n, self.m)
 
 
 @dataclass(frozen=True, eq=False)
 class AnalysisResult:
-    """Result of :func:`analyse`."""
+    """Result of :func:`analyse`: the disc's :attr:`verdict`, the per-doublet explanation columns, the modes."""
 
     name: str
     system: BrakeSystem
@@ -79,15 +91,23 @@ class AnalysisResult:
     mode_n: np.ndarray
     mode_m: np.ndarray
     verdicts: tuple[DoubletVerdict, ...]
-    n_mode_exponent: float
-    n_mode_dominant: str
+    verdict: SquealVerdict | None
     dofs: int
     timings: dict = field(default_factory=dict)
-    n_mode_participation: dict = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
+
+    @property
+    def statement(self) -> str:
+        """The verdict in words (one sentence)."""
+        if self.verdict is None:
+            return "no N-mode verdict (n_mode = false): see the per-doublet 2x2 columns"
+        return self.verdict.statement()
 
     def summary(self) -> dict[str, Any]:
-        """JSON-ready summary."""
+        """JSON-ready summary: ``"verdict"`` first (the contract of ``analyse --json``), then the details."""
         return {
+            "verdict": None if self.verdict is None else self.verdict.to_dict(),
+            "notes": list(self.notes),
             "disc": self.name,
             "dofs": self.dofs,
             "friction": self.system.contact.friction,
@@ -97,12 +117,10 @@ class AnalysisResult:
                 for f, n, m in zip(self.frequencies_hz, self.mode_n, self.mode_m)
             ],
             "doublets": [asdict(v) for v in self.verdicts],
-            "n_mode": {"floquet_exponent": self.n_mode_exponent, "dominant": self.n_mode_dominant,
-                       "participation": self.n_mode_participation},
             "timings_s": self.timings,
         }
 
-    def to_xarray(self):  # noqa: ANN201
+    def to_xarray(self) -> Any:
         import xarray as xr
 
         vs = self.verdicts
@@ -110,7 +128,7 @@ class AnalysisResult:
         units = {"f_low_hz": "Hz", "f_high_hz": "Hz", "split_percent": "%", "orientation_deg": "deg",
                  "split_estimate_percent": "%", "floquet_exponent": "1/s", "analytic_floquet_exponent": "1/s",
                  "n_mode_floquet_exponent": "1/s", "exponent_error": "1/s", "frequency_error_hz": "Hz",
-                 "split_error_percent": "%", "verdict": ""}
+                 "split_error_percent": "%", "verdict": "", "cea_max_real": "1/s"}
         ds = xr.Dataset(
             {k: (d, np.asarray(v, dtype="i1") if v.dtype == bool else (v.astype(str) if v.dtype.kind in "OU" else v),
                  {"units": units.get(k, "1")}) for k, (d, v) in dv.items()},
@@ -119,16 +137,23 @@ class AnalysisResult:
         ds["mode_n"] = ("mode", self.mode_n)
         ds["mode_m"] = ("mode", self.mode_m)
         c = self.system.contact
-        ds.attrs.update({
+        attrs = {
             "disc": self.name, "dofs": self.dofs, "readings": self.settings.readings.name,
             "friction": c.friction, "contact_angle_deg": c.angle_deg, "contact_stiffness_N_m3": c.stiffness,
             "pre_stress_Pa": c.pre_stress, "contact_inner_radius_m": c.inner_radius, "contact_outer_radius_m": c.outer_radius,
             "contact_center_deg": math.degrees(c.center), "speed_rad_s": self.system.operation.speed,
-            "steps": self.settings.floquet.steps, "method": self.settings.floquet.method,
-            "n_mode_floquet_exponent": self.n_mode_exponent, "n_mode_dominant": self.n_mode_dominant,
-            **{f"n_mode_participation_{k.replace('=', '').replace(',', '_')}": v for k, v in self.n_mode_participation.items()},
+            **self.settings.floquet.describe(),
             "band_low_hz": self.settings.band_hz[0], "band_high_hz": self.settings.band_hz[1],
-        })
+            "statement": self.statement,
+        }
+        v = self.verdict
+        if v is not None:
+            attrs.update({"squeals": int(v.squeals), "verdict_modes": v.modes, "verdict_converged": int(v.converged),
+                          "verdict_tolerance": v.tolerance})
+            ds["ladder_modes"] = ("rung", np.array([s.modes for s in v.ladder]))
+            ds["ladder_critical_friction"] = ("rung", np.array([s.critical_friction for s in v.ladder]), {"units": "1"})
+            ds["ladder_floquet_exponent"] = ("rung", np.array([s.floquet_exponent for s in v.ladder]), {"units": "1/s"})
+        ds.attrs.update(attrs)
         return ds
 
 
@@ -138,17 +163,20 @@ def _max_order(n: int) -> int:
 
 
 def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, float] = (0.0, 15000.0),
-             element: str = "argyris", progress: Progress | None = None) -> FEStage:
-    """FE modes from 0 Hz to the top of the band (+3 %), identified (:func:`~discsqueal.analysis.fe.solve_fe`).
+             element: str = "argyris", progress: Progress | None = None, top_hz: float | None = None) -> FEStage:
+    """FE modes from 0 Hz to ``top_hz`` (default the top of the band +3 %), identified (:func:`~discsqueal.analysis.fe.solve_fe`).
 
     The solve always starts at 0 Hz, whatever the lower end of the analysis
     band: the N-mode model needs the lowest modes, whose squared frequencies
     are of the size of the contact stiffness and which change the verdict of
-    the squeal-relevant doublets (docs/nmode.md).
+    the squeal-relevant doublets (docs/nmode.md).  ``analyse`` solves up to
+    the largest cutoff of the mode-count ladder
+    (:attr:`~discsqueal.analysis.conditions.AnalysisSettings.solve_top_hz`).
     """
     lo, hi = (float(x) for x in band_hz)
+    top = hi * 1.03 if top_hz is None else float(top_hz)
     try:
-        return solve_fe(geometry, mesh_settings=mesh_settings, band_hz=(0.0, hi * 1.03), element=element,
+        return solve_fe(geometry, mesh_settings=mesh_settings, band_hz=(0.0, top), element=element,
                         progress=progress)
     except ParameterError as exc:
         if exc.name != "band_hz":
@@ -186,7 +214,8 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     t0 = time.perf_counter()
 
     if fe is None:
-        fe = fe_stage(geometry, mesh_settings=mesh_settings, band_hz=st.band_hz, element=st.element, progress=say)
+        fe = fe_stage(geometry, mesh_settings=mesh_settings, band_hz=st.band_hz, element=st.element, progress=say,
+                      top_hz=st.solve_top_hz if st.n_mode else None)
     timings.update(fe.timings)
     fm, table = fe.fe_modes, fe.table
     lo, hi = st.band_hz
@@ -215,7 +244,8 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     for d in doublets:
         say(f"doublet n={d.n}, m={d.m}: Floquet")
         model = proj.model([d.low, d.high], doublet_n=d.n)
-        res = floquet_analysis(periodic_system(model, readings=rd), fs, error_estimate=True)
+        ps = periodic_system(model, readings=rd)
+        res = floquet_analysis(ps, fs, error_estimate=True)
         err = float(np.asarray(res.error_estimate))
         crit = float("nan")
         if st.critical_friction:
@@ -237,61 +267,63 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
             analytic_floquet_exponent=float(ares.floquet_exponent), analytic_critical_friction=acrit,
             exponent_error=err, verdict=str(res.verdict),
             frequency_error_hz=f_err, split_error_percent=s_err,
+            cea_max_real=float(frozen_eigenvalues(ps, 64).max_real),
         ))
     timings["doublets"] = time.perf_counter() - t1
 
-    n_mode_exp, dominant, share = float("nan"), "", {}
-    if st.n_mode and fm.n_modes >= 2:
-        say(f"N-mode model ({fm.n_modes} modes)")
+    squeal = None
+    if st.n_mode and doublets:
         t1 = time.perf_counter()
-        nm = proj.model()
-        expo, groups, per_group = _n_mode(nm, rd, fs, table)
-        n_mode_exp = float(expo[0])
-        dominant = groups[int(np.argmax(per_group[0]))] if per_group.size else ""
-        # participation of each doublet / singlet in the least stable Floquet mode
-        share = {g: round(float(p), 6) for g, p in zip(groups, per_group[0]) if p >= 1e-4} if per_group.size else {}
-        best = _doublet_exponents(expo, per_group, groups)
-        verdicts = [_with(v, n_mode_floquet_exponent=best.get((v.n, v.m), float("nan"))) for v in verdicts]
-        timings["n_mode"] = time.perf_counter() - t1
+        squeal = squeal_verdict(proj, table, doublets, readings=rd, settings=fs, friction_max=st.friction_max,
+                                band_top_hz=hi, band_low_hz=lo, tolerance=st.tolerance, cutoff_factors=st.ladder,
+                                progress=say)
+        fin = squeal.final
+        verdicts = [_with(v, n_mode_floquet_exponent=fin.of(v.n, v.m).floquet_exponent,
+                          n_mode_critical_friction=fin.of(v.n, v.m).critical_friction) for v in verdicts]
+        timings["verdict"] = time.perf_counter() - t1
     timings["total"] = time.perf_counter() - t0
+    in_band = fm.frequency_hz <= hi * 1.03
     return AnalysisResult(
-        name=geometry.name or "disc", system=system, settings=st, frequencies_hz=fm.frequency_hz,
-        mode_n=np.array([md.n for md in table.modes]), mode_m=np.array([md.m for md in table.modes]),
-        verdicts=tuple(verdicts), n_mode_exponent=n_mode_exp, n_mode_dominant=dominant, dofs=int(fm.ndofs),
-        n_mode_participation=share,
-        timings={k: round(v, 3) for k, v in timings.items()},
+        name=geometry.name or "disc", system=system, settings=st, frequencies_hz=fm.frequency_hz[in_band],
+        mode_n=np.array([md.n for md in table.modes])[in_band], mode_m=np.array([md.m for md in table.modes])[in_band],
+        verdicts=tuple(verdicts), verdict=squeal, dofs=int(fm.ndofs),
+        timings={k: round(v, 3) for k, v in timings.items()}, notes=tuple(explain(verdicts, squeal)),
     )
+
+
+def explain(verdicts: Sequence[DoubletVerdict], squeal: SquealVerdict | None) -> list[str]:
+    """Sentences where the explanation columns disagree with the N-mode verdict."""
+    out = []
+    if squeal is None:
+        return out
+    for u in squeal.outside:
+        out.append(f"a Floquet mode driven by {mode_title(u.n, u.m)} is unstable ({u.growth_rate_per_s:+.1f} 1/s) but "
+                   f"heard at {u.frequency_hz:.0f} Hz, outside the band {squeal.band_hz[0]:g}..{squeal.band_hz[1]:g} Hz: "
+                   "widen the band to analyse it (modes near the top cutoff are the least converged)")
+    if not squeal.converged:
+        out.append(f"the mode-count ladder did not converge to {100 * squeal.tolerance:g} % within its cutoffs "
+                   f"(last change {100 * squeal.change:.1f} %): raise the ladder cutoffs ([analysis] ladder) for a firmer verdict")
+    for v in verdicts:
+        nm = squeal.final.of(v.n, v.m)
+        if nm is None:
+            continue
+        nm_unstable = nm.floquet_exponent > 0.1
+        two_unstable = v.verdict == "unstable"
+        who = f"{mode_title(v.n, v.m)} ({v.f_low_hz:.0f} Hz)"
+        if two_unstable != nm_unstable:
+            out.append(f"{who}: the 2x2 model says {'unstable' if two_unstable else 'stable'} "
+                       f"({v.floquet_exponent:+.1f} 1/s), the converged N-mode model "
+                       f"{'unstable' if nm_unstable else 'stable'} ({nm.floquet_exponent:+.1f} 1/s): the other modes, "
+                       "the lowest ones above all, change the doublet's contact anisotropy (docs/nmode.md)")
+        if (v.cea_max_real > 0.1) != nm_unstable:
+            out.append(f"{who}: the frozen CEA (worst of 64 rotor angles, 2x2 model) says "
+                       f"{'unstable' if v.cea_max_real > 0.1 else 'stable'} ({v.cea_max_real:+.1f} 1/s); "
+                       "the rotating disc's verdict is Floquet's (docs/cea_vs_floquet.md)")
+        a, b = v.critical_friction, nm.critical_friction
+        if math.isfinite(a) and math.isfinite(b) and abs(a - b) > 0.1 * b:
+            out.append(f"{who}: critical friction {a:.3f} from the 2x2 model against {b:.3f} from the N-mode model")
+    return out
 
 
 def _with(v: DoubletVerdict, **kw: Any) -> DoubletVerdict:
     return replace(v, **kw)
-
-
-def _n_mode(model: Any, rd: Any, fs: Any, table: Any) -> tuple[np.ndarray, list[str], np.ndarray]:
-    """All Floquet exponents of the N-mode model and the (n, m) group owning each.
-
-    Returns ``(exponents, groups, per_group)``: exponents (1/s) of all Floquet
-    modes, least stable first (:func:`~discsqueal.floquet.spectrum.floquet_spectrum`,
-    which resolves the whole spectrum, not only the least stable multipliers);
-    group names ``"n=4,m=0"``; ``per_group[j, g]`` the share of group g in
-    Floquet mode j (rows sum to 1).
-    """
-    ps = periodic_system(model, readings=rd)
-    spec = floquet_spectrum(ps, fs)
-    keys = [(md.n, md.m) for md in table.modes]
-    groups = {mode_label(*g): [i for i, k in enumerate(keys) if k == g] for g in sorted(set(keys))}
-    names, per_group = spec.participation(groups)
-    return spec.exponents, list(names), per_group
-
-
-def _doublet_exponents(expo, per_group, groups) -> dict[tuple[int, int], float]:
-    """Largest exponent among the Floquet modes dominated by each group (pairs averaged)."""
-    out: dict[tuple[int, int], float] = {}
-    owner = np.argmax(per_group, axis=1)
-    for gi, g in enumerate(groups):
-        e = expo[owner == gi]
-        if e.size == 0:
-            continue
-        n, m = (int(x.split("=")[1]) for x in g.split(","))
-        out[(n, m)] = float(max(e[j:j + 2].mean() for j in range(0, e.size, 2)))
-    return out

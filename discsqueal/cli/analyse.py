@@ -62,21 +62,43 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(dumps_json(summary))
         return 0
-    c = res.system.contact
-    print(f"{res.name}: {res.dofs} DOFs, friction {c.friction}, readings {res.settings.readings.name}, "
-          f"{len(res.verdicts)} doublets in {res.settings.band_hz[0]:g}..{res.settings.band_hz[1]:g} Hz")
-    hdr = (f"{'n':>2} {'m':>2} {'f_low [Hz]':>15} {'split [%]':>19} {'estimate [%]':>12} {'exponent [1/s]':>20} "
-           f"{'zeta':>10} {'verdict':>9} {'mu_crit':>8} {'mu_crit paper-model':>19} {'N-mode exp.':>11}")
-    print(hdr)
-    for v in res.verdicts:
-        print(f"{v.n:>2} {v.m:>2} {v.f_low_hz:>8.2f}+-{v.frequency_error_hz:<5.2g} {v.split_percent:>9.4f}+-{v.split_error_percent:<8.1g} "
-              f"{v.split_estimate_percent:>12.4f} {v.floquet_exponent:>11.4g}+-{v.exponent_error:<7.1g} {v.damping_ratio:>10.3g} "
-              f"{v.verdict.upper() if v.verdict == 'unstable' else v.verdict:>9} {v.critical_friction:>8.4f} {v.analytic_critical_friction:>19.4f}"
-              f" {v.n_mode_floquet_exponent:>11.4g}")
-    print("+- : estimated discretisation errors (exponent: step halving; frequency, split: one coarser mesh); "
-          "'marginal' = exponent within its error of zero")
-    if res.n_mode_dominant:
-        parts = ", ".join(f"{g} {100 * p:.1f} %" for g, p in sorted(res.n_mode_participation.items(), key=lambda kv: -kv[1])[:4])
-        print(f"N-mode model: largest exponent {res.n_mode_exponent:.4g} 1/s; participation in that Floquet mode: {parts}")
+    print_result(res)
     print(f"wrote {nc}, {summary['figure']}; total {res.timings.get('total', float('nan')):.1f} s")
     return 0
+
+
+def _f(x: float, fmt: str) -> str:
+    return "-" if x is None or x != x else format(x, fmt)
+
+
+def print_result(res: Any) -> None:
+    """The verdict first (one sentence), the evidence after it."""
+    c = res.system.contact
+    print(f"VERDICT: {res.name}: {res.statement}")
+    rd = res.settings.readings.name
+    print(f"  friction {c.friction}, readings {rd} ({'the physical default' if rd == 'derived' else 'the paper figures'}), "
+          f"{res.dofs} FE DOFs, doublets analysed: {len(res.verdicts)} in {res.settings.band_hz[0]:g}..{res.settings.band_hz[1]:g} Hz")
+    v = res.verdict
+    if v is not None:
+        print("  mode-count ladder (N-mode model; rung 0 = each doublet's 2x2 model):")
+        print(f"    {'modes':>5} {'cutoff [Hz]':>11} {'critical friction':>17} {'exponent at friction [1/s]':>27}")
+        for s in v.ladder:
+            print(f"    {s.modes:>5} {_f(s.cutoff_hz, '11.0f'):>11} {_f(s.critical_friction, '17.4f'):>17} "
+                  f"{_f(s.floquet_exponent, '27.4g'):>27}")
+        for u in v.unstable:
+            parts = ", ".join(f"{g} {100 * p:.1f} %" for g, p in sorted(u.participation.items(), key=lambda kv: -kv[1])[:4])
+            print(f"  unstable Floquet mode: driven by {u.driver}, heard at {u.frequency_hz:.1f} Hz beside the pad, "
+                  f"growth {u.growth_rate_per_s:+.2f} 1/s (damping ratio {u.damping_ratio:.2e}); participation: {parts}")
+    for note in res.notes:
+        print(f"  note: {note}")
+    print("  per doublet (explanation columns):")
+    hdr = (f"  {'n':>2} {'m':>2} {'f_low [Hz]':>15} {'split [%]':>19} {'estimate [%]':>12} {'2x2 exponent [1/s]':>20} "
+           f"{'2x2':>9} {'mu_crit 2x2':>11} {'paper model':>11} {'CEA [1/s]':>10} {'N-mode exp.':>11} {'N-mode mu_crit':>14}")
+    print(hdr)
+    for d in res.verdicts:
+        print(f"  {d.n:>2} {d.m:>2} {d.f_low_hz:>8.2f}+-{d.frequency_error_hz:<5.2g} {d.split_percent:>9.4f}+-{d.split_error_percent:<8.1g} "
+              f"{d.split_estimate_percent:>12.4f} {d.floquet_exponent:>11.4g}+-{d.exponent_error:<7.1g} "
+              f"{d.verdict:>9} {_f(d.critical_friction, '11.4f'):>11} {_f(d.analytic_critical_friction, '11.4f'):>11} "
+              f"{d.cea_max_real:>10.4g} {_f(d.n_mode_floquet_exponent, '11.4g'):>11} {_f(d.n_mode_critical_friction, '14.4f'):>14}")
+    print("  +- : estimated discretisation errors (exponent: step halving; frequency, split: one coarser mesh); "
+          "marginal = exponent within its error of zero; '-' = no critical friction up to friction_max (stable)")

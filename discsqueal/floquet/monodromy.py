@@ -27,7 +27,7 @@ from . import integrators
 from .product import chain, tree_product
 from .settings import PAPER_METHOD, FloquetSettings
 
-__all__ = ["Monodromy", "minimal_period", "monodromy", "stepper"]
+__all__ = ["Monodromy", "minimal_period", "monodromy", "state_trajectory", "stepper"]
 
 _CHUNK_ELEMENTS = 2_000_000  # step matrices held at once: batch * chunk * N * N
 
@@ -149,3 +149,43 @@ def monodromy(system: PeriodicSystem, settings: FloquetSettings = PAPER_METHOD) 
         acc = part if acc is None else chain(part, acc)
     assert acc is not None
     return Monodromy(acc[0], acc[1], float(period), k, settings.method, settings.sample, system.form, power)
+
+
+def state_trajectory(system: PeriodicSystem, settings: FloquetSettings, x0: np.ndarray,
+                     growth: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    r"""States :math:`x(t_j)\,e^{-\sigma t_j}`, :math:`x(t_j) = \Phi(t_j, 0)\,x_0`, at the step boundaries of one revolution.
+
+    Parameters
+    ----------
+    system
+        One (unbatched) periodic system.
+    settings
+        Steps k per revolution and the integrator (``over`` is ignored: the
+        whole revolution is integrated).
+    x0
+        Initial state, shape ``(2m,)`` (real or complex) in the system's state form.
+    growth
+        :math:`\sigma` in 1/s, removed step by step (no overflow for a
+        strongly growing Floquet mode: pass its exponent's real part).
+
+    Returns
+    -------
+    t, X
+        Times :math:`t_j = jT/k`, ``j = 0..k-1`` (s), and the states, shape ``(k, 2m)``.
+    """
+    if not isinstance(system, PeriodicSystem) or system.batch_shape != ():
+        raise ParameterError("system", getattr(system, "batch_shape", None), "", "one unbatched PeriodicSystem")
+    x = np.asarray(x0).reshape(-1)
+    if x.size != system.state_size:
+        raise ParameterError("x0", x.shape, "", f"shape ({system.state_size},)")
+    k = settings.steps
+    T = float(system.revolution_period)
+    h = T / k
+    t = np.arange(k) * h
+    E, ls = stepper(system, h, settings)(t)
+    X = np.empty((k, x.size), dtype=np.result_type(x, E))
+    cur = x.astype(X.dtype)
+    for j in range(k):
+        X[j] = cur
+        cur = (E[j] @ cur) * np.exp(ls[j] - growth * h)
+    return t, X

@@ -1,0 +1,440 @@
+r"""One squeal verdict per disc, from a converged N-mode model.
+
+The 2x2 model of a doublet leaves out the other modes, and with the contact
+stiffness of a real pad that is not a small omission: the contact adds about
+:math:`k_cR_A\theta_c/2 \approx 4\times10^7\ \mathrm{s^{-2}}` to every mode, of
+the size of :math:`\omega^2` of the lowest modes, which changes the doublet's
+contact anisotropy (docs/nmode.md).  So the verdict comes from the FE-backed
+N-mode model, and the mode set is enlarged until the answer stops changing:
+
+1. rung 0 is the 2x2 model of each doublet in the band (the paper's model);
+2. rung k keeps every FE mode below a cutoff :math:`f_k` (default 1, 1.5, 2, 2.5
+   and 3 times the top of the band), the lowest modes always included;
+3. on each rung the critical friction of every doublet in the band (the
+   smallest :math:`\mu` at which a Floquet mode dominated by that doublet
+   grows) and the largest such exponent at the operating friction are found;
+4. the ladder stops when the disc's critical friction (the smallest over the
+   doublets; where none exists up to ``friction_max``, the exponent at the
+   operating friction) has changed by less than the tolerance over the last
+   *two* rungs: the ladder need not be monotone, so one small step is not
+   enough.
+
+At the operating friction of the final rung every unstable Floquet mode is
+reported with its growth rate, damping ratio, the frequency a microphone
+beside the stationary pad hears (fixed frame), the participation of each
+doublet and the doublet that drives it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from ..errors import check_positive
+from ..floquet.monodromy import state_trajectory
+from ..floquet.participation import participation
+from ..floquet.result import floquet_analysis, roundoff_threshold
+from ..floquet.settings import ROUNDOFF, FloquetSettings
+from ..floquet.spectrum import floquet_spectrum, group_exponents
+from ..quantities import mode_label, mode_title
+from ..reduced.fe_projection import FEProjection
+from ..reduced.model import ReducedModel, periodic_system
+from ..reduced.readings import ModelReadings
+from .critical import critical_value
+
+__all__ = ["CUTOFF_FACTORS", "DEFAULT_TOLERANCE", "NOISE_FLOOR", "LadderStep", "RungDoublet", "SquealVerdict",
+           "UnstableMode", "fixed_frame_frequency", "squeal_verdict"]
+
+#: Relative change of the critical friction (or exponent) over the last two rungs that counts as converged.
+DEFAULT_TOLERANCE = 0.01
+#: Ladder cutoffs, in multiples of the top of the analysis band.
+CUTOFF_FACTORS: tuple[float, ...] = (1.0, 1.5, 2.0, 2.5, 3.0)
+#: Exponents (1/s) below which an N-mode Floquet mode counts as stable: the QR spectrum's resolution
+#: for multipliers of nearly equal modulus (see :data:`discsqueal.analysis.truncation.NOISE_FLOOR`).
+NOISE_FLOOR = 0.1
+#: Absolute floor (1/s) of the exponent-based convergence test (where no critical friction exists).
+EXPONENT_FLOOR = 1.0
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class RungDoublet:
+    """One doublet on one rung: critical friction (NaN: stable up to ``friction_max``) and exponent (1/s)."""
+
+    n: int
+    m: int
+    critical_friction: float
+    floquet_exponent: float
+
+    @property
+    def label(self) -> str:
+        return mode_label(self.n, self.m)
+
+
+@dataclass(frozen=True)
+class LadderStep:
+    """One rung of the mode-count ladder.
+
+    ``modes`` counts coordinates (a doublet is 2; the 2x2 rung is 2);
+    ``cutoff_hz`` is NaN for the 2x2 rung; ``critical_friction`` and
+    ``floquet_exponent`` are the disc's (smallest and largest over the doublets).
+    """
+
+    modes: int
+    cutoff_hz: float
+    critical_friction: float
+    floquet_exponent: float
+    doublets: tuple[RungDoublet, ...]
+
+    def of(self, n: int, m: int) -> RungDoublet | None:
+        return next((d for d in self.doublets if (d.n, d.m) == (n, m)), None)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"modes": self.modes, "cutoff_hz": _num(self.cutoff_hz), "critical_friction": _num(self.critical_friction),
+                "floquet_exponent": _num(self.floquet_exponent),
+                "doublets": {d.label: {"critical_friction": _num(d.critical_friction),
+                                       "floquet_exponent": _num(d.floquet_exponent)} for d in self.doublets}}
+
+
+@dataclass(frozen=True)
+class UnstableMode:
+    """An unstable Floquet mode of the final rung at the operating friction."""
+
+    n: int
+    m: int
+    frequency_hz: float
+    growth_rate_per_s: float
+    damping_ratio: float
+    critical_friction: float
+    participation: dict = field(default_factory=dict)
+
+    @property
+    def driver(self) -> str:
+        return mode_label(self.n, self.m)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"n": self.n, "m": self.m, "frequency_hz": self.frequency_hz, "growth_rate_per_s": self.growth_rate_per_s,
+                "damping_ratio": self.damping_ratio, "critical_friction": _num(self.critical_friction),
+                "driver": self.driver, "participation": dict(self.participation)}
+
+
+@dataclass(frozen=True)
+class SquealVerdict:
+    """The disc's verdict (see the module docstring); :meth:`statement` says it in words."""
+
+    squeals: bool
+    modes: int
+    converged: bool
+    tolerance: float
+    change: float
+    ladder: tuple[LadderStep, ...]
+    unstable: tuple[UnstableMode, ...]
+    friction: float
+    friction_max: float
+    model: str = "n-mode"
+    band_hz: tuple[float, float] = (0.0, math.inf)
+    outside: tuple[UnstableMode, ...] = ()
+
+    @property
+    def final(self) -> LadderStep:
+        return self.ladder[-1]
+
+    @property
+    def critical_friction(self) -> float:
+        return self.final.critical_friction
+
+    @property
+    def governing(self) -> RungDoublet | None:
+        """The doublet with the smallest critical friction (or the largest exponent) on the final rung."""
+        ds = self.final.doublets
+        if not ds:
+            return None
+        finite = [d for d in ds if math.isfinite(d.critical_friction)]
+        if finite:
+            return min(finite, key=lambda d: d.critical_friction)
+        return max(ds, key=lambda d: d.floquet_exponent)
+
+    def _model_words(self) -> str:
+        conv = (f"converged to {100 * self.change:.1f} %" if self.converged
+                else f"NOT converged: last change {100 * self.change:.1f} %")
+        return f"N-mode model, {self.modes} modes, {conv}"
+
+    def statement(self) -> str:
+        """One sentence an engineer can forward."""
+        if not self.final.doublets:
+            return "no doublet in the analysis band: no verdict"
+        if self.squeals:
+            u = self.unstable[0]
+            crit = f", critical friction {u.critical_friction:.3f}" if math.isfinite(u.critical_friction) else ""
+            return (f"squeals: {mode_title(u.n, u.m)} doublet, {u.frequency_hz / 1e3:.2f} kHz, growth "
+                    f"{u.growth_rate_per_s:+.0f} 1/s{crit} ({self._model_words()})")
+        g = self.governing
+        if g is not None and math.isfinite(g.critical_friction):
+            return (f"no squeal at friction {self.friction:g}; squeals from friction {g.critical_friction:.3f} "
+                    f"({mode_title(g.n, g.m)} doublet) ({self._model_words()})")
+        return f"no squeal up to friction {self.friction_max:g} ({self._model_words()})"
+
+    def to_dict(self) -> dict[str, Any]:
+        """The machine-readable verdict (the ``"verdict"`` object of ``analyse --json``)."""
+        g = self.governing
+        return {"squeals": self.squeals, "statement": self.statement(), "model": self.model, "modes": self.modes,
+                "converged": self.converged, "tolerance": self.tolerance, "change": _num(self.change),
+                "friction": self.friction, "friction_max": self.friction_max,
+                "critical_friction": _num(self.critical_friction),
+                "governing": None if g is None else g.label,
+                "band_hz": list(self.band_hz),
+                "ladder": [s.to_dict() for s in self.ladder], "unstable": [u.to_dict() for u in self.unstable],
+                "unstable_outside_band": [u.to_dict() for u in self.outside]}
+
+
+def _num(x: float) -> float | None:
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+# ----------------------------------------------------------------------------- kernels of the search
+
+def _groups(labels: Sequence[str]) -> dict[str, list[int]]:
+    out: dict[str, list[int]] = {}
+    for i, lab in enumerate(labels):
+        out.setdefault(str(lab).split(" ", 1)[0], []).append(i)
+    return out
+
+
+class _GroupExponents:
+    """Largest exponent of the Floquet modes dominated by each group, memoised by friction."""
+
+    def __init__(self, model: ReducedModel, readings: ModelReadings, settings: FloquetSettings) -> None:
+        self.model, self.readings, self.settings = model, readings, settings
+        self.groups = _groups(model.shapes.labels)
+        self.cache: dict[float, dict[str, float]] = {}
+
+    def at(self, mu: float) -> dict[str, float]:
+        key = float(mu)
+        if key not in self.cache:
+            ps = periodic_system(self.model, friction=key, readings=self.readings)
+            self.cache[key] = group_exponents(floquet_spectrum(ps, self.settings), self.groups)
+        return self.cache[key]
+
+
+def _rung(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, settings: FloquetSettings,
+          friction: float, upper: float, xtol: float, scan: int) -> tuple[RungDoublet, ...]:
+    """Critical friction and operating exponent of every doublet ``labels`` in one N-mode model."""
+    ge = _GroupExponents(model, readings, settings)
+    om = model.omegas
+    thr = np.array([max(NOISE_FLOOR, ROUNDOFF * float(np.mean(om[ge.groups[g]]))) for g in labels])
+
+    def expo(vals: np.ndarray) -> np.ndarray:
+        return np.array([[ge.at(v)[g] for v in row] for g, row in zip(labels, vals)])
+
+    crit = critical_value(expo, upper=upper, threshold=thr, scan=scan, xtol=xtol, batch=len(labels), sequential=True)
+    op = ge.at(friction)
+    out = []
+    for g, c in zip(labels, crit):
+        n, m = (int(x.split("=")[1]) for x in g.split(","))
+        out.append(RungDoublet(n=n, m=m, critical_friction=float(c), floquet_exponent=float(op[g])))
+    return tuple(out)
+
+
+def _two_by_two(projection: FEProjection, doublets: Sequence[Any], readings: ModelReadings,
+                settings: FloquetSettings, friction: float, upper: float, xtol: float, scan: int) -> tuple[RungDoublet, ...]:
+    out = []
+    for d in doublets:
+        model = projection.model([d.low, d.high], doublet_n=d.n)
+
+        def make(mu: Any, model: ReducedModel = model) -> Any:
+            return periodic_system(model, friction=mu, readings=readings)
+
+        thr = roundoff_threshold(make(0.0))
+        crit = critical_value(lambda v: floquet_analysis(make(v), settings).floquet_exponent, upper=upper,
+                              threshold=thr, scan=scan, xtol=xtol)[0]
+        e = float(floquet_analysis(make(friction), settings).floquet_exponent)
+        out.append(RungDoublet(n=d.n, m=d.m, critical_friction=float(crit), floquet_exponent=e))
+    return tuple(out)
+
+
+def _step(modes: int, cutoff: float, ds: tuple[RungDoublet, ...]) -> LadderStep:
+    crits = [d.critical_friction for d in ds if math.isfinite(d.critical_friction)]
+    return LadderStep(modes=modes, cutoff_hz=cutoff, critical_friction=min(crits) if crits else float("nan"),
+                      floquet_exponent=max((d.floquet_exponent for d in ds), default=float("nan")), doublets=ds)
+
+
+def _changes(ladder: Sequence[LadderStep]) -> list[float]:
+    """Relative change of the disc quantity between consecutive N-mode rungs (the 2x2 rung excluded)."""
+    nm = [s for s in ladder if math.isfinite(s.cutoff_hz)]
+    out = []
+    for a, b in zip(nm, nm[1:]):
+        if math.isfinite(a.critical_friction) and math.isfinite(b.critical_friction):
+            out.append(abs(b.critical_friction - a.critical_friction) / max(abs(b.critical_friction), 1e-12))
+        elif math.isfinite(a.critical_friction) != math.isfinite(b.critical_friction):
+            out.append(math.inf)
+        else:
+            out.append(abs(b.floquet_exponent - a.floquet_exponent) / max(abs(b.floquet_exponent), EXPONENT_FLOOR))
+    return out
+
+
+def fixed_frame_frequency(system: Any, model: ReducedModel, settings: FloquetSettings, vector: np.ndarray,
+                          exponent: complex, radius: float, angle: float, frozen_frequency: float | None = None) -> float:
+    r"""Frequency (Hz) of a Floquet mode heard at a fixed point beside the pad.
+
+    The displacement at the fixed point :math:`(r_0, \theta_0)`,
+    :math:`w(t) = \sum_i \Phi_i(r_0, \theta_0 - \Omega t)\,q_i(t) = e^{\lambda t}P(t)`,
+    has a revolution-periodic :math:`P`; its strongest harmonic :math:`k^*`
+    gives the heard frequency :math:`|\operatorname{Im}\lambda + k^*\Omega|/2\pi`.
+    The ``settings.steps`` samples per revolution resolve :math:`|k^*| <`
+    ``steps / 2``: pass the mode's frozen frequency (rad/s, e.g.
+    :math:`\sqrt{K_{ii}}` averaged over its dominant coordinates, contact
+    stiffness included) as ``frozen_frequency`` so the search starts at the
+    right branch of :math:`\operatorname{Im}\lambda`.
+    """
+    k = settings.steps
+    T = float(system.revolution_period)
+    # the exponent's imaginary part is known only modulo 2 pi / T; the k samples resolve harmonics
+    # |j| < k/2 around it, so start from the branch nearest the mode's frozen frequency
+    lam_im = float(np.imag(exponent))
+    if frozen_frequency is not None:
+        lam_im += 2.0 * math.pi / T * round((frozen_frequency - lam_im) * T / (2.0 * math.pi))
+    t, X = state_trajectory(system, settings.with_(over="revolution"), vector, growth=float(np.real(exponent)))
+    m = system.n_modes
+    q = X[:, :m]
+    Om = model.speed
+    phi = angle - Om * t
+    shapes = model.shapes
+    grid = getattr(shapes, "grid", None)
+    if grid is not None:  # tabulated FE modes: the nearest grid radius and grid angles
+        r0 = float(grid.r[int(np.argmin(np.abs(grid.r - radius)))])
+        phi = grid.phi0 + np.rint((phi - grid.phi0) / grid.dphi) * grid.dphi
+    else:
+        r0 = float(radius)
+    vals = shapes.evaluate(np.full(phi.shape, r0), phi).w  # (m, k)
+    w = np.einsum("ji,ij->j", q, vals)
+    P = w * np.exp(-1j * lam_im * t)
+    spec = np.abs(np.fft.fft(P))
+    harm = np.fft.fftfreq(k, d=1.0 / k)  # integer harmonics of the revolution
+    kstar = float(harm[int(np.argmax(spec))])
+    return abs(lam_im + kstar * 2.0 * math.pi / T) / (2.0 * math.pi)
+
+
+def squeal_verdict(
+    projection: FEProjection,
+    table: Any,
+    doublets: Sequence[Any],
+    *,
+    readings: ModelReadings,
+    settings: FloquetSettings,
+    friction_max: float = 1.0,
+    band_top_hz: float,
+    band_low_hz: float = 0.0,
+    tolerance: float = DEFAULT_TOLERANCE,
+    cutoff_factors: Sequence[float] = CUTOFF_FACTORS,
+    xtol: float = 1e-3,
+    scan: int = 11,
+    progress: Progress | None = None,
+) -> SquealVerdict:
+    """The disc's squeal verdict from the mode-count ladder of the FE-backed N-mode model.
+
+    Parameters
+    ----------
+    projection
+        FE modes tabulated on the contact (:func:`~discsqueal.reduced.fe_projection.fe_projection`),
+        every FE mode the ladder may use.
+    table
+        Their identification (:class:`~discsqueal.fem.identify.ModeTable`), in the same order.
+    doublets
+        The doublets in the analysis band (:class:`~discsqueal.fem.identify.Doublet`).
+    readings, settings
+        Model readings and Floquet settings.
+    friction_max
+        Upper end of the critical-friction searches.
+    band_top_hz, band_low_hz
+        The analysis band: the ladder cutoffs are ``cutoff_factors`` times its top;
+        an unstable Floquet mode heard outside it is reported apart
+        (:attr:`SquealVerdict.outside`), not as the disc's squeal.
+    tolerance
+        Relative change over the last two rungs that counts as converged.
+    xtol, scan
+        Critical-friction bisection tolerance (relative to ``friction_max``) and scan points.
+    progress
+        Called with a message per rung.
+    """
+    tolerance = check_positive("tolerance", tolerance)
+    say = progress or (lambda msg: None)
+    friction = float(projection.system.contact.friction)
+    freqs = np.array([md.frequency_hz for md in table.modes])
+    labels = [mode_label(d.n, d.m) for d in doublets]
+    say("mode-count ladder: 2x2 models")
+    ladder = [_step(2, float("nan"), _two_by_two(projection, doublets, readings, settings, friction, friction_max,
+                                                  xtol, scan))]
+    need = {i for d in doublets for i in (d.low, d.high)}
+    converged, change, last_model = False, math.inf, None
+    prev = -1
+    for f in cutoff_factors:
+        cutoff = float(f) * band_top_hz
+        idx = sorted(set(np.flatnonzero(freqs <= cutoff * (1 + 1e-9)).tolist()) | need)
+        if len(idx) == prev or not doublets:
+            continue
+        prev = len(idx)
+        say(f"mode-count ladder: {len(idx)} modes below {cutoff:.0f} Hz")
+        model = projection.model(idx)
+        ladder.append(_step(len(idx), cutoff, _rung(model, labels, readings, settings, friction, friction_max,
+                                                    xtol, scan)))
+        last_model = model
+        ch = _changes(ladder)
+        if len(ch) >= 2:
+            change = max(ch[-2:])
+            if change <= tolerance:
+                converged = True
+                break
+        elif ch:
+            change = ch[-1]
+    found: tuple[UnstableMode, ...] = ()
+    if last_model is not None:
+        found = _unstable_modes(last_model, ladder[-1], readings, settings, projection)
+    inside = tuple(u for u in found if band_low_hz <= u.frequency_hz <= band_top_hz)
+    outside = tuple(u for u in found if u not in inside)
+    return SquealVerdict(squeals=bool(inside), modes=ladder[-1].modes, converged=converged, tolerance=tolerance,
+                         change=change, ladder=tuple(ladder), unstable=inside, friction=friction,
+                         friction_max=float(friction_max), band_hz=(float(band_low_hz), float(band_top_hz)),
+                         outside=outside)
+
+
+def _unstable_modes(model: ReducedModel, rung: LadderStep, readings: ModelReadings, settings: FloquetSettings,
+                    projection: FEProjection) -> tuple[UnstableMode, ...]:
+    """Unstable Floquet modes of ``model`` at the operating friction, least stable first."""
+    ps = periodic_system(model, readings=readings)
+    groups = _groups(model.shapes.labels)
+    part = participation(ps, groups, settings=settings.with_(over="revolution"))
+    K0 = ps.K_cos[int(np.flatnonzero(ps.harmonics == 0)[0])]  # mean stiffness, contact included
+    c = projection.system.contact
+    out = []
+    for j in np.flatnonzero(part.resolved):
+        lam, vec = part.exponents[j], part.vectors[:, j]
+        if lam.imag < 0:  # the conjugate of a pair: the same physical mode, taken with positive frequency
+            lam, vec = np.conj(lam), np.conj(vec)
+        g = part.dominant_group[j]
+        members = groups[g]
+        thr = max(NOISE_FLOOR, ROUNDOFF * float(np.mean(model.omegas[members])))
+        if not lam.real > thr:
+            continue
+        n, m = (int(x.split("=")[1]) for x in g.split(","))
+        f = fixed_frame_frequency(ps, model, settings, vec, lam,
+                                  0.5 * (c.inner_radius + c.outer_radius), c.center,
+                                  frozen_frequency=float(np.sqrt(np.mean(K0[members, members]))))
+        w = 2.0 * math.pi * f
+        d = rung.of(n, m)
+        share = {name: round(float(p), 6) for name, p in zip(part.groups, part.matrix[j]) if p >= 1e-4}
+        out.append(UnstableMode(n=n, m=m, frequency_hz=f, growth_rate_per_s=float(lam.real),
+                                damping_ratio=float(-lam.real / math.hypot(lam.real, w)),
+                                critical_friction=d.critical_friction if d is not None else float("nan"),
+                                participation=share))
+    # a conjugate pair is one physical mode: keep one of each (same growth, same driver)
+    seen, unique = set(), []
+    for u in out:
+        key = (u.n, u.m, round(u.growth_rate_per_s, 6))
+        if key not in seen:
+            seen.add(key)
+            unique.append(u)
+    return tuple(unique)
