@@ -298,7 +298,8 @@ def identify_modes(fe_modes: Any, *, m_max: int = 3, orientation_floor: float = 
     geometry = fe_modes.geometry
     disc = getattr(geometry, "disc", geometry)
     s = samples if samples is not None else polar_samples(fe_modes.basis, geometry)
-    vals = s.values(fe_modes.vectors)
+    # Mindlin modes carry [w | shear] vectors; only the deflection is sampled
+    vals = s.values(getattr(fe_modes, "deflection_vectors", fe_modes.vectors))
     energy = angular_energy(s, vals)
     cache = _AnalyticCache(disc, s)
     f = np.asarray(fe_modes.frequency_hz, dtype=float)
