@@ -122,7 +122,7 @@ def _element_matrices(bw, bg, D, nu, kGh, rhoh, rhoI) -> tuple[np.ndarray, np.nd
     nw = T["value"].shape[0]
     ng = bg.Nbfun
     shape = T["value"].shape[1:]
-    gv = np.stack([np.broadcast_to(bg.basis[i][0].value, shape) for i in range(ng)])
+    gv = np.stack([np.broadcast_to(np.asarray(bg.basis[i][0]), shape) for i in range(ng)])
     gg = np.stack([np.broadcast_to(bg.basis[i][0].grad, (2,) + shape) for i in range(ng)])  # (ng, 2, e, q)
     zw, zg = np.zeros((nw,) + shape), np.zeros((ng,) + shape)
     H = T["hess"]

@@ -28,7 +28,7 @@ from ..errors import ParameterError
 from ..parameters import Material
 from .eigen import shift_invert_modes
 
-__all__ = ["SolidModes", "assemble_solid", "solid_evaluation", "solve_solid_modes"]
+__all__ = ["SolidModes", "assemble_solid", "richardson", "solid_evaluation", "solve_solid_modes"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,3 +134,21 @@ def solid_evaluation(modes: SolidModes, points: np.ndarray) -> tuple[sp.csr_matr
         S = sp.csr_matrix((np.ones(idx.size), (np.arange(idx.size), idx)), shape=(idx.size, modes.basis.N))
         out.append((P @ S).tocsr())
     return tuple(out)  # type: ignore[return-value]
+
+
+def richardson(values: np.ndarray, sizes: np.ndarray, rate: float) -> float:
+    r"""Richardson extrapolation of the last two ``values`` at mesh sizes ``sizes``.
+
+    .. math:: f_\infty \approx f_2 + \frac{f_2 - f_1}{(h_1/h_2)^p - 1},
+
+    so :math:`|f_2 - f_\infty|` is the error estimate of the finer value, valid
+    when the error behaves as :math:`C h^p`.
+    """
+    f = np.asarray(values, dtype=float)
+    h = np.asarray(sizes, dtype=float)
+    if f.shape != h.shape or f.size < 2 or not np.all(h > 0):
+        raise ParameterError("values/sizes", (f.shape, h.shape), "", "two or more values with positive sizes")
+    q = (h[-2] / h[-1]) ** float(rate)
+    if not q > 1.0:
+        raise ParameterError("sizes", tuple(h[-2:]), "m", "decreasing (finer last)")
+    return float(f[-1] + (f[-1] - f[-2]) / (q - 1.0))

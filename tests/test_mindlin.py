@@ -1,0 +1,148 @@
+"""Reissner-Mindlin FE (Argyris w + P2 shear strain) against the analytic Mindlin modes.
+
+Coarse meshes only.  Numbers in comments were measured on this machine.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from discsqueal.errors import ParameterError
+from discsqueal.fem.analytic import analytic_mode
+from discsqueal.fem.eigen import solve_modes
+from discsqueal.fem.evaluate import nodal_diameters
+from discsqueal.fem.identify import identify_modes
+from discsqueal.fem.mindlin import assemble_mindlin, mindlin_evaluation, solve_mindlin_modes
+from discsqueal.fem.mindlin_analytic import mindlin_frequency_roots, mindlin_mode
+from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings, PointMass, mesh_disc
+from discsqueal.parameters import seo_kang_disc
+
+DISC = seo_kang_disc()
+N_MAX = 8
+
+
+def _coarse(bs: float) -> MeshSettings:
+    return MeshSettings(size=0.06, boundary_size=bs, inner_boundary_size=0.3 * bs, grading=1.5)
+
+
+def per_diameter(modes, vectors) -> np.ndarray:
+    nd = nodal_diameters(modes.basis, vectors, 0.13)
+    f = modes.frequency_hz
+    out = []
+    for n in range(N_MAX + 1):
+        i = np.flatnonzero(nd == n)
+        assert i.size >= (1 if n == 0 else 2), f"n = {n} not found"
+        out.append(f[i[0]] if n == 0 else 0.5 * (f[i[0]] + f[i[1]]))
+    return np.array(out)
+
+
+def _mindlin_ref(disc=DISC) -> np.ndarray:
+    return np.array([mindlin_frequency_roots(disc, n, 1)[0] for n in range(N_MAX + 1)]) / (2 * math.pi)
+
+
+@pytest.fixture(scope="module")
+def coarse():
+    dm = mesh_disc(DiscGeometry(DISC), _coarse(0.008))
+    return dm, solve_mindlin_modes(dm, n_modes=26)
+
+
+def test_matches_analytic_mindlin_and_converges(coarse):
+    """Errors against the Bessel-Mindlin values fall as O(h_b^2) with the boundary edge length.
+
+    Measured (n >= 2): max 6.6e-4, 3.1e-4, 1.9e-4 at 12, 8, 6 mm; fitted rate 1.8,
+    the polygonal boundary as for Kirchhoff (docs/fe.md).  The default mesh
+    (mindlin.DEFAULT_MESH) reaches 8e-5 for every n = 0..8 (benchmarks/bench_thick.py).
+    """
+    ref = _mindlin_ref()
+    errs, hb = [], []
+    for bs in (0.012, 0.008, 0.006):
+        modes = coarse[1] if bs == 0.008 else solve_mindlin_modes(mesh_disc(DiscGeometry(DISC), _coarse(bs)), n_modes=26)
+        err = per_diameter(modes, modes.deflection_vectors) / ref - 1
+        assert np.max(np.abs(err)) < 1e-3
+        errs.append(np.max(np.abs(err[2:])))
+        hb.append(bs)
+    rate = np.polyfit(np.log(hb), np.log(errs), 1)[0]
+    assert 1.5 < rate < 2.5, rate
+
+
+def test_unit_mass_and_evaluation_against_analytic(coarse):
+    """V^T M V = I; w and theta at points match the analytic n = 0 mode (sign-aligned)."""
+    dm, modes = coarse
+    ms = assemble_mindlin(dm)
+    G = modes.vectors[:, :6].T @ (ms.M @ modes.vectors[:, :6])
+    assert np.allclose(G, np.eye(6), atol=1e-9)
+    nd = nodal_diameters(modes.basis, modes.deflection_vectors, 0.13)
+    i0 = int(np.flatnonzero(nd == 0)[0])
+    ex = mindlin_mode(DISC, 0)
+    r = np.linspace(0.05, 0.145, 7)
+    phi = np.linspace(0.0, 2.0, 7)
+    pts = np.array([r * np.cos(phi), r * np.sin(phi)])
+    E = mindlin_evaluation(modes, pts)
+    w, tx, ty = (Ei @ modes.vectors[:, i0] for Ei in (E.W, E.THETA_X, E.THETA_Y))
+    we, txe, tye = ex.cartesian(pts[0], pts[1])
+    s = np.sign(w @ we)
+    scale = np.max(np.abs(we))
+    assert np.max(np.abs(s * w - we)) < 2e-3 * scale
+    tscale = np.max(np.hypot(txe, tye))
+    assert np.max(np.abs(s * tx - txe)) < 3e-3 * tscale and np.max(np.abs(s * ty - tye)) < 3e-3 * tscale
+    assert not np.any(E.extrapolated)
+
+
+def test_no_shear_locking_in_the_thin_limit():
+    """h/b = 0.005: Mindlin FE -> Argyris Kirchhoff on the same mesh (a locking element is far stiffer).
+
+    Measured fM/fK - 1 between -8e-4 and -2e-4 (analytic Mindlin/Kirchhoff:
+    -5e-5 .. -1.4e-3; the rest is the unresolved free-edge boundary layer of width ~h).
+    """
+    thin = DISC.with_(thickness=0.005 * DISC.outer_radius)
+    dm = mesh_disc(DiscGeometry(thin), _coarse(0.008))
+    fm = per_diameter(m := solve_mindlin_modes(dm, n_modes=26), m.deflection_vectors)
+    fk = per_diameter(k := solve_modes(dm, n_modes=26), k.vectors)
+    gap = fm / fk - 1
+    assert np.all(gap < 1e-5) and np.all(gap > -1.5e-3), gap
+    exact = _mindlin_ref(thin) / np.array([analytic_mode(thin, n).frequency_hz for n in range(N_MAX + 1)]) - 1
+    assert np.all(gap > exact - 2e-4)  # between Kirchhoff and exact Mindlin
+
+
+def test_four_holes_split_even_n_only():
+    """4 equal holes split only doublets with 2n a multiple of 4 (n = 2, 4), not n = 1, 3."""
+    geom = DiscGeometry(DISC, bolt_patterns=(BoltHolePattern(count=4, hole_radius=0.008, pitch_radius=0.09),))
+    dm = mesh_disc(geom, _coarse(0.008).with_(hole_boundary_size=0.002))
+    table = identify_modes(solve_mindlin_modes(dm, n_modes=14), m_max=1)
+    split = {d.n: d.split_percent for d in table.doublets if d.m == 0}
+    # measured: n = 2: 0.83 %, n = 4: 0.027 %; n = 1, 3, 5 about 1e-9 % (the mesh floor)
+    assert split[2] > 0.1 and split[4] > 0.005
+    assert max(split[1], split[3], split[5]) < 1e-6
+
+
+def test_point_mass_first_order():
+    """A small point mass m_p at x_k lowers omega^2 by m_p w(x_k)^2 to first order (unit-mass n = 0 mode)."""
+    dm0 = mesh_disc(DiscGeometry(DISC), _coarse(0.012))
+    m0 = solve_mindlin_modes(dm0, n_modes=3)
+    nd = nodal_diameters(m0.basis, m0.deflection_vectors, 0.13)
+    i0 = int(np.flatnonzero(nd == 0)[0])
+    x = np.array([[0.12], [0.0]])
+    wk = float((mindlin_evaluation(m0, x).W @ m0.vectors[:, i0])[0])
+    mp = 2e-3
+    dm1 = mesh_disc(DiscGeometry(DISC, point_masses=(PointMass(x=0.12, y=0.0, mass=mp),)), _coarse(0.012))
+    m1 = solve_mindlin_modes(dm1, n_modes=3)
+    nd1 = nodal_diameters(m1.basis, m1.deflection_vectors, 0.13)
+    om1 = m1.omega[int(np.flatnonzero(nd1 == 0)[0])]
+    rel = (om1**2 - m0.omega[i0] ** 2) / m0.omega[i0] ** 2
+    assert rel == pytest.approx(-mp * wk**2, rel=0.03)
+
+
+def test_bad_input(coarse):
+    dm, _ = coarse
+    with pytest.raises(ParameterError):
+        assemble_mindlin(dm, shear_factor=1.5)
+    with pytest.raises(ParameterError):
+        solve_mindlin_modes(dm, n_modes=3, band_hz=(1.0, 2.0))
+    ss = mesh_disc(DiscGeometry(DISC.with_(outer_edge="simply_supported")), _coarse(0.012))
+    with pytest.raises(ParameterError):
+        assemble_mindlin(ss)
+    with pytest.raises(ParameterError):
+        mindlin_evaluation(coarse[1], np.zeros((3, 2)))
