@@ -45,8 +45,8 @@ from discsqueal.meshes.gmsh_solid import mesh_disc_solid
 from discsqueal.parameters import seo_kang_disc
 
 N_MAX, M_MAX = 8, 1
-#: 3-D levels: mid-surface (size, boundary edge) scaled by 1, 2/3, 1/2 and 2, 3, 4 layers
-LEVELS = [(0.036, 0.0072, 2), (0.024, 0.0048, 3), (0.018, 0.0036, 4)]
+#: 3-D levels: mid-surface (size, boundary edge) scaled by 1, 2/3, 1/2, two P2 layers through h
+LEVELS = [(0.054, 0.0108, 2), (0.036, 0.0072, 2), (0.027, 0.0054, 2)]
 BAND = (1000.0, 16000.0)
 
 
@@ -127,10 +127,16 @@ def run_disc(h: float, log) -> dict:
     kfe = fe_table(solve_modes(dk, band_hz=(1.0, fmax)))
     mfe = fe_table(solve_mindlin_modes(dmm, band_hz=(1.0, 1.1 * max(mind.values()))))
     levels, inplane = [], []
+    f3 = 1.1 * max(mind.values())
+    count = None
     for size, bs, layers in LEVELS:
         t = time.perf_counter()
         sm = mesh_disc_solid(geom, MeshSettings(size=size, boundary_size=bs), layers=layers)
-        modes = solve_solid_modes(sm.mesh, disc.material, band_hz=(1.0, 1.1 * max(mind.values())))
+        if count is None:  # first (coarsest) level: the band; then that many modes and a margin, one eigsh call
+            modes = solve_solid_modes(sm.mesh, disc.material, band_hz=(1.0, f3))
+            count = modes.frequency_hz.size + 8
+        else:
+            modes = solve_solid_modes(sm.mesh, disc.material, n_modes=count)
         cls = classify_3d(modes, disc)
         levels.append(bending_3d(cls))
         inplane = [c for c in cls if c["kind"] != "bending" and BAND[0] <= c["f"] <= BAND[1]]
