@@ -146,3 +146,20 @@ def test_bad_input(coarse):
         assemble_mindlin(ss)
     with pytest.raises(ParameterError):
         mindlin_evaluation(coarse[1], np.zeros((3, 2)))
+
+
+def test_rotation_derivatives_match_finite_differences(coarse):
+    """THETA_*_D* and W_D* are the derivatives of THETA_* and W (central differences, interior points)."""
+    _, modes = coarse
+    pts = np.array([[0.061, -0.083, 0.1], [0.042, 0.05, -0.071]])
+    e = 1e-6
+    E0 = mindlin_evaluation(modes, pts)
+    V = modes.vectors[:, :5]
+    for axis, suffix in ((0, "DX"), (1, "DY")):
+        shift = np.zeros((2, 1))
+        shift[axis] = e
+        Ep, Em = mindlin_evaluation(modes, pts + shift), mindlin_evaluation(modes, pts - shift)
+        for field, deriv in (("W", f"W_{suffix}"), ("THETA_X", f"THETA_X_{suffix}"), ("THETA_Y", f"THETA_Y_{suffix}")):
+            fd = (getattr(Ep, field) @ V - getattr(Em, field) @ V) / (2 * e)
+            exact = getattr(E0, deriv) @ V
+            assert np.max(np.abs(fd - exact)) < 1e-5 * np.max(np.abs(exact))

@@ -387,42 +387,60 @@ class MindlinEvaluation:
     """Sparse point-evaluation matrices (n_points, ndofs) acting on full Mindlin vectors.
 
     ``W @ v`` is w, ``THETA_X @ v`` and ``THETA_Y @ v`` the rotations
-    :math:`\\theta = \\nabla w - \\gamma` (in-plane displacement at height z:
-    :math:`-z\\,\\theta`); ``extrapolated`` flags points outside every triangle.
+    :math:`\theta = \nabla w - \gamma` (in-plane displacement at height z:
+    :math:`-z\,\theta`; on the faces :math:`\mp (h/2)\theta` replaces the
+    Kirchhoff :math:`\mp (h/2)\nabla w`).  ``W_DX, W_DY`` are the slope of w;
+    ``THETA_X_DX, THETA_X_DY, THETA_Y_DX, THETA_Y_DY`` the Cartesian derivatives of
+    the rotations (for :math:`\partial_\varphi = x\partial_y - y\partial_x`
+    transport terms).  ``extrapolated`` flags points outside every triangle.
     """
 
     W: sp.csr_matrix
     THETA_X: sp.csr_matrix
     THETA_Y: sp.csr_matrix
+    W_DX: sp.csr_matrix
+    W_DY: sp.csr_matrix
+    THETA_X_DX: sp.csr_matrix
+    THETA_X_DY: sp.csr_matrix
+    THETA_Y_DX: sp.csr_matrix
+    THETA_Y_DY: sp.csr_matrix
     extrapolated: np.ndarray
 
 
-def _lagrange_values(basis: Any, points: np.ndarray) -> sp.csr_matrix:
+def _lagrange_values(basis: Any, points: np.ndarray) -> tuple[sp.csr_matrix, sp.csr_matrix, sp.csr_matrix]:
+    """Value, d/dx and d/dy matrices (n, basis.N) of a scalar Lagrange basis at points."""
     loc = locate_points(basis.mesh, points)
     X = basis.mapping.invF(points[:, :, None], tind=loc.cells)
     n = points.shape[1]
-    data = np.empty((basis.Nbfun, n))
+    data = np.empty((3, basis.Nbfun, n))
     for i in range(basis.Nbfun):
-        data[i] = np.asarray(basis.elem.gbasis(basis.mapping, X, i, tind=loc.cells)[0])[:, 0]
+        f = basis.elem.gbasis(basis.mapping, X, i, tind=loc.cells)[0]
+        data[0, i] = np.asarray(f)[:, 0]
+        data[1, i], data[2, i] = f.grad[0][:, 0], f.grad[1][:, 0]
     rows = np.tile(np.arange(n), basis.Nbfun)
-    return sp.coo_matrix((data.ravel(), (rows, basis.element_dofs[:, loc.cells].ravel())), shape=(n, basis.N)).tocsr()
+    cols = basis.element_dofs[:, loc.cells].ravel()
+    return tuple(sp.coo_matrix((d.ravel(), (rows, cols)), shape=(n, basis.N)).tocsr() for d in data)  # type: ignore[return-value]
 
 
 def mindlin_evaluation(modes: MindlinModes | MindlinSystem, points: np.ndarray) -> MindlinEvaluation:
-    """Matrices giving w, theta_x, theta_y at ``points`` (m, shape (2, n)) from full DOF vectors.
+    """Matrices giving w, theta_x, theta_y (and derivatives) at ``points`` (m, shape (2, n)).
 
-    Projection of all modes at once: ``(E.W @ modes.vectors)`` has shape (n, n_modes).
+    Projection of all modes at once: ``E.THETA_X @ modes.vectors`` has shape (n, n_modes).
     """
     x = np.asarray(points, dtype=float)
     if x.ndim != 2 or x.shape[0] != 2:
         raise ParameterError("points", f"array of shape {x.shape}", "m", "shape (2, n)")
     bw, bg = modes.basis, modes.shear_basis
-    Ew = evaluation_matrices(bw, x, ("value", "dx", "dy"))
-    G = _lagrange_values(bg, x)
+    Ew = evaluation_matrices(bw, x, ("value", "dx", "dy", "dxx", "dxy", "dyy"))
+    G, Gx, Gy = _lagrange_values(bg, x)
     Z = sp.csr_matrix((x.shape[1], bg.N))
-    Zw = sp.csr_matrix((x.shape[1], bw.N))
-    W = sp.hstack([Ew["value"], Z, Z], format="csr")
-    TX = sp.hstack([Ew["dx"], -G, Z], format="csr")
-    TY = sp.hstack([Ew["dy"], Z, -G], format="csr")
-    del Zw
-    return MindlinEvaluation(W=W, THETA_X=TX, THETA_Y=TY, extrapolated=locate_points(bw.mesh, x).extrapolated)
+
+    def row(w_part, gx_part, gy_part) -> sp.csr_matrix:
+        return sp.hstack([w_part, gx_part if gx_part is not None else Z, gy_part if gy_part is not None else Z], format="csr")
+
+    return MindlinEvaluation(
+        W=row(Ew["value"], None, None), THETA_X=row(Ew["dx"], -G, None), THETA_Y=row(Ew["dy"], None, -G),
+        W_DX=row(Ew["dx"], None, None), W_DY=row(Ew["dy"], None, None),
+        THETA_X_DX=row(Ew["dxx"], -Gx, None), THETA_X_DY=row(Ew["dxy"], -Gy, None),
+        THETA_Y_DX=row(Ew["dxy"], None, -Gx), THETA_Y_DY=row(Ew["dyy"], None, -Gy),
+        extrapolated=locate_points(bw.mesh, x).extrapolated)
