@@ -39,25 +39,32 @@ from discsqueal.fem.eigen import solve_modes
 from discsqueal.fem.identify import identify_modes
 from discsqueal.fem.mindlin import DEFAULT_MESH, solve_mindlin_modes
 from discsqueal.fem.mindlin_analytic import mindlin_mode
-from discsqueal.fem.solid import richardson, solid_evaluation, solve_solid_modes
+from discsqueal.fem.solid import observed_rate, richardson, solid_evaluation, solve_solid_modes
 from discsqueal.meshes import DiscGeometry, MeshSettings, mesh_disc
 from discsqueal.meshes.gmsh_solid import mesh_disc_solid
 from discsqueal.parameters import seo_kang_disc
 
 N_MAX, M_MAX = 8, 1
-#: 3-D levels: mid-surface (size, boundary edge) scaled by 1, 2/3, 1/2, two P2 layers through h
-LEVELS = [(0.054, 0.0108, 2), (0.036, 0.0072, 2), (0.027, 0.0054, 2)]
+#: 3-D levels (interior size s in m, layers): boundary edges s/4, grading 1, 4 sectors, so that the
+#: element size scales with s in-plane and through the thickness (ratios 3/2, 4/3)
+LEVELS = [(0.036, 2), (0.024, 3), (0.018, 4)]
+
+
+def solid_settings(size: float) -> MeshSettings:
+    return MeshSettings(size=size, boundary_size=size / 4, grading=1.0, axisymmetric_sectors=4)
 BAND = (1000.0, 16000.0)
 
 
 def fe_table(modes) -> dict[tuple[int, int], float]:
     """Mean frequency (Hz) of each identified (n, m) of a plate FE run."""
-    tab = identify_modes(modes, m_max=M_MAX + 1)
+    tab = identify_modes(modes, m_max=M_MAX + 2)
     out: dict[tuple[int, int], float] = {}
-    for d in tab.doublets:
-        out.setdefault((d.n, d.m), 0.5 * (d.f_low_hz + d.f_high_hz))
-    for md in tab.singlets:
-        if md.n == 0:
+    ok = {md.index for md in tab.modes if md.mac > 0.5}  # drop modes that match no Bessel shape
+    for d in sorted(tab.doublets, key=lambda d: d.f_low_hz):
+        if d.low in ok and d.high in ok:
+            out.setdefault((d.n, d.m), 0.5 * (d.f_low_hz + d.f_high_hz))
+    for md in sorted(tab.singlets, key=lambda md: md.frequency_hz):
+        if md.n == 0 and md.index in ok:
             out.setdefault((0, md.m), md.frequency_hz)
     return out
 
@@ -129,9 +136,9 @@ def run_disc(h: float, log) -> dict:
     levels, inplane = [], []
     f3 = 1.1 * max(mind.values())
     count = None
-    for size, bs, layers in LEVELS:
+    for size, layers in LEVELS:
         t = time.perf_counter()
-        sm = mesh_disc_solid(geom, MeshSettings(size=size, boundary_size=bs), layers=layers)
+        sm = mesh_disc_solid(geom, solid_settings(size), layers=layers)
         if count is None:  # first (coarsest) level: the band; then that many modes and a margin, one eigsh call
             modes = solve_solid_modes(sm.mesh, disc.material, band_hz=(1.0, f3))
             count = modes.frequency_hz.size + 8
@@ -140,16 +147,19 @@ def run_disc(h: float, log) -> dict:
         cls = classify_3d(modes, disc)
         levels.append(bending_3d(cls))
         inplane = [c for c in cls if c["kind"] != "bending" and BAND[0] <= c["f"] <= BAND[1]]
-        log(f"  3-D level ({size}, {bs}, {layers} layers): {modes.ndofs} DOFs, {modes.frequency_hz.size} modes, "
+        log(f"  3-D level (size {size} m, {layers} layers): {modes.ndofs} DOFs, {modes.frequency_hz.size} modes, "
             f"{time.perf_counter() - t:.1f} s")
     hs = np.array([lv[0] for lv in LEVELS])
-    solid, err = {}, {}
+    solid, err, rate = {}, {}, {}
     for k in keys:
-        vals = [lv.get(k, np.nan) for lv in levels]
+        vals = np.array([lv.get(k, np.nan) for lv in levels])
         solid[k] = vals[-1]
-        err[k] = abs(richardson(np.array(vals[-2:]), hs[-2:], 2.0) - vals[-1]) if np.all(np.isfinite(vals[-2:])) else np.nan
+        p = observed_rate(vals, hs) if np.all(np.isfinite(vals)) else math.nan
+        rate[k] = p
+        # Richardson with the observed rate; the last difference where the levels do not converge monotonically
+        err[k] = abs(richardson(vals[-2:], hs[-2:], p) - vals[-1]) if np.isfinite(p) else abs(vals[-1] - vals[-2])
     return {"h": h, "keys": keys, "kir": kir, "kfe": kfe, "mind": mind, "mfe": mfe, "solid": solid, "err": err,
-            "levels": levels, "inplane": inplane, "timing": (tk, tm, km.ndofs, mm.ndofs)}
+            "levels": levels, "inplane": inplane, "rate": rate, "timing": (tk, tm, km.ndofs, mm.ndofs)}
 
 
 def markdown(results: list[dict], command: str) -> str:
@@ -160,14 +170,15 @@ def markdown(results: list[dict], command: str) -> str:
                   f"Cost (26 modes, one BLAS thread, min of 3): Kirchhoff Argyris {nk} DOFs {tk:.2f} s, "
                   f"Mindlin Argyris+P2 {nm} DOFs {tm:.2f} s, ratio {tm / tk:.2f}.", "",
                   "| n | m | Kirchhoff Bessel (Hz) | Kirchhoff FE | Mindlin Bessel | Mindlin FE | Mindlin FE err | "
-                  "3-D (Hz) | 3-D err est. | 3-D / Kirchhoff | Mindlin / 3-D |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "3-D (Hz) | 3-D err est. (Hz) | 3-D rate | 3-D / Kirchhoff | Mindlin / 3-D |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for k in res["keys"]:
             K, M, S = res["kir"][k], res["mind"][k], res["solid"][k]
             kf, mf = res["kfe"].get(k, np.nan), res["mfe"].get(k, np.nan)
             lines.append(f"| {k[0]} | {k[1]} | {K:.1f} | {kf:.1f} | {M:.1f} | {mf:.1f} | {mf / M - 1:+.1e} | "
-                         f"{S:.1f} | {res['err'][k]:.1f} | {S / K:.4f} | {M / S:.4f} |")
-        lines += ["", "3-D mesh levels (bending, Hz): " + "; ".join(
+                         f"{S:.1f} | {res['err'][k]:.1f} | {res['rate'][k]:.1f} | {S / K:.4f} | {M / S:.4f} |")
+        lines += ["", "3-D mesh levels " + ", ".join(f"(size {lv[0]} m, {lv[1]} layers)" for lv in LEVELS)
+                  + ", bending modes (Hz): " + "; ".join(
             f"({k[0]},{k[1]}): " + ", ".join(f"{lv.get(k, float('nan')):.1f}" for lv in res["levels"]) for k in res["keys"]), "",
             f"In-plane 3-D modes in {BAND[0]:.0f}-{BAND[1]:.0f} Hz (finest mesh):", "",
             "| f (Hz) | kind | n |", "|---|---|---|"]

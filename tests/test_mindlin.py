@@ -163,3 +163,17 @@ def test_rotation_derivatives_match_finite_differences(coarse):
             fd = (getattr(Ep, field) @ V - getattr(Em, field) @ V) / (2 * e)
             exact = getattr(E0, deriv) @ V
             assert np.max(np.abs(fd - exact)) < 1e-5 * np.max(np.abs(exact))
+
+
+def test_identify_matches_mindlin_shapes(coarse):
+    """identify_modes names Mindlin modes against the Mindlin Bessel deflections (MAC ~ 1 for all 26)."""
+    _, modes = coarse
+    table = identify_modes(modes, m_max=2)
+    assert min(md.mac for md in table.modes) > 0.999  # measured > 0.9999
+    ref = {(n, m): mindlin_mode(DISC, n, m).frequency_hz for n, m in ((2, 1), (6, 0), (0, 1))}
+    for (n, m), f in ref.items():
+        d = table.doublet(n, m)
+        got = table.modes[0].frequency_hz if d is None else 0.5 * (d.f_low_hz + d.f_high_hz)
+        if n == 0:
+            got = next(md.frequency_hz for md in table.singlets if (md.n, md.m) == (0, m))
+        assert got == pytest.approx(f, rel=1e-3)

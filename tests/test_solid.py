@@ -9,7 +9,7 @@ import pytest
 from skfem import MeshTet
 
 from discsqueal.errors import ParameterError
-from discsqueal.fem.solid import richardson, solid_evaluation, solve_solid_modes
+from discsqueal.fem.solid import observed_rate, richardson, solid_evaluation, solve_solid_modes
 from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings
 from discsqueal.meshes.gmsh_solid import mesh_disc_solid
 from discsqueal.parameters import Material, seo_kang_disc
@@ -42,8 +42,10 @@ def test_clamped_bar_axial_frequency_converges():
     assert err[-1] < 1e-6
     rate = -np.polyfit(np.log(nxs), np.log(err), 1)[0]
     assert 3.5 < rate < 4.8, rate
-    # the Richardson estimate of the finest error (rate 4) against the true error
-    est = abs(richardson(f[-2:], L / nxs[-2:], 4.0) - f[-1]) / exact
+    # the rate seen by three levels and the Richardson estimate of the finest error against the true error
+    p = observed_rate(f, L / nxs)
+    assert 3.5 < p < 4.8, p
+    est = abs(richardson(f[-2:], L / nxs[-2:], p) - f[-1]) / exact
     assert 0.5 < est / err[-1] < 2.0
 
 
@@ -80,3 +82,4 @@ def test_bad_input():
         solve_solid_modes(_bar(2), STEEL0, clamped=("nope",), n_modes=3)
     with pytest.raises(ParameterError):
         richardson(np.array([1.0, 2.0]), np.array([1.0, 2.0]), 2.0)
+    assert math.isnan(observed_rate(np.array([1.0, 2.0, 1.5]), np.array([3.0, 2.0, 1.0])))

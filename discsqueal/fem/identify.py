@@ -10,7 +10,9 @@ weight zero.  With the area weights :math:`W_j = r_j\,\Delta r_j\,\Delta\theta`
   energy per order :math:`E_k = \sum_r r\,\Delta r\,(2 - \delta_{k0})|c_k(r)|^2`;
   ``purity`` is :math:`E_n / \sum_k E_k`.
 - **m**: the analytic (Bessel) mode of the nominal disc ``geometry.disc`` with
-  that n and the largest MAC over ``m = 0 .. m_max``.
+  that n and the largest MAC over ``m = 0 .. m_max`` (Kirchhoff modes; the
+  deflection of the Mindlin Bessel modes for FE modes with
+  ``plate_theory == "mindlin"``).
 - **MAC** against the best-rotated analytic mode
   :math:`\Phi_\psi = \cos(n\psi)\,\Phi_c + \sin(n\psi)\,\Phi_s`, maximised
   over :math:`\psi` in closed form (a 2x2 Rayleigh quotient):
@@ -228,16 +230,23 @@ def angular_energy(samples: PolarSamples, values: np.ndarray) -> np.ndarray:
 class _AnalyticCache:
     """Analytic modes of the nominal disc sampled on the grid, computed once per (n, m)."""
 
-    def __init__(self, disc: Any, samples: PolarSamples) -> None:
+    def __init__(self, disc: Any, samples: PolarSamples, shear_factor: float | None = None) -> None:
         self.disc = disc
         self.s = samples
-        self.cache: dict[tuple[int, int], tuple[AnalyticMode, np.ndarray]] = {}
+        self.shear_factor = shear_factor  # set for Mindlin FE modes: match Mindlin Bessel shapes
+        self.cache: dict[tuple[int, int], tuple[Any, np.ndarray]] = {}
 
     def get(self, n: int, m: int) -> tuple[AnalyticMode, np.ndarray]:
         """Mode and its samples, shape (n_r, n_theta, 1 or 2) (cos[, sin])."""
         if (n, m) not in self.cache:
-            mode = analytic_mode(self.disc, n, m)
-            R = mode.radial(self.s.r)[:, None]
+            if self.shear_factor is None:
+                mode = analytic_mode(self.disc, n, m)
+                R = mode.radial(self.s.r)[:, None]
+            else:
+                from .mindlin_analytic import mindlin_mode
+
+                mode = mindlin_mode(self.disc, n, m, shear_factor=self.shear_factor)
+                R = mode.W(self.s.r)[:, None]
             parts = [R * np.cos(n * self.s.theta)[None, :]]
             if n > 0:
                 parts.append(R * np.sin(n * self.s.theta)[None, :])
@@ -301,7 +310,8 @@ def identify_modes(fe_modes: Any, *, m_max: int = 3, orientation_floor: float = 
     # Mindlin modes carry [w | shear] vectors; only the deflection is sampled
     vals = s.values(getattr(fe_modes, "deflection_vectors", fe_modes.vectors))
     energy = angular_energy(s, vals)
-    cache = _AnalyticCache(disc, s)
+    mindlin = getattr(fe_modes, "plate_theory", "kirchhoff") == "mindlin"
+    cache = _AnalyticCache(disc, s, fe_modes.shear_factor if mindlin else None)
     f = np.asarray(fe_modes.frequency_hz, dtype=float)
     ids: list[ModeId] = []
     coeffs: dict[int, np.ndarray] = {}

@@ -384,7 +384,7 @@ def solve_mindlin_modes(disc_mesh: Any, *, n_modes: int | None = None, band_hz: 
 
 @dataclass(frozen=True)
 class MindlinEvaluation:
-    """Sparse point-evaluation matrices (n_points, ndofs) acting on full Mindlin vectors.
+    r"""Sparse point-evaluation matrices (n_points, ndofs) acting on full Mindlin vectors.
 
     ``W @ v`` is w, ``THETA_X @ v`` and ``THETA_Y @ v`` the rotations
     :math:`\theta = \nabla w - \gamma` (in-plane displacement at height z:

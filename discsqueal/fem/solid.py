@@ -28,7 +28,7 @@ from ..errors import ParameterError
 from ..parameters import Material
 from .eigen import shift_invert_modes
 
-__all__ = ["SolidModes", "assemble_solid", "richardson", "solid_evaluation", "solve_solid_modes"]
+__all__ = ["SolidModes", "assemble_solid", "observed_rate", "richardson", "solid_evaluation", "solve_solid_modes"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -152,3 +152,29 @@ def richardson(values: np.ndarray, sizes: np.ndarray, rate: float) -> float:
     if not q > 1.0:
         raise ParameterError("sizes", tuple(h[-2:]), "m", "decreasing (finer last)")
     return float(f[-1] + (f[-1] - f[-2]) / (q - 1.0))
+
+
+def observed_rate(values: np.ndarray, sizes: np.ndarray) -> float:
+    r"""Convergence rate p of three values :math:`f_i = f_\infty + C h_i^p` (sizes coarse to fine).
+
+    Solves :math:`(f_1 - f_2)/(f_2 - f_3) = (h_1^p - h_2^p)/(h_2^p - h_3^p)` for p in
+    [0.5, 8]; NaN if the values do not converge monotonically.
+    """
+    from scipy.optimize import brentq
+
+    f = np.asarray(values, dtype=float)
+    h = np.asarray(sizes, dtype=float)
+    if f.shape != (3,) or h.shape != (3,) or not (h[0] > h[1] > h[2] > 0):
+        raise ParameterError("values/sizes", (f.shape, h.shape), "", "three values, sizes strictly decreasing")
+    d1, d2 = f[0] - f[1], f[1] - f[2]
+    if d1 == 0 or d1 * d2 <= 0:
+        return math.nan
+    q = d1 / d2
+
+    def g(p: float) -> float:
+        return (h[0] ** p - h[1] ** p) / (h[1] ** p - h[2] ** p) - q
+
+    lo, hi = 0.5, 8.0
+    if g(lo) * g(hi) > 0:
+        return math.nan
+    return float(brentq(g, lo, hi))
