@@ -46,8 +46,9 @@ from discsqueal.parameters import seo_kang_disc
 
 N_MAX, M_MAX = 8, 1
 #: 3-D levels (interior size s in m, layers): boundary edges s/4, grading 1, 4 sectors, so that the
-#: element size scales with s in-plane and through the thickness (ratios 3/2, 4/3)
-LEVELS = [(0.036, 2), (0.024, 3), (0.018, 4)]
+#: element size scales with s in-plane and through the thickness (s * layers = 72 mm); the
+#: rate is observed on the three finest, Richardson extrapolation from the two finest
+LEVELS = [(0.036, 2), (0.024, 3), (0.018, 4), (0.012, 6)]
 
 
 def solid_settings(size: float) -> MeshSettings:
@@ -154,7 +155,7 @@ def run_disc(h: float, log) -> dict:
     for k in keys:
         vals = np.array([lv.get(k, np.nan) for lv in levels])
         solid[k] = vals[-1]
-        p = observed_rate(vals, hs) if np.all(np.isfinite(vals)) else math.nan
+        p = observed_rate(vals[-3:], hs[-3:]) if np.all(np.isfinite(vals[-3:])) else math.nan
         rate[k] = p
         # Richardson with the observed rate; the last difference where the levels do not converge monotonically
         err[k] = abs(richardson(vals[-2:], hs[-2:], p) - vals[-1]) if np.isfinite(p) else abs(vals[-1] - vals[-2])
