@@ -177,3 +177,19 @@ def test_identify_matches_mindlin_shapes(coarse):
         if n == 0:
             got = next(md.frequency_hz for md in table.singlets if (md.n, md.m) == (0, m))
         assert got == pytest.approx(f, rel=1e-3)
+
+
+def test_thickness_harmonic_splits_only_matching_doublets():
+    """h(theta) with cos(6 theta) (D, kappa G h, rho h, rho h^3/12 all vary) splits n = 3 and 6 only."""
+    from discsqueal.meshes import ThicknessHarmonic
+
+    geo = DiscGeometry(DISC, thickness_harmonics=(ThicknessHarmonic(order=6, amplitude=0.02),))
+    modes = solve_mindlin_modes(mesh_disc(geo, _coarse(0.012)), n_modes=18)
+    nd = nodal_diameters(modes.basis, modes.deflection_vectors, 0.13)
+    f = modes.frequency_hz
+    split = {}
+    for n in range(1, 7):
+        i = np.flatnonzero(nd == n)[:2]
+        split[n] = (f[i[1]] - f[i[0]]) / f[i[0]]
+    assert split[3] > 1e-4 and split[6] > 1e-5  # measured 2.9e-3 and 3.1e-4
+    assert max(split[n] for n in (1, 2, 4, 5)) < 1e-9  # measured <= 1.5e-12
