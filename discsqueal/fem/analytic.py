@@ -52,7 +52,7 @@ _C1 = np.array([-1.0, -1.0, 1.0, -1.0])  # Z_n' = (n/x) Z_n + c1 Z_{n+1}
 _EPS = np.array([-1.0, -1.0, 1.0, 1.0])  # Z_n'' = -Z_n'/x + (n^2/x^2 + eps) Z_n
 
 
-def _basis(n: int, lam: np.ndarray | float, s: np.ndarray | float, alpha: float, kmax: int) -> np.ndarray:
+def bessel_basis(n: int, lam: np.ndarray | float, s: np.ndarray | float, alpha: float, kmax: int) -> np.ndarray:
     """Derivatives 0..kmax (<= 3) in ``s = r/b`` of the scaled basis.
 
     ``lam`` and ``s`` broadcast to a shape S; the result has shape
@@ -93,7 +93,7 @@ def _basis(n: int, lam: np.ndarray | float, s: np.ndarray | float, alpha: float,
 
 def _edge_rows(n: int, lam: np.ndarray, s: float, alpha: float, edge: str, nu: float) -> np.ndarray:
     """The two boundary-condition rows at ``s = r/b`` (D dropped), shape ``lam.shape + (2, 4)``."""
-    R, R1, R2, R3 = _basis(n, lam, s, alpha, 3)
+    R, R1, R2, R3 = bessel_basis(n, lam, s, alpha, 3)
     n2 = n * n
     moment = R2 + nu * (R1 / s - n2 * R / s**2)
     shear = R3 + R2 / s - R1 / s**2 - (2 - nu) * n2 * R1 / s**2 + (3 - nu) * n2 * R / s**3
@@ -260,7 +260,7 @@ class AnalyticMode:
 
     @property
     def _scaled(self) -> np.ndarray:
-        # coefficients of the scaled basis of _basis (J, Y, I e^{-beta b}, K e^{beta a})
+        # coefficients of the scaled basis of bessel_basis (J, Y, I e^{-beta b}, K e^{beta a})
         a, b = self.disc.inner_radius, self.disc.outer_radius
         return np.asarray(self.coefficients) * np.array([1.0, 1.0, math.exp(self.beta * b), math.exp(-self.beta * a)])
 
@@ -303,11 +303,11 @@ def _radial(disc: AnnularDisc, n: int, beta: float, scaled: np.ndarray, r: np.nd
     if np.any(outside):
         raise ParameterError("r", float(r[outside].flat[0]), "m", f"[{a:.6g}, {b:.6g}]", "radius on the disc")
     s = np.clip(r, a, b) / b
-    return _basis(n, beta * b, s, a / b, k)[k] @ scaled / b**k
+    return bessel_basis(n, beta * b, s, a / b, k)[k] @ scaled / b**k
 
 
 @lru_cache(maxsize=16)
-def _gauss_legendre(n_points: int) -> tuple[np.ndarray, np.ndarray]:
+def gauss_legendre(n_points: int) -> tuple[np.ndarray, np.ndarray]:
     return np.polynomial.legendre.leggauss(n_points)
 
 
@@ -318,7 +318,7 @@ def _mode(disc: AnnularDisc, n: int, m: int, lam: float) -> AnalyticMode:
     A, cols = _bc_matrix(disc, n, lam)
     v = np.linalg.svd(A)[2][-1] / cols  # null vector in the scaled basis
 
-    x, w = _gauss_legendre(max(64, 8 * (int(lam) // 2)))
+    x, w = gauss_legendre(max(64, 8 * (int(lam) // 2)))
     r = 0.5 * (b - a) * x + 0.5 * (b + a)
     R = _radial(disc, n, beta, v, r, 0)
     mass = disc.mass_per_area * (2.0 if n == 0 else 1.0) * math.pi * 0.5 * (b - a) * np.sum(w * R**2 * r)

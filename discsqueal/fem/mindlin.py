@@ -54,7 +54,7 @@ from ..meshes.gmsh_mesh import MeshSettings
 from .eigen import shift_invert_modes
 from .evaluate import evaluation_matrices, locate_points
 from .mindlin_analytic import SHEAR_FACTOR
-from .plate import _circle_centre, _disc, _thickness_at, plate_basis
+from .plate import circle_centre, disc_of, thickness_at, plate_basis
 
 __all__ = ["MindlinModes", "MindlinSystem", "MindlinEvaluation", "assemble_mindlin", "mindlin_evaluation",
            "solve_mindlin_modes", "SHEAR_FACTOR", "DEFAULT_SHEAR_ORDER", "DEFAULT_MESH", "clamp_prolongation"]
@@ -173,7 +173,7 @@ def assemble_mindlin(disc_mesh: Any, *, shear_factor: float = SHEAR_FACTOR,
         raise ParameterError("shear_factor", shear_factor, "", "(0, 1]")
     k = check_int("shear_order", shear_order, 1, 4)
     mesh, geometry = disc_mesh.mesh, disc_mesh.geometry
-    disc = _disc(geometry)
+    disc = disc_of(geometry)
     edges = {"inner": disc.inner_edge, "outer": disc.outer_edge}
     for name, cond in edges.items():
         if cond == "simply_supported":
@@ -181,7 +181,7 @@ def assemble_mindlin(disc_mesh: Any, *, shear_factor: float = SHEAR_FACTOR,
     mat = disc.material
     bw = plate_basis(mesh, "argyris", INTORDER)
     bg = Basis(mesh, _LAGRANGE[k](), intorder=INTORDER)
-    h = _thickness_at(geometry, np.asarray(bw.global_coordinates()))
+    h = thickness_at(geometry, np.asarray(bw.global_coordinates()))
     E, nu, rho = mat.youngs_modulus, mat.poisson_ratio, mat.density
     D = E * h**3 / (12.0 * (1.0 - nu**2))
     kGh = float(shear_factor) * E / (2.0 * (1.0 + nu)) * h
@@ -230,7 +230,7 @@ def clamp_prolongation(bw: Any, bg: Any, clamped: list[str]) -> sp.csr_matrix:
             raise ParameterError("mesh.boundaries", name, "", "a named boundary of the mesh", "needed for the clamped edge")
         facets = mesh.boundaries[name]
         verts = np.unique(mesh.facets[:, facets])
-        centre = _circle_centre(mesh.p[:, verts])
+        centre = circle_centre(mesh.p[:, verts])
         r = mesh.p[:, verts] - centre[:, None]
         fixed_w.append(bw.nodal_dofs[0, verts])
         g_rows.append((bw.nodal_dofs[1, verts], bw.nodal_dofs[2, verts], bg.nodal_dofs[0, verts], bg.nodal_dofs[0, verts]))
@@ -367,7 +367,7 @@ def solve_mindlin_modes(disc_mesh: Any, *, n_modes: int | None = None, band_hz: 
     ms = system if system is not None else assemble_mindlin(disc_mesh, shear_factor=shear_factor, shear_order=shear_order)
     Kr, Mr = ms.reduced()
     band = None if band_hz is None else (2 * math.pi * band_hz[0], 2 * math.pi * band_hz[1])
-    disc = _disc(ms.geometry)
+    disc = disc_of(ms.geometry)
     sigma = None
     if (disc.inner_edge, disc.outer_edge) == ("free", "free") and band is None:
         sigma = -disc.flexural_rigidity / (disc.mass_per_area * disc.outer_radius**4)

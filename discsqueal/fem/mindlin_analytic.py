@@ -68,7 +68,7 @@ from scipy import optimize
 
 from ..errors import ParameterError, check_choice, check_int, check_range
 from ..parameters import AnnularDisc
-from .analytic import _basis, _gauss_legendre
+from .analytic import bessel_basis, gauss_legendre
 
 __all__ = ["SHEAR_FACTOR", "MindlinMode", "cutoff_frequency", "mindlin_frequency_roots", "mindlin_mode", "mindlin_modes"]
 
@@ -115,7 +115,7 @@ def _deltas(p: _Params, K4: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
 def _family(n: int, dsq: np.ndarray, s: float | np.ndarray, alpha: float, kmax: int = 2) -> np.ndarray:
     """Derivatives 0..kmax in s of the two solutions of (lap + dsq) Z = 0: shape (kmax+1,) + S + (2,)."""
     lam = np.sqrt(np.abs(dsq))
-    B = _basis(n, lam, s, alpha, kmax)
+    B = bessel_basis(n, lam, s, alpha, kmax)
     prop = np.asarray(dsq > 0)[..., None]
     return np.where(prop, B[..., 0:2], B[..., 2:4])
 
@@ -360,7 +360,7 @@ def _mode(disc: AnnularDisc, n: int, m: int, lam: float, kappa: float) -> Mindli
     omega = float(np.sqrt(_k4_from_lam1(p, lam)) * p.omega_scale)
     mode = MindlinMode(disc, n, m, omega, kappa, v)
     a, b, h = disc.inner_radius, disc.outer_radius, disc.thickness
-    x, wq = _gauss_legendre(max(96, 8 * (int(lam) // 2)))
+    x, wq = gauss_legendre(max(96, 8 * (int(lam) // 2)))
     r = 0.5 * (b - a) * x + 0.5 * (b + a)
     W, Tr, Tp = mode.radial(r)
     rho = disc.material.density

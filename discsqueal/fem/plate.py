@@ -139,22 +139,24 @@ def plate_basis(mesh, element: str = "argyris", intorder: int | None = None):
     return Basis(mesh, elem, intorder=INTORDER[element] if intorder is None else intorder)
 
 
-def _disc(geometry):
+def disc_of(geometry: Any) -> Any:
+    """The :class:`~discsqueal.parameters.AnnularDisc` of a geometry (or the disc itself)."""
     return getattr(geometry, "disc", geometry)
 
 
-def _thickness_at(geometry, x: np.ndarray) -> np.ndarray:
+def thickness_at(geometry: Any, x: np.ndarray) -> np.ndarray:
+    """Plate thickness h(x) in m at points ``x`` (shape ``(2, ...)``), checked > 0."""
     if hasattr(geometry, "thickness") and callable(geometry.thickness):
         h = np.asarray(geometry.thickness(x[0], x[1]), dtype=float)
         h = np.broadcast_to(h, x.shape[1:])
     else:
-        h = np.full(x.shape[1:], float(_disc(geometry).thickness))
+        h = np.full(x.shape[1:], float(disc_of(geometry).thickness))
     if not np.all(h > 0):
         raise ParameterError("geometry.thickness", float(h.min()), "m", "> 0", "thickness at a quadrature point")
     return h
 
 
-def _circle_centre(pts: np.ndarray) -> np.ndarray:
+def circle_centre(pts: np.ndarray) -> np.ndarray:
     """Least-squares (Kasa) centre of points on a circle, shape (2, n) -> (2,)."""
     m = pts.mean(axis=1, keepdims=True)
     q = pts - m
@@ -195,7 +197,7 @@ def edge_prolongation(basis, element: str, conditions: dict[str, str]) -> sp.csr
                 fixed.append(basis.nodal_dofs[1:3, verts].ravel())
         elif cond == "simply_supported" and element == "argyris":
             pts = mesh.p[:, verts]
-            r = pts - _circle_centre(pts)[:, None]
+            r = pts - circle_centre(pts)[:, None]
             rhat = r / np.linalg.norm(r, axis=0)
             rows = basis.nodal_dofs[1:3, verts]
             fixed.append(rows.ravel())
@@ -237,11 +239,11 @@ def assemble_plate(disc_mesh, element: str = "argyris", *, intorder: int | None 
     PlateSystem
     """
     mesh, geometry = disc_mesh.mesh, disc_mesh.geometry
-    disc = _disc(geometry)
+    disc = disc_of(geometry)
     mat = disc.material
     basis = plate_basis(mesh, element, intorder)
     x = np.asarray(basis.global_coordinates())
-    h = _thickness_at(geometry, x)
+    h = thickness_at(geometry, x)
     D = mat.youngs_modulus * h**3 / (12.0 * (1.0 - mat.poisson_ratio**2))
     Ke, Me = element_matrices(basis, D, mat.poisson_ratio, mat.density * h)
     K, M = _scatter(basis, Ke), _scatter(basis, Me)
