@@ -19,7 +19,8 @@ VERDICT_WORDS = {
     "stable": "stable (the exponent is below zero by more than its error)",
     "unstable": "UNSTABLE (squeals: the exponent exceeds zero by more than its error)",
     "marginal": "marginal (the exponent is within its error estimate of zero: refine --steps or --method)",
-    "unresolved": "unresolved (the exponent is not finite: the model is outside its numerical range)",
+    "unresolved": "unresolved (the steps do not resolve the exponent: its error estimate failed its order or "
+                  "consistency check, or it is not finite; raise --steps, e.g. x16, or use --method magnus4)",
 }
 
 

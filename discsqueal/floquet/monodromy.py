@@ -22,12 +22,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
-from ..reduced.periodic import PeriodicSystem
+from ..reduced.periodic import PeriodicSystem, PiecewiseSystem
 from . import integrators
+from .expm import expm_scaled
 from .product import chain, tree_product
 from .settings import PAPER_METHOD, FloquetSettings
 
-__all__ = ["Monodromy", "minimal_period", "monodromy", "stepper"]
+__all__ = ["Monodromy", "minimal_period", "monodromy", "segment_propagators", "step_propagators", "stepper"]
+
+#: Largest 2-norm of one exponent ``A_i d_i / s`` of a subdivided constant segment (cond <= e^(2*6)).
+_SEGMENT_NORM = 6.0
 
 _CHUNK_ELEMENTS = 2_000_000  # step matrices held at once: batch * chunk * N * N
 
@@ -68,8 +72,8 @@ class Monodromy:
 
     @property
     def order(self) -> int:
-        """Classical convergence order of the integrator."""
-        return integrators.ORDERS[(self.method, self.sample)]
+        """Classical convergence order of the integrator (0: exact up to round-off, as ``"segments"``)."""
+        return integrators.ORDERS.get((self.method, self.sample), 0)
 
     @property
     def revolution_period(self) -> float:
@@ -91,7 +95,7 @@ def stepper(system: PeriodicSystem, h: float, settings: FloquetSettings) -> inte
     return getattr(integrators, settings.method)(system, h, system.form, settings.sample)
 
 
-def minimal_period(system: PeriodicSystem, steps: int) -> tuple[PeriodicSystem, int, int]:
+def minimal_period(system: PeriodicSystem | PiecewiseSystem, steps: int) -> tuple[PeriodicSystem, int, int]:
     """``(system over its minimal period, p periods per revolution, steps per minimal period)``."""
     sys_min = system.with_minimal_period()
     ratio = float(system.revolution_period) / sys_min.period
@@ -129,8 +133,13 @@ def monodromy(system: PeriodicSystem, settings: FloquetSettings = PAPER_METHOD) 
     """
     if not isinstance(settings, FloquetSettings):
         raise ParameterError("settings", type(settings).__name__, "", "a FloquetSettings")
+    if isinstance(system, PiecewiseSystem):
+        E, ls, per = segment_propagators(system, subdivide=False)
+        sys_min, power, _ = minimal_period(system, 1)
+        P = tree_product(E, ls)
+        return Monodromy(P[0], P[1], sys_min.period, E.shape[-3], "segments", settings.sample, system.form, power)
     if not isinstance(system, PeriodicSystem):
-        raise ParameterError("system", type(system).__name__, "", "a PeriodicSystem")
+        raise ParameterError("system", type(system).__name__, "", "a PeriodicSystem or PiecewiseSystem")
     if settings.over == "minimal":
         system, power, k = minimal_period(system, settings.steps)
         period = system.period
@@ -149,3 +158,53 @@ def monodromy(system: PeriodicSystem, settings: FloquetSettings = PAPER_METHOD) 
         acc = part if acc is None else chain(part, acc)
     assert acc is not None
     return Monodromy(acc[0], acc[1], float(period), k, settings.method, settings.sample, system.form, power)
+
+
+def segment_propagators(system: PiecewiseSystem, subdivide: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""Exact propagators :math:`e^{A_i d_i}` of the constant segments of ``system``.
+
+    With ``subdivide`` a segment whose exponent has a 2-norm above 6 is split
+    into s equal pieces (:math:`e^{A_id_i} = (e^{A_id_i/s})^s`), so that every
+    factor has a condition number below :math:`e^{12}` (for the full spectrum).
+
+    Returns
+    -------
+    E, log_scale, pieces
+        Shapes ``batch + (k, N, N)``, ``batch + (k,)``, and the number of pieces
+        of each segment, shape ``(S,)`` (k = their sum).
+    """
+    A = system.segment_state_matrices() * system.durations[:, None, None]
+    if subdivide:
+        nrm = np.linalg.norm(A, 2, axis=(-2, -1))
+        nrm = np.max(nrm.reshape((-1, nrm.shape[-1])), axis=0)
+        pieces = np.maximum(1, np.ceil(nrm / _SEGMENT_NORM)).astype(int)
+    else:
+        pieces = np.ones(system.durations.size, int)
+    idx = np.repeat(np.arange(pieces.size), pieces)
+    X = A[..., idx, :, :] / pieces[idx][:, None, None]
+    E, ls = expm_scaled(X)
+    return E, ls, pieces
+
+
+def step_propagators(system: PeriodicSystem | PiecewiseSystem,
+                     settings: FloquetSettings = PAPER_METHOD) -> tuple[np.ndarray, np.ndarray, PeriodicSystem, int]:
+    r"""All step propagators over the minimal period (the factors of multiple shooting).
+
+    Returns
+    -------
+    E, log_scale, sys_min, power
+        ``batch + (k, N, N)`` and ``batch + (k,)`` (step j from :math:`t_j`),
+        the system over its minimal period, and p = revolution / minimal period.
+        For a :class:`~discsqueal.reduced.periodic.PiecewiseSystem` the steps
+        are its (subdivided) segments, integrated exactly.
+    """
+    if isinstance(system, PiecewiseSystem):
+        E, ls, _ = segment_propagators(system)
+        sys_min, power, _ = minimal_period(system, 1)
+        return E, ls, sys_min, power
+    if not isinstance(system, PeriodicSystem):
+        raise ParameterError("system", type(system).__name__, "", "a PeriodicSystem or PiecewiseSystem")
+    sys_min, power, k = minimal_period(system, settings.steps)
+    h = sys_min.period / k
+    E, ls = stepper(sys_min, h, settings)(h * np.arange(k))
+    return E, ls, sys_min, power

@@ -1,6 +1,13 @@
-r"""The whole Floquet spectrum of a many-mode system, by orthogonal iteration over the period.
+r"""The whole Floquet spectrum of a many-mode system.
 
-The eigen-decomposition of one monodromy product resolves only the
+:func:`floquet_spectrum` (the default) uses multiple shooting with the
+eigenvalues of the product of the shooting factors taken without forming it
+(:mod:`.shooting`): every exponent, however far below the largest, with a
+round-off bound per exponent and a ``resolved`` flag; multipliers of equal
+modulus are separated by their phases.
+
+:func:`floquet_spectrum_qr` is the earlier orthogonal (QR) iteration, kept as
+the baseline of ``benchmarks/floquet_spectrum.py``.  The eigen-decomposition of one monodromy product resolves only the
 multipliers within about 1e-10 of the largest: over a revolution of 2.1 s, an
 N-mode model whose exponents spread over 100 1/s has most of its multipliers
 below round-off.  Orthogonal (QR) iteration propagates an orthonormal basis
@@ -26,20 +33,47 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, check_int
-from ..reduced.periodic import PeriodicSystem
-from .monodromy import minimal_period, stepper
+from ..reduced.periodic import PeriodicSystem, PiecewiseSystem
+from .monodromy import minimal_period, step_propagators, stepper
 from .product import tree_product
-from .settings import PAPER_METHOD, FloquetSettings
+from .result import roundoff_threshold
+from .settings import PAPER_METHOD, SPECTRUM_RTOL, FloquetSettings
+from .shooting import group_factors, product_eigen
+
+__all__ = ["FloquetSpectrum", "floquet_spectrum", "floquet_spectrum_qr", "group_exponents"]
 
 
 @dataclass(frozen=True, eq=False)
 class FloquetSpectrum:
-    """Real parts of all Floquet exponents (1/s, descending) and Schur vectors at t = 0.
+    r"""Real parts of all Floquet exponents (1/s, descending) and the Floquet modes at t = 0.
 
-    ``error`` (1/s) is the standard error of each exponent over the averaged
-    periods: small for well-separated exponents, large where multipliers of
-    nearly equal modulus are not separated by the iteration (the mean of such
-    a group is still exact).
+    Attributes
+    ----------
+    exponents
+        :math:`\operatorname{Re}\lambda_j` in 1/s, shape ``(N,)``, descending.
+    vectors
+        Shape ``(N, N)``, column j for exponent j: unit eigenvectors of the
+        monodromy (complex) for ``method="shooting"``, Schur vectors for ``"qr"``.
+    period
+        Period in s the spectrum was computed over (the minimal period).
+    periods
+        QR-iteration periods (1 for shooting).
+    error
+        Per-exponent error bound in 1/s: for shooting the first-order
+        round-off bound of :class:`~discsqueal.floquet.shooting.ProductEigen`
+        (the discretisation error of the integrator is not included); for
+        ``"qr"`` the standard error over the averaged periods.
+    log_multipliers
+        Complex :math:`\ln\rho_j` over ``period`` (shooting only), in the
+        order of :attr:`exponents`.
+    resolved
+        Bool, shape ``(N,)``: ``error <= max(1e-6 |exponent|, threshold)``
+        (:data:`~discsqueal.floquet.settings.SPECTRUM_RTOL`, round-off
+        threshold of the verdicts); an unresolved exponent is not to be trusted.
+    method
+        ``"shooting"`` or ``"qr"``.
+    segments
+        Number of shooting factors M.
     """
 
     exponents: np.ndarray
@@ -47,20 +81,96 @@ class FloquetSpectrum:
     period: float
     periods: int
     error: np.ndarray | None = None
+    log_multipliers: np.ndarray | None = None
+    resolved: np.ndarray | None = None
+    method: str = "qr"
+    segments: int = 0
+
+    @property
+    def frequencies(self) -> np.ndarray | None:
+        """Principal imaginary parts of the exponents, :math:`\arg\rho_j/T` in rad/s (shooting only)."""
+        return None if self.log_multipliers is None else self.log_multipliers.imag / self.period
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (complex values as ``[re, im]`` pairs)."""
+        lm = self.log_multipliers
+        return {
+            "method": self.method,
+            "period": self.period,
+            "segments": self.segments,
+            "exponents": np.asarray(self.exponents).tolist(),
+            "exponent_errors": None if self.error is None else np.asarray(self.error).tolist(),
+            "resolved": None if self.resolved is None else np.asarray(self.resolved).tolist(),
+            "log_multipliers": None if lm is None else np.stack([lm.real, lm.imag], -1).tolist(),
+        }
+
+    def to_xarray(self):
+        """``xarray.Dataset`` over the dimension ``floquet_mode`` (netCDF-ready: no complex, no bool)."""
+        import xarray as xr
+
+        d = ("floquet_mode",)
+        data = {"exponent": (d, self.exponents, {"units": "1/s", "long_name": "real part of the Floquet exponent"})}
+        if self.error is not None:
+            data["exponent_error"] = (d, np.asarray(self.error, float), {"units": "1/s", "long_name": "error bound"})
+        if self.resolved is not None:
+            data["resolved"] = (d, np.asarray(self.resolved).astype("i1"),
+                                {"long_name": "1 if the exponent is within its relative accuracy of 1e-6"})
+        if self.log_multipliers is not None:
+            data["frequency"] = (d, self.log_multipliers.imag / self.period,
+                                 {"units": "rad/s", "long_name": "principal imaginary part of the exponent"})
+        return xr.Dataset(data, attrs={"method": self.method, "period_s": self.period, "segments": self.segments})
 
     def participation(self, groups: dict[str, list[int]]) -> tuple[tuple[str, ...], np.ndarray]:
-        """Share of each coordinate group in each Schur vector, rows summing to 1."""
+        """Share of each coordinate group in each Floquet mode, rows summing to 1."""
         N = self.vectors.shape[0]
         m = N // 2
-        energy = self.vectors[:m] ** 2 + self.vectors[m:] ** 2
+        energy = np.abs(self.vectors[:m]) ** 2 + np.abs(self.vectors[m:]) ** 2
         names = tuple(groups)
         P = np.array([energy[list(groups[g])].sum(axis=0) for g in names]).T
         return names, P / P.sum(axis=1, keepdims=True)
 
 
-def floquet_spectrum(system: PeriodicSystem, settings: FloquetSettings = PAPER_METHOD, *, periods: int = 8,
-                     block: int = 8) -> FloquetSpectrum:
-    """All Floquet exponents of one (unbatched) system by QR iteration over ``periods`` periods.
+def floquet_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: FloquetSettings = PAPER_METHOD, *,
+                     periods: int = 1, block: int = 8) -> FloquetSpectrum:
+    r"""All Floquet exponents of one (unbatched) system by multiple shooting (:mod:`.shooting`).
+
+    The step propagators of ``settings`` over the minimal period are grouped
+    into as few factors as keep each factor's condition number below
+    :data:`~discsqueal.floquet.shooting.FACTOR_COND`; the eigenvalues of their
+    product come from the lifted block-cyclic matrix.  Exact for any spread of
+    the multipliers up to the discretisation error of the integrator and the
+    per-exponent round-off bound :attr:`FloquetSpectrum.error`.
+
+    Parameters
+    ----------
+    system
+        One unbatched periodic or piecewise-constant system.
+    settings
+        Integrator (a :class:`~discsqueal.reduced.periodic.PiecewiseSystem` is
+        integrated exactly per segment).
+    periods, block
+        Unused (accepted for the QR iteration's signature, see
+        :func:`floquet_spectrum_qr`).
+    """
+    if not isinstance(system, (PeriodicSystem, PiecewiseSystem)) or system.batch_shape != ():
+        raise ParameterError("system", getattr(system, "batch_shape", None), "", "one unbatched PeriodicSystem")
+    if not isinstance(settings, FloquetSettings):
+        raise ParameterError("settings", type(settings).__name__, "", "a FloquetSettings")
+    E, ls, sys_min, _ = step_propagators(system, settings)
+    F, lF, per = group_factors(E, ls)
+    pe = product_eigen(F, lF, factor_eps=np.finfo(float).eps * per)
+    T = sys_min.period
+    expo = pe.log_values.real / T
+    err = pe.log_error / T
+    thr = float(np.asarray(roundoff_threshold(system)))
+    resolved = err <= np.maximum(SPECTRUM_RTOL * np.abs(expo), thr)
+    return FloquetSpectrum(exponents=expo, vectors=pe.vectors, period=T, periods=1, error=err,
+                           log_multipliers=pe.log_values, resolved=resolved, method="shooting", segments=pe.segments)
+
+
+def floquet_spectrum_qr(system: PeriodicSystem, settings: FloquetSettings = PAPER_METHOD, *, periods: int = 8,
+                        block: int = 8) -> FloquetSpectrum:
+    """All Floquet exponents of one (unbatched) system by QR iteration over ``periods`` periods (baseline).
 
     The minimal period of the system is used (``settings.steps`` per
     revolution scaled accordingly); the second half of the periods is averaged.  ``block``
@@ -101,15 +211,17 @@ def floquet_spectrum(system: PeriodicSystem, settings: FloquetSettings = PAPER_M
     # multipliers of nearly equal modulus keep exchanging their share, e.g. conservative pairs)
     err = np.std(np.array(per_period), axis=0) / np.sqrt(max(keep - 1, 1))
     return FloquetSpectrum(exponents=expo[order], vectors=Q[:, order], period=sys_min.period, periods=periods,
-                           error=err[order])
+                           error=err[order], method="qr", segments=nb)
 
 
 def group_exponents(spec: FloquetSpectrum, groups: dict[str, list[int]]) -> dict[str, float]:
     """Largest exponent (1/s) of the Floquet modes dominated by each group.
 
-    Each Schur vector is attributed to its dominant group; a group's columns,
-    in descending order, are averaged in pairs (a conjugate pair shares a
-    2-D subspace whose two entries are exact only on average).
+    Each Floquet mode is attributed to its dominant group.  For the QR
+    iteration (``spec.method == "qr"``) a group's columns, in descending
+    order, are averaged in pairs (a conjugate pair shares a 2-D subspace whose
+    two entries are exact only on average); shooting exponents are exact
+    eigenvalues, so the largest is taken.
     """
     names, P = spec.participation(groups)
     owner = np.argmax(P, axis=1)
@@ -120,6 +232,7 @@ def group_exponents(spec: FloquetSpectrum, groups: dict[str, list[int]]) -> dict
             out[g] = float("nan")
             continue
         e = spec.exponents[cols]
-        pairs = [e[j:j + 2].mean() for j in range(0, e.size, 2)]
-        out[g] = float(max(pairs))
+        if spec.method == "qr":
+            e = np.array([e[j:j + 2].mean() for j in range(0, e.size, 2)])
+        out[g] = float(np.max(e))
     return out

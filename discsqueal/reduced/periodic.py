@@ -21,6 +21,12 @@ midpoints, Gauss points) and lets a system be reduced to its minimal period.
 
 Any number of leading *batch* dimensions is allowed (one system per point of a
 parameter grid): ``K_cos`` has shape ``batch + (H, m, m)``.
+
+Coefficients known otherwise enter through the constructors
+:func:`sampled_system` (K, C sampled over one period: their trigonometric
+interpolant) and :func:`piecewise_system` (piecewise-constant K, C on
+segments: a :class:`PiecewiseSystem`, which the Floquet stage integrates
+exactly, one matrix exponential per segment).
 """
 
 from __future__ import annotations
@@ -33,6 +39,9 @@ from typing import Literal
 import numpy as np
 
 from ..errors import ParameterError, check_choice, check_positive
+
+__all__ = ["STATE_FORMS", "PeriodicSystem", "PiecewiseSystem", "constant_system", "fourier_from_samples",
+           "piecewise_system", "sampled_system", "state_matrix_from"]
 
 StateForm = Literal["exact", "symmetric", "literal"]
 STATE_FORMS: tuple[str, ...] = ("exact", "symmetric", "literal")
@@ -154,24 +163,7 @@ class PeriodicSystem:
         similarity transform, kept only to show its effect.
         """
         form = self.form if form is None else check_choice("form", form, STATE_FORMS)
-        K = self.K(t)
-        C = self.C(t)
-        m = self.n_modes
-        s = self.frequency_scale
-        A = np.zeros(K.shape[:-2] + (2 * m, 2 * m))
-        eye = np.eye(m)
-        if form == "exact":
-            A[..., :m, m:] = s * eye
-            A[..., m:, :m] = -K / s
-            A[..., m:, m:] = -C
-        else:
-            c2 = 0.25 if form == "symmetric" else 0.5
-            CC = C @ C
-            A[..., :m, :m] = -0.5 * C
-            A[..., :m, m:] = s * eye
-            A[..., m:, :m] = (c2 * CC - K) / s
-            A[..., m:, m:] = -0.5 * C
-        return A
+        return state_matrix_from(self.K(t), self.C(t), self.frequency_scale, form)
 
     def mean_trace(self) -> np.ndarray:
         """Time average of trace A(t) (for Liouville's identity), shape ``batch``."""
@@ -279,3 +271,229 @@ def fourier_from_samples(samples: np.ndarray, max_harmonic: int | None = None) -
     cos[..., 0, :, :] *= 0.5
     sin[..., 0, :, :] = 0.0
     return h, cos, sin
+
+
+def state_matrix_from(K: np.ndarray, C: np.ndarray, frequency_scale: float, form: str) -> np.ndarray:
+    r"""First-order matrices of :math:`\ddot q + C\dot q + Kq = 0`, shape ``K.shape[:-2] + (2m, 2m)``.
+
+    The forms of :meth:`PeriodicSystem.state_matrix`; ``frequency_scale`` is
+    :math:`\omega_s` in rad/s.
+    """
+    m = K.shape[-1]
+    s = frequency_scale
+    A = np.zeros(np.broadcast_shapes(K.shape, C.shape)[:-2] + (2 * m, 2 * m))
+    eye = np.eye(m)
+    if form == "exact":
+        A[..., :m, m:] = s * eye
+        A[..., m:, :m] = -K / s
+        A[..., m:, m:] = -C
+    else:
+        c2 = 0.25 if form == "symmetric" else 0.5
+        CC = C @ C
+        A[..., :m, :m] = -0.5 * C
+        A[..., :m, m:] = s * eye
+        A[..., m:, :m] = (c2 * CC - K) / s
+        A[..., m:, m:] = -0.5 * C
+    return A
+
+
+def sampled_system(period: float, K: np.ndarray, C: np.ndarray, *, max_harmonic: int | None = None,
+                   **kw: object) -> PeriodicSystem:
+    r"""A :class:`PeriodicSystem` from K(t), C(t) sampled at :math:`t_j = jT/N`, j = 0..N-1.
+
+    The coefficients are the trigonometric interpolant of the samples
+    (:func:`fourier_from_samples`): exact at the samples for odd N, and
+    spectrally accurate for smooth coefficients (the error of harmonic h
+    decays like the coefficients beyond N/2).  For coefficients with jumps
+    use :func:`piecewise_system` instead (the interpolant rings).
+
+    Parameters
+    ----------
+    period
+        T in s, > 0.
+    K, C
+        Samples, shape ``batch + (N, m, m)`` in s^-2 and s^-1, N >= 1 (C may
+        broadcast against K).
+    max_harmonic
+        Keep harmonics 0..max_harmonic only (default: all below Nyquist).
+    **kw
+        Further :class:`PeriodicSystem` fields (``frequency_scale``,
+        ``reference_frequency``, ``revolution_period``, ``labels``, ``form``).
+    """
+    check_positive("period", period, "s")
+    K = _matrices("K", K)
+    C = _matrices("C", C)
+    if K.shape[-3] != C.shape[-3] or K.shape[-1] != C.shape[-1]:
+        raise ParameterError("C", C.shape, "", f"samples of the shape of K, {K.shape}")
+    if max_harmonic is not None and (isinstance(max_harmonic, bool) or not isinstance(max_harmonic, (int, np.integer))
+                                     or max_harmonic < 0):
+        raise ParameterError("max_harmonic", max_harmonic, "", "an integer >= 0")
+    h, Kc, Ks = fourier_from_samples(K, max_harmonic)
+    _, Cc, Cs = fourier_from_samples(C, max_harmonic)
+    return PeriodicSystem(period=float(period), harmonics=h, K_cos=Kc, K_sin=Ks, C_cos=Cc, C_sin=Cs, **kw)
+
+
+def _matrices(name: str, a: object) -> np.ndarray:
+    try:
+        x = np.asarray(a, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(name, type(a).__name__, "", "an array of real square matrices") from None
+    if x.ndim < 3 or x.shape[-1] != x.shape[-2] or x.shape[-3] < 1:
+        raise ParameterError(name, x.shape, "", "shape batch + (segments or samples, m, m)")
+    if not np.all(np.isfinite(x)):
+        raise ParameterError(name, "non-finite entries", "", "finite numbers")
+    return x
+
+
+@dataclass(frozen=True, eq=False)
+class PiecewiseSystem:
+    r"""Batched system :math:`\ddot q + C(t)\dot q + K(t)q = 0` with piecewise-constant, T-periodic K, C.
+
+    On segment i, :math:`t_i \le t < t_i + d_i` (:math:`t_0 = 0`,
+    :math:`T = \sum_i d_i`), :math:`K = K_i`, :math:`C = C_i`, so the exact
+    monodromy is a product of one matrix exponential per segment,
+
+    .. math::
+
+        \Phi(T) = e^{A_{S-1}d_{S-1}}\cdots e^{A_1 d_1}\,e^{A_0 d_0},
+
+    which is how the Floquet stage integrates it (whatever the method of its
+    :class:`~discsqueal.floquet.settings.FloquetSettings`).  The interface
+    mirrors :class:`PeriodicSystem` (``state_matrix``, ``period``, batch
+    indexing, ``form``...), so the Floquet results, spectra and verdicts
+    apply unchanged.  Build it with :func:`piecewise_system`.
+
+    Parameters
+    ----------
+    durations
+        Segment lengths :math:`d_i` in s, shape ``(S,)``, all > 0.
+    K_segments, C_segments
+        Segment values :math:`K_i, C_i`, shape ``batch + (S, m, m)`` in s^-2 and s^-1.
+    frequency_scale, reference_frequency, revolution_period, labels, form
+        As in :class:`PeriodicSystem` (``revolution_period`` an integer
+        multiple of the period, default the period).
+    """
+
+    durations: np.ndarray
+    K_segments: np.ndarray
+    C_segments: np.ndarray
+    frequency_scale: float = 1.0
+    reference_frequency: np.ndarray | float = 0.0
+    revolution_period: float | None = None
+    labels: tuple[str, ...] = field(default=())
+    form: StateForm = "exact"
+
+    def __post_init__(self) -> None:
+        check_choice("form", self.form, STATE_FORMS)
+        check_positive("frequency_scale", self.frequency_scale, "rad/s")
+        d = np.asarray(self.durations, dtype=float).reshape(-1)
+        if d.size == 0 or not np.all(np.isfinite(d)) or np.any(d <= 0):
+            raise ParameterError("durations", d.tolist(), "s", "one or more finite lengths > 0")
+        object.__setattr__(self, "durations", d)
+        K = _matrices("K", self.K_segments)
+        C = _matrices("C", self.C_segments)
+        for name, a in (("K", K), ("C", C)):
+            if a.shape[-3] != d.size:
+                raise ParameterError(name, a.shape, "", f"shape batch + ({d.size}, m, m): one matrix per segment")
+        if K.shape[-1] != C.shape[-1]:
+            raise ParameterError("C", C.shape, "", f"matrices of the size of K ({K.shape[-1]})")
+        shape = np.broadcast_shapes(K.shape, C.shape)
+        object.__setattr__(self, "K_segments", np.broadcast_to(K, shape))
+        object.__setattr__(self, "C_segments", np.broadcast_to(C, shape))
+        T = float(np.sum(d))
+        if self.revolution_period is None:
+            object.__setattr__(self, "revolution_period", T)
+        else:
+            check_positive("revolution_period", self.revolution_period, "s")
+
+    @property
+    def period(self) -> float:
+        """T = sum of the segment lengths, in s."""
+        return float(np.sum(self.durations))
+
+    @property
+    def starts(self) -> np.ndarray:
+        """Segment start times :math:`t_i` in s, shape ``(S,)``."""
+        return np.concatenate([[0.0], np.cumsum(self.durations)[:-1]])
+
+    @property
+    def n_modes(self) -> int:
+        return self.K_segments.shape[-1]
+
+    @property
+    def state_size(self) -> int:
+        return 2 * self.n_modes
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:
+        return self.K_segments.shape[:-3]
+
+    @property
+    def omega0(self) -> float:
+        return 2.0 * math.pi / self.period
+
+    def segment(self, t: np.ndarray) -> np.ndarray:
+        """Index of the segment holding each time t (s), periodically continued."""
+        tt = np.mod(np.asarray(t, dtype=float).reshape(-1), self.period)
+        ends = np.cumsum(self.durations)
+        return np.minimum(np.searchsorted(ends, tt, side="right"), self.durations.size - 1)
+
+    def K(self, t: np.ndarray) -> np.ndarray:
+        """K at times t (s): shape ``batch + (len(t), m, m)``."""
+        return self.K_segments[..., self.segment(t), :, :]
+
+    def C(self, t: np.ndarray) -> np.ndarray:
+        """C at times t (s): shape ``batch + (len(t), m, m)``."""
+        return self.C_segments[..., self.segment(t), :, :]
+
+    def segment_state_matrices(self, form: StateForm | None = None) -> np.ndarray:
+        """The constant first-order matrix of every segment, shape ``batch + (S, 2m, 2m)``."""
+        form = self.form if form is None else check_choice("form", form, STATE_FORMS)
+        return state_matrix_from(self.K_segments, self.C_segments, self.frequency_scale, form)
+
+    def state_matrix(self, t: np.ndarray, form: StateForm | None = None) -> np.ndarray:
+        """First-order matrices A(t) (forms of :meth:`PeriodicSystem.state_matrix`), ``batch + (len(t), 2m, 2m)``."""
+        form = self.form if form is None else check_choice("form", form, STATE_FORMS)
+        return state_matrix_from(self.K(t), self.C(t), self.frequency_scale, form)
+
+    def mean_trace(self) -> np.ndarray:
+        r"""Time average of trace A(t), :math:`-\sum_i d_i\,\mathrm{tr}\,C_i / T`, shape ``batch``."""
+        tr = np.trace(self.C_segments, axis1=-2, axis2=-1)
+        return -np.sum(tr * self.durations, axis=-1) / self.period
+
+    def with_minimal_period(self) -> "PiecewiseSystem":
+        """The system itself (segments are not searched for repetitions)."""
+        return self
+
+    def with_(self, **changes: object) -> "PiecewiseSystem":
+        return replace(self, **changes)
+
+    def __getitem__(self, index: object) -> "PiecewiseSystem":
+        """Select batch entries (numpy indexing on the batch dimensions)."""
+        if not isinstance(index, tuple):
+            index = (index,)
+        idx = index + (slice(None),) * 3
+        ref = np.asarray(self.reference_frequency)
+        return replace(self, K_segments=self.K_segments[idx], C_segments=self.C_segments[idx], reference_frequency=ref[index] if ref.ndim else ref)
+
+
+def piecewise_system(durations: np.ndarray, K: np.ndarray, C: np.ndarray, **kw: object) -> PiecewiseSystem:
+    r"""A :class:`PiecewiseSystem`: K, C constant on consecutive segments of the given lengths.
+
+    Parameters
+    ----------
+    durations
+        Segment lengths in s, shape ``(S,)``; the period is their sum.
+    K, C
+        One matrix per segment, shape ``batch + (S, m, m)`` (s^-2, s^-1).
+    **kw
+        ``frequency_scale``, ``reference_frequency``, ``revolution_period``,
+        ``labels``, ``form`` as in :class:`PeriodicSystem`.
+
+    Examples
+    --------
+    The Meissner equation :math:`\ddot x + (a + b\,\mathrm{sgn}\cos t)x = 0`
+    over :math:`T = 2\pi`: ``piecewise_system([pi/2, pi, pi/2],
+    [[[a+b]], [[a-b]], [[a+b]]], np.zeros((3, 1, 1)))``.
+    """
+    return PiecewiseSystem(durations=np.asarray(durations, float), K_segments=K, C_segments=C, **kw)
