@@ -120,4 +120,5 @@ def add_floquet_options(p: argparse.ArgumentParser) -> None:
 
 
 def floquet_settings(args: argparse.Namespace) -> FloquetSettings:
-    return FloquetSettings(steps=args.steps, method=args.method, sample=args.sample)
+    # the checked error estimate may raise the steps (x32 at most) where they do not resolve the exponent
+    return FloquetSettings(steps=args.steps, method=args.method, sample=args.sample, max_steps=32 * args.steps)
