@@ -24,6 +24,7 @@ from discsqueal.meshes import (
     mesh_symmetry,
     save_mesh,
 )
+from discsqueal.meshes.gmsh_mesh import snap_factor
 from discsqueal.parameters import seo_kang_disc
 
 COARSE = MeshSettings(size=0.02, boundary_size=0.004)
@@ -113,7 +114,10 @@ def test_named_boundaries_on_their_circles(meshes, key):
     for name, xc, yc, r in circles(g):
         nodes = boundary_nodes(m, name)
         assert nodes.size >= 3
-        np.testing.assert_allclose(np.hypot(m.mesh.p[0, nodes] - xc, m.mesh.p[1, nodes] - yc), r, rtol=0, atol=1e-12)
+        # snapped (mesh.snap = "free"): free circles on the area radius, the clamped hub inscribed
+        rs = r if name == "inner" else r * snap_factor(m.boundary_segments(name), "area")
+        assert m.boundary_radii[name] == pytest.approx(rs, rel=1e-14)
+        np.testing.assert_allclose(np.hypot(m.mesh.p[0, nodes] - xc, m.mesh.p[1, nodes] - yc), rs, rtol=0, atol=1e-12)
     # every boundary facet has exactly one circle; "holes" is the union of the hole_<i>
     parts = [m.mesh.boundaries[n] for n in names if n != "holes"]
     allf = np.concatenate(parts)
@@ -122,7 +126,7 @@ def test_named_boundaries_on_their_circles(meshes, key):
     expect = np.sort(np.concatenate(holes)) if holes else np.zeros(0, dtype=np.int64)
     np.testing.assert_array_equal(m.mesh.boundaries["holes"], expect)
     r = np.hypot(*m.mesh.p)
-    assert r.min() >= g.disc.inner_radius * (1 - 1e-14) and r.max() <= g.disc.outer_radius * (1 + 1e-14)
+    assert r.min() >= g.disc.inner_radius * (1 - 1e-14) and r.max() <= m.boundary_radii["outer"] * (1 + 1e-14)
 
 
 def test_triangles_sorted_and_positive(meshes):
@@ -139,31 +143,32 @@ def test_skfem_basis_finds_boundary_dofs(meshes):
     m = meshes["five"]
     basis = Basis(m.mesh, ElementTriP1())
     inner = basis.get_dofs("inner").all()
-    np.testing.assert_allclose(np.hypot(*m.mesh.p[:, inner]), 0.03, atol=1e-12)
+    np.testing.assert_allclose(np.hypot(*m.mesh.p[:, inner]), m.boundary_radii["inner"], atol=1e-12)
     assert basis.get_dofs("hole_3").all().size == boundary_nodes(m, "hole_3").size
 
 
 def test_boundary_edge_length_control(meshes):
     s = COARSE
     for key, m in meshes.items():
-        for name in m.mesh.boundaries:
-            if name == "holes" or m.mesh.boundaries[name].size == 0:
+        for name, _, _, r in circles(m.geometry):
+            if m.mesh.boundaries[name].size == 0:
                 continue
             L = m.boundary_edge_lengths(name)
+            n = m.boundary_segments(name)
             target = s.hole_size if name.startswith("hole_") else s.boundary_size
-            # chords are equal along each circle (transfinite), never longer than the target
-            assert L.max() <= target * (1 + 1e-12), (key, name)
+            # chords are equal along each circle (transfinite); the arc of the true circle per edge
+            # is never longer than the target and never subtends more than boundary_angle
             assert L.max() - L.min() <= 1e-6 * L.max(), (key, name)
-            if not name.startswith("hole_"):
-                # segment counts are rounded up per arc (per sector arc for sector meshes)
-                assert L.min() >= (0.75 if m.sectors == 1 else 0.5) * target, (key, name)
-            else:
-                assert L.size >= 16
+            assert 2 * math.pi * r / n <= target * (1 + 1e-12), (key, name)
+            assert 2 * math.pi / n <= s.boundary_angle * (1 + 1e-12), (key, name)
+            assert n % 2 == 0 and n >= 16
+            # counts are rounded up per arc (per sector arc for sector meshes) and then to an even number
+            assert 2 * math.pi * r / n >= 0.5 * min(target, r * s.boundary_angle), (key, name)
 
 
 def test_inner_boundary_size_separately(plain):
     m = mesh_disc(plain, COARSE.with_(inner_boundary_size=0.001, sector_symmetric=False))
-    assert m.boundary_edge_lengths("inner").max() <= 0.001 * (1 + 1e-12)
+    assert 2 * math.pi * 0.03 / m.boundary_segments("inner") <= 0.001 * (1 + 1e-12)
     assert m.boundary_edge_lengths("outer").min() >= 0.003
 
 
@@ -185,17 +190,19 @@ def polygon_area(radius, n):
 def test_area_polygonal(meshes, key):
     m = meshes[key]
     g = m.geometry
-    # exact: outer polygon minus inner and hole polygons (equal chords on every circle)
+    # exact: outer polygon minus inner and hole polygons (equal chords on every circle, on the snapped radii)
     expect = 0.0
-    bound = 0.0
     for name, _, _, r in circles(g):
-        n = m.mesh.boundaries[name].size
+        n = m.boundary_segments(name)
         sign = 1.0 if name == "outer" else -1.0
-        expect += sign * polygon_area(r, n)
-        bound += 2 * math.pi**3 / 3 * r**2 / n**2
+        expect += sign * polygon_area(m.boundary_radii[name], n)
     assert m.area == pytest.approx(expect, rel=1e-10)
-    assert abs(m.area - g.area) <= bound
-    assert m.area != g.area
+    # free circles keep their area exactly; the inscribed clamped hub lacks pi a^2 (1 - sin(phi)/phi) ~ pi a^2 phi^2 / 6
+    a, n_in = g.disc.inner_radius, m.boundary_segments("inner")
+    phi = 2 * math.pi / n_in
+    missing = math.pi * a**2 * (1 - math.sin(phi) / phi)
+    assert m.area == pytest.approx(g.area + missing, rel=1e-12)
+    assert missing == pytest.approx(math.pi * a**2 * phi**2 / 6, rel=phi**2 / 10)
 
 
 # ------------------------------------------------------------------ determinism
@@ -283,7 +290,7 @@ def test_order_two(five):
     for name, xc, yc, r in circles(five):
         mids = m.mesh.doflocs[:, nv + m.mesh.boundaries[name]]
         np.testing.assert_allclose(np.hypot(mids[0] - xc, mids[1] - yc), r, atol=1e-12)
-    assert m.n_nodes == mesh_disc(five, COARSE).n_nodes
+    assert m.n_nodes == mesh_disc(five, COARSE.with_(snap="none")).n_nodes  # order 2 is never snapped
 
 
 def test_bad_arguments(five):
@@ -392,7 +399,7 @@ def test_load_errors_name_the_path(tmp_path, meshes):
         load_mesh(odd)
     m = meshes["five"]
     path = save_mesh(m, tmp_path / "five.vtu")
-    with pytest.raises(FileFormatError, match=r"five\.vtu: mesh extends to r = 150 m .*scale=1e-3"):
+    with pytest.raises(FileFormatError, match=r"five\.vtu: mesh extends to r = 150(\.\d+)? m .*scale=1e-3"):
         load_mesh(path, m.geometry, scale=1000.0)
     with pytest.raises(FileFormatError, match=r"five\.vtu: .*lies on none of the geometry's circles"):
         load_mesh(path, m.geometry.with_(bolt_patterns=()))
