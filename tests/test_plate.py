@@ -61,31 +61,46 @@ def test_argyris_matches_bessel_on_coarse_mesh(coarse):
     _, modes = coarse
     mean, _ = per_diameter(modes)
     err = mean / _ref() - 1
-    # measured: max 5.2e-4 (n = 1); polygonal boundary dominates
+    # measured: max 2.2e-4 (n = 1); polygonal boundary dominates
     assert np.max(np.abs(err)) < 1e-3
 
 
 def test_argyris_converges_with_boundary_edge_length(coarse):
     """Error O(h_b^2), h_b the boundary edge length (the polygon, not the element, limits).
 
-    The sector mesh puts a whole number of edges on each of the 36 sectors, so
-    boundary sizes are chosen as (inner sector arc) / k: both circles then get
-    edges of exactly that length, and the interior size (0.03 m) is irrelevant
-    (measured: 0.012 to 0.03 m change the errors by < 1e-7).
+    ``boundary_refinement`` -1, 0, 1 double the edge count of both circles
+    exactly (36 sectors: 36/108, 72/216, 144/432 edges on the clamped hub and
+    the free rim); the interior size (0.03 m) is irrelevant.  The hub is
+    inscribed and the rim area-preserving (``snap = "free"``): every frequency
+    converges from below, which the mesh-error estimate relies on.
     """
-    arc = 2 * math.pi * DISC.inner_radius / 36
     errs, hb = [], []
-    for k in (1, 2, 3):
-        s = COARSE.with_(boundary_size=arc / k * (1 + 1e-6))
-        dm = coarse[0] if k == 1 else mesh_disc(DiscGeometry(DISC), s)
-        modes = coarse[1] if k == 1 else solve_modes(dm, n_modes=N_MODES)
+    for lev in (-1, 0, 1):
+        dm = coarse[0] if lev == 0 else mesh_disc(DiscGeometry(DISC), COARSE.with_(boundary_refinement=lev))
+        modes = coarse[1] if lev == 0 else solve_modes(dm, n_modes=N_MODES)
+        e = per_diameter(modes)[0] / _ref() - 1
+        assert np.all(e < 0), (lev, e)
         hb.append(max(dm.boundary_edge_lengths("inner").max(), dm.boundary_edge_lengths("outer").max()))
-        errs.append(np.max(np.abs(per_diameter(modes)[0] / _ref() - 1)))
+        errs.append(np.max(np.abs(e)))
     rate = np.polyfit(np.log(hb), np.log(errs), 1)[0]
-    # measured: h_b = 5.2, 2.6, 1.7 mm (9.8k, 19k, 29k DOFs) -> max error 5.2e-4,
-    # 1.5e-4, 6.8e-5: rate 1.85
+    # measured: 7.9e-4, 2.2e-4, 5.6e-5 (n = 1; 5k, 10k, 20k DOFs): rate 1.91
     assert 1.7 < rate < 2.5, (hb, errs, rate)
     assert errs[-1] < 1e-4
+
+
+def test_supported_snap_cancels_the_clamp_polygon_error(coarse):
+    """``snap="supported"``: the clamped hub on the perimeter radius, half-way between too soft and too stiff.
+
+    Oracle: the Bessel frequencies; the inscribed hub (default) is low at every
+    n, the perimeter-snapped one within a tenth of that error for n = 0..2
+    (the clamp-dominated modes).  Measured at COARSE: n = 1 -2.2e-4 (default),
+    -2.0e-5 (supported).
+    """
+    dm = mesh_disc(DiscGeometry(DISC), COARSE.with_(snap="supported"))
+    e_sup = per_diameter(solve_modes(dm, n_modes=N_MODES))[0] / _ref() - 1
+    e_def = per_diameter(coarse[1])[0] / _ref() - 1
+    assert np.all(np.abs(e_sup[:3]) < 0.15 * np.abs(e_def[:3])), (e_sup, e_def)
+    assert np.max(np.abs(e_sup)) < 3e-5
 
 
 def test_morley_gives_lower_bounds_and_converges():
@@ -162,9 +177,9 @@ def test_clamp_recipe_neither_locks_nor_leaks(coarse):
     recipe = lowest(np.r_[b.nodal_dofs[:3, v].ravel(), b.facet_dofs[0, f]])
     locked = lowest(np.r_[b.nodal_dofs[:, v].ravel(), b.facet_dofs[0, f]])
     leaky = lowest(b.nodal_dofs[:3, v].ravel())
-    # measured: recipe -5.2e-4, all six fixed +6.5e-3, u_n free -1.6e-2
+    # measured (72 hub edges): recipe -2.1e-4, all six fixed +2.7e-3 (36 edges: +6.5e-3, O(h)), u_n free -9.4e-3
     assert abs(recipe) < 1e-3
-    assert locked > 3e-3 and leaky < -5e-3
+    assert locked > 2e-3 and locked > 10 * abs(recipe) and leaky < -5e-3, (recipe, locked, leaky)
     # the library's prolongation is the recipe
     P = ps.P
     assert P.shape[1] == b.N - v.size * 3 - f.size

@@ -79,7 +79,7 @@ def _fe(args: argparse.Namespace) -> int:
     errors = None
     if not args.no_mesh_error:
         if emit:
-            emit("mesh-error estimate: one solve with boundary edges twice as long")
+            emit("mesh-error estimate: one solve with every boundary edge count halved")
         errors = stage.mesh_errors()
     files: dict[str, str] = {}
     if args.vtu:
@@ -115,7 +115,10 @@ def format_table(report: dict[str, Any]) -> str:
         lines.append(f"{d['n']:>3} {d['m']:>3} {d['f_low_hz']:>12.2f} {d['f_high_hz']:>12.2f} "
                      f"{d['split_percent']:>11.3e} {d.get('split_error_percent', float('nan')):>13.1e} {psi:>10}")
     if any("frequency_error_hz" in md for md in report["modes"]):
-        lines.append("mesh error: |x_h - x_2h| / 3 from one solve with boundary edges twice as long (rate 2)")
+        from ..analysis.mesh_errors import SAFETY, SPLIT_FLOOR_PERCENT
+
+        lines.append(f"mesh error: {SAFETY:g} |x_h - x_2h| / 3 from one solve with every boundary edge count halved "
+                     f"(rate 2); unsplit doublets (< {SPLIT_FLOOR_PERCENT:g} % on both): the split itself")
     return "\n".join(lines)
 
 
