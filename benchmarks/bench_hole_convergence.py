@@ -17,10 +17,12 @@ prints, per case:
   wall time of one default solve (``solve_fe``) old and new, the minimum of
   ``--repeats`` runs each, BLAS pinned to one thread.
 
-Run (about 25 min on the shared 2-core machine)::
+Run (all cases and levels: about 25 min on an idle 2-core machine; the
+tables in docs/fe.md come from the second line, made on a loaded machine)::
 
     PYTHONPATH=$PWD nice -n 10 python benchmarks/bench_hole_convergence.py --json out.json
-    python benchmarks/bench_hole_convergence.py --cases 3x5@90 pm --repeats 1   # a subset
+    PYTHONPATH=$PWD nice -n 10 python benchmarks/bench_hole_convergence.py --cases 8x5@110 3x5@90 4x3@60 pm \
+        --levels -1 0 1 --repeats 1
 """
 
 from __future__ import annotations
@@ -30,22 +32,22 @@ import os
 for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_v] = "1"
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import math  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
+import argparse
+import json
+import math
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from discsqueal.analysis.fe import default_band_hz, solve_fe  # noqa: E402
-from discsqueal.analysis.mesh_errors import SPLIT_FLOOR_PERCENT, compare_tables  # noqa: E402
-from discsqueal.fem.analytic import analytic_mode  # noqa: E402
-from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings, PointMass  # noqa: E402
-from discsqueal.parameters import seo_kang_disc  # noqa: E402
+from discsqueal.analysis.fe import default_band_hz, solve_fe
+from discsqueal.analysis.mesh_errors import SPLIT_FLOOR_PERCENT, compare_tables
+from discsqueal.fem.analytic import analytic_mode
+from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings, PointMass
+from discsqueal.parameters import seo_kang_disc
 
 ROOT = Path(__file__).resolve().parents[1]
 LEVELS = (-1, 0, 1, 2)
@@ -244,7 +246,8 @@ def report(res: dict) -> str:
 
 
 def summary(results: list[dict]) -> str:
-    lines = ["", "## Estimate / actual (difference to the finest level, level +2)", "",
+    fin = max(max(res["levels"]) for res in results)
+    lines = ["", f"## Estimate / actual (difference to the finest level, level {fin:+d})", "",
              "| level | quantity | count | bounded | min ratio | median | max ratio |", "|---|---|---|---|---|---|---|"]
     for lev in sorted({int(k) for res in results for k in res["estimates"]}):
         for q in ("f", "s"):

@@ -82,7 +82,8 @@ def test_vtu_round_trip(json_run):
     assert w.shape == (m.points.shape[0],) and np.all(np.isfinite(w)) and np.abs(w).max() > 0
     assert m.cells[0].type == "triangle"
     r = np.hypot(m.points[:, 0], m.points[:, 1])
-    assert r.max() == pytest.approx(0.15, rel=1e-9)
+    # the free rim is snapped to the area-preserving radius of its N-gon (meshes.gmsh_mesh.snap_factor)
+    assert 0.15 < r.max() < 0.15 * (1 + 1e-4)
     assert not list(vtu.parent.glob(".*"))  # no temporary files left
 
 

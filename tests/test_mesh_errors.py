@@ -22,8 +22,17 @@ import numpy as np
 import pytest
 
 from discsqueal.analysis.fe import solve_fe
-from discsqueal.analysis.mesh_errors import (COVERED_ORDER, FACTOR, RATE, SAFETY, SPLIT_FLOOR_PERCENT, MeshErrors,
-                                             coarser, compare_tables, mesh_errors)
+from discsqueal.analysis.mesh_errors import (
+    COVERED_ORDER,
+    FACTOR,
+    RATE,
+    SAFETY,
+    SPLIT_FLOOR_PERCENT,
+    MeshErrors,
+    coarser,
+    compare_tables,
+    mesh_errors,
+)
 from discsqueal.errors import ParameterError
 from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings, PointMass
 from discsqueal.parameters import seo_kang_disc
@@ -85,7 +94,7 @@ def _pairs(stages):
 def test_estimate_bounds_the_difference_to_the_finest_level(levels):
     ratios = []
     for name, stages in levels.items():
-        est, pairs, floor = _pairs(stages)
+        _, pairs, floor = _pairs(stages)
         assert pairs.shape[0] >= 10, name
         assert np.all(np.isfinite(pairs)), name
         ratios.append(pairs[:, 0] / pairs[:, 1])

@@ -34,7 +34,7 @@ index, since the order of close modes may change between meshes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -167,8 +167,6 @@ def mesh_errors(stage: Any) -> MeshErrors:
     settings (:func:`~discsqueal.analysis.fe.solve_fe`), compared by
     :func:`compare_tables`.
     """
-    from dataclasses import replace
-
     from .fe import solve_fe
 
     settings = coarser(stage.mesh_settings)

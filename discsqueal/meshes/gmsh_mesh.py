@@ -60,8 +60,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import (DiscsquealError, OptionalDependencyError, ParameterError, check_choice, check_int,
-                      check_positive)
+from ..errors import (
+    DiscsquealError,
+    OptionalDependencyError,
+    ParameterError,
+    check_choice,
+    check_int,
+    check_positive,
+)
 from .geometry import DiscGeometry, Hole
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -176,11 +182,11 @@ class MeshSettings:
         """Edge length on the hole edges in m."""
         return self.boundary_size if self.hole_boundary_size is None else self.hole_boundary_size
 
-    def with_(self, **changes: object) -> "MeshSettings":
+    def with_(self, **changes: object) -> MeshSettings:
         return replace(self, **changes)
 
 
-def arc_segments(radius: float, span: float, edge: float, settings: "MeshSettings") -> tuple[int, int]:
+def arc_segments(radius: float, span: float, edge: float, settings: MeshSettings) -> tuple[int, int]:
     r"""``(k, per)``: an arc of ``span`` rad on a circle of ``radius`` m is cut into k pieces of ``per`` equal edges.
 
     ``k = ceil(span / (pi/2))`` (gmsh circle arcs stay below pi) and
@@ -252,7 +258,7 @@ class DiscMesh:
         a file.
     """
 
-    mesh: "skfem.MeshTri"
+    mesh: skfem.MeshTri
     geometry: DiscGeometry
     settings: MeshSettings | None
     sectors: int = 1
@@ -565,7 +571,7 @@ def _circles(geometry: DiscGeometry) -> list[tuple[str, float, float, float]]:
     return out
 
 
-def classify_boundaries(mesh: "skfem.Mesh", geometry: DiscGeometry, tol: float | None = None,
+def classify_boundaries(mesh: skfem.Mesh, geometry: DiscGeometry, tol: float | None = None,
                         radii: dict[str, float] | None = None) -> dict[str, np.ndarray]:
     """Name the boundary facets of ``mesh`` by the circle of ``geometry`` their vertices lie on.
 
@@ -636,7 +642,7 @@ def classify_boundaries(mesh: "skfem.Mesh", geometry: DiscGeometry, tol: float |
     return {k: out[k] for k in order}
 
 
-def _order2(mesh: "skfem.MeshTri", geometry: DiscGeometry) -> "skfem.MeshTri2":
+def _order2(mesh: skfem.MeshTri, geometry: DiscGeometry) -> skfem.MeshTri2:
     from skfem import MeshTri2
 
     m2 = MeshTri2.from_mesh(mesh)
