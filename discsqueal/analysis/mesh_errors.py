@@ -15,10 +15,11 @@ For a quantity :math:`x` (a frequency in Hz, a split in %) converging as
 
 and the reported error is :math:`S\, e_h` with the safety factor
 :math:`S` = :data:`SAFETY`.  Measured (``benchmarks/bench_hole_convergence.py``,
-docs/fe.md): observed orders between about 1.3 (the clamp, n = 0..2, at the
-coarsest levels) and 3.5 (free edges at high n); :math:`S` makes the estimate
-an upper bound for order >= :data:`COVERED_ORDER` and at most
-:math:`S (2^{p'} - 1)/3` times pessimistic for an observed order :math:`p'`.
+docs/fe.md): per-level error ratios r = 3.8 (the inscribed clamped hub, order
+2, n = 0..2) to about 9 (hole splits; the snapped free rim at high n, order 3);
+:math:`S` makes the estimate an upper bound for an observed order >=
+:data:`COVERED_ORDER` (1.58) and at most :math:`S (r - 1)/3` times
+pessimistic (1.5 to 4 for those ratios).
 
 Splits at the numerical floor: a doublet whose split is below
 :data:`SPLIT_FLOOR_PERCENT` on both meshes is unsplit to solver precision
