@@ -32,8 +32,8 @@ if __name__ == "__main__":
     from discsqueal.output import save_figure
     from discsqueal.plotting import plot_verdicts
 
+    print(result.statement)
     for v in result.verdicts:
-        verdict = "stable" if v.stable else "UNSTABLE"
-        print(f"(m={v.m}, n={v.n}) {v.f_low_hz:9.1f} Hz  split {v.split_percent:.4f} % (estimate {v.split_estimate_percent:.4f} %)"
-              f"  exponent {v.floquet_exponent:8.3f} 1/s  {verdict}  mu_crit {v.critical_friction:.3f}")
+        print(f"n = {v.n}, m = {v.m}: {v.f_low_hz:9.1f} Hz  split {v.split_percent:.4f} % (estimate {v.split_estimate_percent:.4f} %)"
+              f"  2x2 exponent {v.floquet_exponent:8.3f} 1/s  {v.verdict}  critical friction {v.critical_friction:.3f}")
     print("figure:", save_figure("ring_holes_verdicts.png", plot_verdicts(result).figure))

@@ -29,6 +29,8 @@ friction = 0.5
 speed_rad_s = 3
 [analysis]
 band_hz = [4000, 8000]
+ladder = [1.0, 1.15, 1.3]
+tolerance = 0.05
 """, "test"), "test")
 
 
@@ -59,12 +61,27 @@ def test_diagnostics_present_and_small(result):
         assert v.verdict in ("stable", "unstable", "marginal")
 
 
-def test_n_mode_exponents(result):
-    assert np.isfinite(result.n_mode_exponent)
-    assert result.n_mode_dominant.startswith("n=")
-    share = result.n_mode_participation
-    assert share[result.n_mode_dominant] == max(share.values()) and 0.99 < sum(share.values()) <= 1.0 + 1e-9
-    assert all(np.isfinite(v.n_mode_floquet_exponent) for v in result.verdicts)
+def test_verdict_from_the_mode_count_ladder(result):
+    v = result.verdict
+    assert v is not None and v.model == "n-mode"
+    assert [s.modes for s in v.ladder][0] == 2 and all(a < b for a, b in zip([s.modes for s in v.ladder][1:],
+                                                                              [s.modes for s in v.ladder][2:]))
+    # every rung judges every doublet in the band
+    assert all({(d.n, d.m) for d in s.doublets} == {(1, 1), (4, 0), (5, 0)} for s in v.ladder)
+    assert v.modes == v.ladder[-1].modes and v.converged == (v.change <= v.tolerance)
+    # the 2x2 rung is the per-doublet 2x2 column
+    for d in result.verdicts:
+        assert v.ladder[0].of(d.n, d.m).critical_friction == pytest.approx(d.critical_friction, abs=2e-3, nan_ok=True)
+        assert d.n_mode_floquet_exponent == v.final.of(d.n, d.m).floquet_exponent
+    # n = 5 squeals at mu = 0.5 in the N-mode model, n = 4 does not (the low modes stabilise it)
+    assert v.squeals and v.unstable[0].driver == "n=5,m=0"
+    u = v.unstable[0]
+    assert 6900 < u.frequency_hz < 7400 and u.growth_rate_per_s > 0 and u.damping_ratio < 0
+    assert u.participation["n=5,m=0"] == max(u.participation.values())
+    assert result.statement.startswith("squeals: n = 5, m = 0 doublet")
+    v4 = v.final.of(4, 0)
+    assert v4.floquet_exponent < 0 < next(d.floquet_exponent for d in result.verdicts if d.n == 4)
+    assert any("n = 4, m = 0" in note and "2x2 model says unstable" in note for note in result.notes)
 
 
 def test_summary_and_netcdf(result, tmp_path):
@@ -73,11 +90,13 @@ def test_summary_and_netcdf(result, tmp_path):
     from discsqueal.output import write_netcdf
 
     s = json.loads(json.dumps(result.summary()))
-    assert {"modes", "doublets", "n_mode", "timings_s"} <= set(s)
+    assert {"verdict", "modes", "doublets", "timings_s"} <= set(s)
+    assert list(s)[0] == "verdict" and s["verdict"]["squeals"] is True
     ds = xr.load_dataset(write_netcdf(tmp_path / "r.nc", result.to_xarray()))
     assert ds.sizes["doublet"] == 3 and ds["floquet_exponent"].attrs["units"] == "1/s"
     assert list(ds["verdict"].values) == [v.verdict for v in result.verdicts]
     assert ds.attrs["friction"] == 0.5
+    assert ds.attrs["statement"] == result.statement and ds["ladder_modes"].size == len(result.verdict.ladder)
 
 
 def test_fe_stage_is_deterministic_and_keyed():

@@ -33,7 +33,7 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..errors import ParameterError, check_int, check_positive
+from ..errors import ParameterError, check_choice, check_int, check_positive
 from ..fem.analytic import analytic_mode
 from ..floquet.settings import PAPER_METHOD, ROUNDOFF, FloquetSettings
 from ..floquet.spectrum import floquet_spectrum, group_exponents
@@ -52,6 +52,7 @@ __all__ = [
     "critical_friction_n_mode",
     "group_exponent",
     "nested_mode_sets",
+    "sets_of_size",
     "truncation_study",
 ]
 
@@ -204,18 +205,38 @@ def candidate_orders(system: BrakeSystem, *, n_max: int = 8, m_max: int = 1, f_m
 
 
 def nested_mode_sets(system: BrakeSystem, n: int, candidates: Sequence[tuple[int, int]],
-                     sizes: Sequence[int]) -> list[list[tuple[int, int]]]:
-    """Nested mode sets: the (n, 0) doublet first, then the candidates nearest in frequency.
+                     sizes: Sequence[int], *, order: str = "distance") -> list[list[tuple[int, int]]]:
+    """Nested mode sets: the (n, 0) doublet first, then the other candidates in ``order``.
 
+    ``order="distance"``: nearest in frequency to the doublet first;
+    ``order="frequency"``: lowest frequency first (the modes whose squared
+    frequencies are of the size of the contact stiffness come in first, as in
+    the FE verdict's ladder of :mod:`discsqueal.analysis.verdict`).
     ``sizes`` counts groups (doublets and singlets); 1 is the 2x2 model.
     Sizes beyond the candidate count are clipped (and duplicates dropped).
     """
+    check_choice("order", order, ("distance", "frequency"))
     f0 = analytic_mode(system.disc, n, 0).frequency_hz
     rest = [c for c in candidates if tuple(c) != (n, 0)]
-    rest.sort(key=lambda c: abs(analytic_mode(system.disc, c[0], c[1]).frequency_hz - f0))
-    order = [(n, 0)] + rest
-    clipped = sorted({min(check_int("sizes", s, 1), len(order)) for s in sizes})
-    return [order[:s] for s in clipped]
+
+    def f(c: tuple[int, int]) -> float:
+        return analytic_mode(system.disc, c[0], c[1]).frequency_hz
+
+    rest.sort(key=(lambda c: abs(f(c) - f0)) if order == "distance" else f)
+    seq = [(n, 0)] + rest
+    clipped = sorted({min(check_int("sizes", s, 1), len(seq)) for s in sizes})
+    return [seq[:s] for s in clipped]
+
+
+def sets_of_size(system: BrakeSystem, n: int, candidates: Sequence[tuple[int, int]], modes: Sequence[int], *,
+                 order: str = "frequency") -> list[list[tuple[int, int]]]:
+    """Nested sets of :func:`nested_mode_sets` holding at least ``modes`` coordinates each (a doublet counts 2)."""
+    full = nested_mode_sets(system, n, candidates, [len(candidates) + 1], order=order)[-1]
+    out = []
+    for k in modes:
+        j = next((i for i in range(1, len(full) + 1) if _n_coords(full[:i]) >= int(k)), len(full))
+        out.append(full[:j])
+    return out
 
 
 def _n_coords(orders: Sequence[tuple[int, int]]) -> int:

@@ -46,7 +46,7 @@ from ..reduced.readings import ModelReadings
 from .critical import critical_value
 
 __all__ = ["CUTOFF_FACTORS", "DEFAULT_TOLERANCE", "NOISE_FLOOR", "LadderStep", "RungDoublet", "SquealVerdict",
-           "UnstableMode", "fixed_frame_frequency", "squeal_verdict"]
+           "UnstableMode", "fixed_frame_frequency", "ladder_change", "squeal_verdict"]
 
 #: Relative change of the critical friction (or exponent) over the last two rungs that counts as converged.
 DEFAULT_TOLERANCE = 0.01
@@ -159,8 +159,12 @@ class SquealVerdict:
         return max(ds, key=lambda d: d.floquet_exponent)
 
     def _model_words(self) -> str:
-        conv = (f"converged to {100 * self.change:.1f} %" if self.converged
-                else f"NOT converged: last change {100 * self.change:.1f} %")
+        if self.converged:
+            conv = f"converged to {100 * self.change:.1f} %"
+        elif math.isfinite(self.change):
+            conv = f"NOT converged: last change {100 * self.change:.1f} %"
+        else:
+            conv = "NOT converged: too few rungs to judge"
         return f"N-mode model, {self.modes} modes, {conv}"
 
     def statement(self) -> str:
@@ -260,6 +264,18 @@ def _step(modes: int, cutoff: float, ds: tuple[RungDoublet, ...]) -> LadderStep:
     crits = [d.critical_friction for d in ds if math.isfinite(d.critical_friction)]
     return LadderStep(modes=modes, cutoff_hz=cutoff, critical_friction=min(crits) if crits else float("nan"),
                       floquet_exponent=max((d.floquet_exponent for d in ds), default=float("nan")), doublets=ds)
+
+
+def ladder_change(ladder: Sequence[LadderStep]) -> float:
+    """The larger relative change over the last two N-mode rungs (inf with fewer than three N-mode rungs).
+
+    The disc quantity is its critical friction, or its exponent at the
+    operating friction (with a floor of :data:`EXPONENT_FLOOR` 1/s) where no
+    rung has a critical friction; a critical friction that appears or
+    vanishes between rungs is an infinite change.
+    """
+    ch = _changes(ladder)
+    return max(ch[-2:]) if len(ch) >= 2 else math.inf
 
 
 def _changes(ladder: Sequence[LadderStep]) -> list[float]:
@@ -382,14 +398,13 @@ def squeal_verdict(
         ladder.append(_step(len(idx), cutoff, _rung(model, labels, readings, settings, friction, friction_max,
                                                     xtol, scan)))
         last_model = model
+        change = ladder_change(ladder)
+        if change <= tolerance:
+            converged = True
+            break
+    if not math.isfinite(change):
         ch = _changes(ladder)
-        if len(ch) >= 2:
-            change = max(ch[-2:])
-            if change <= tolerance:
-                converged = True
-                break
-        elif ch:
-            change = ch[-1]
+        change = ch[-1] if ch else math.inf
     found: tuple[UnstableMode, ...] = ()
     if last_model is not None:
         found = _unstable_modes(last_model, ladder[-1], readings, settings, projection)

@@ -26,6 +26,8 @@ from the registry (:mod:`discsqueal.quantities`)::
     n_mode = true                 # also the N-mode model of all modes in the band
     element = "argyris"           # or "morley"
     mesh_error = true             # estimate FE frequency/split errors from one coarser solve
+    tolerance = 0.01              # mode-count ladder converged when the critical friction moves < 1 % over two rungs
+    ladder = [1, 1.5, 2, 2.5, 3]  # N-mode rungs: all FE modes below these multiples of the band top
 """
 
 from __future__ import annotations
@@ -54,7 +56,7 @@ CONTACT_QUANTITIES = ("contact_inner_radius", "contact_outer_radius", "angle", "
 _CONTACT_DEFAULTS = {"center": 0.0}
 
 ANALYSIS_KEYS = ("band_hz", "readings", "steps", "method", "critical_friction", "friction_max", "n_mode", "element",
-                 "mesh_error")
+                 "mesh_error", "tolerance", "ladder")
 
 
 def parse_conditions(doc: dict[str, Any], source: str = "<string>", *, strict: bool = True) -> Conditions:
@@ -94,6 +96,13 @@ def parse_conditions(doc: dict[str, Any], source: str = "<string>", *, strict: b
     method = rd.choice(a, "[analysis]", "method", METHODS, default="piecewise")
     fmax = rd.quantity(a, "[analysis]", QUANTITIES["friction_max"], 1.0)
     steps = rd.int(a, "[analysis]", "steps", default=720)
+    tolerance = rd.quantity(a, "[analysis]", QUANTITIES["tolerance"], AnalysisSettings().tolerance)
+    ladder = AnalysisSettings().ladder
+    if "ladder" in a:
+        ladder = rd.nums(a, "[analysis]", "ladder", float)
+        if not ladder or any(not 1.0 <= x <= 10.0 for x in ladder) or list(ladder) != sorted(set(ladder)):
+            raise rd.fail("[analysis].ladder", f"must be increasing factors in [1, 10] (cutoffs in multiples of the band top), "
+                                               f"got {list(ladder)}")
     try:
         floq = FloquetSettings(steps=steps, method=method)
     except DiscsquealError as exc:
@@ -107,6 +116,8 @@ def parse_conditions(doc: dict[str, Any], source: str = "<string>", *, strict: b
         n_mode=rd.bool(a, "[analysis]", "n_mode", default=True),
         element=element,
         mesh_error=rd.bool(a, "[analysis]", "mesh_error", default=True),
+        tolerance=tolerance,
+        ladder=tuple(ladder),
     )
     return Conditions(contact=contact, operation=operation, analysis=analysis, source=source)
 

@@ -1,0 +1,122 @@
+"""The disc's squeal verdict: ladder convergence, statements, the JSON contract, the heard frequency, the ladder."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from discsqueal import Operation, seo_kang_2025
+from discsqueal.analysis.truncation import candidate_orders, sets_of_size, truncation_study
+from discsqueal.analysis.verdict import (LadderStep, RungDoublet, SquealVerdict, UnstableMode, fixed_frame_frequency,
+                                         ladder_change)
+from discsqueal.floquet import FloquetSettings
+from discsqueal.floquet.participation import participation
+from discsqueal.floquet.timedomain import simulate
+from discsqueal.reduced.doublet import doublet_reduced_model, split_omegas
+from discsqueal.reduced.model import periodic_system
+from discsqueal.reduced.readings import DERIVED
+
+SYSTEM = seo_kang_2025()
+
+
+def rung(modes: int, crit: float, expo: float = -1.0, cutoff: float = 1e4) -> LadderStep:
+    return LadderStep(modes=modes, cutoff_hz=cutoff, critical_friction=crit, floquet_exponent=expo,
+                      doublets=(RungDoublet(4, 0, crit, expo),))
+
+
+def test_convergence_needs_two_small_steps_in_a_row():
+    two = rung(2, 0.30, cutoff=math.nan)  # the 2x2 rung never counts
+    # the issue's non-monotone n = 5 ladder: 9 -> 16 modes moves by +33 %, then back
+    assert ladder_change([two, rung(9, 0.089), rung(16, 0.118)]) == math.inf  # one step is not enough
+    assert ladder_change([two, rung(9, 0.089), rung(16, 0.118), rung(26, 0.083)]) == pytest.approx(0.35 / 0.83, rel=1e-9)
+    ladder = [two, rung(26, 0.666), rung(39, 0.669), rung(53, 0.670)]
+    assert ladder_change(ladder) == pytest.approx(0.003 / 0.669, rel=1e-9)
+    # no critical friction on any rung: the exponent at the operating friction decides (floor 1 1/s)
+    flat = [two, rung(9, math.nan, -46.0), rung(16, math.nan, -46.2), rung(26, math.nan, -46.1)]
+    assert ladder_change(flat) == pytest.approx(0.2 / 46.2, rel=1e-9)
+    # a critical friction that appears between rungs is not converged
+    assert ladder_change([two, rung(9, math.nan), rung(16, 0.9), rung(26, 0.9)]) == math.inf
+
+
+def _verdict(**kw) -> SquealVerdict:
+    base = dict(squeals=False, modes=39, converged=True, tolerance=0.01, change=0.004,
+                ladder=(rung(2, 0.207, 12.0, math.nan), rung(26, 0.083, 60.0), rung(39, 0.080, 65.0)),
+                unstable=(), friction=0.5, friction_max=1.0)
+    base.update(kw)
+    return SquealVerdict(**base)
+
+
+def test_statements_say_it_in_words():
+    u = UnstableMode(n=5, m=0, frequency_hz=7160.0, growth_rate_per_s=65.2, damping_ratio=-1.4e-3, critical_friction=0.08,
+                     participation={"n=5,m=0": 0.97, "n=1,m=1": 0.03})
+    s = _verdict(squeals=True, unstable=(u,)).statement()
+    assert s == "squeals: n = 5, m = 0 doublet, 7.16 kHz, growth +65 1/s, critical friction 0.080 (N-mode model, 39 modes, converged to 0.4 %)"
+    quiet = _verdict(ladder=(rung(2, 0.3, cutoff=math.nan), rung(26, 0.62, -40.0), rung(39, 0.622, -41.0)))
+    assert quiet.statement().startswith("no squeal at friction 0.5; squeals from friction 0.622 (n = 4, m = 0 doublet)")
+    none = _verdict(ladder=(rung(2, math.nan, -3.0, math.nan), rung(26, math.nan, -9.0), rung(39, math.nan, -9.0)),
+                    converged=False, change=0.02)
+    assert none.statement() == "no squeal up to friction 1 (N-mode model, 39 modes, NOT converged: last change 2.0 %)"
+
+
+def test_json_contract():
+    u = UnstableMode(n=5, m=0, frequency_hz=7160.0, growth_rate_per_s=65.2, damping_ratio=-1.4e-3, critical_friction=0.08,
+                     participation={"n=5,m=0": 0.97})
+    d = json.loads(json.dumps(_verdict(squeals=True, unstable=(u,)).to_dict()))
+    assert d["squeals"] is True and d["model"] == "n-mode" and d["modes"] == 39 and d["converged"] is True
+    assert d["tolerance"] == 0.01
+    for step in d["ladder"]:
+        assert {"modes", "critical_friction", "floquet_exponent"} <= set(step)
+        assert isinstance(step["modes"], int)
+    assert d["ladder"][0]["critical_friction"] == pytest.approx(0.207)
+    (x,) = d["unstable"]
+    assert {"n", "m", "frequency_hz", "growth_rate_per_s", "damping_ratio", "critical_friction", "participation"} <= set(x)
+    assert x["participation"] == {"n=5,m=0": 0.97}
+    nan = json.loads(json.dumps(_verdict(ladder=(rung(2, math.nan, -3.0, math.nan),)).to_dict()))
+    assert nan["ladder"][0]["critical_friction"] is None  # null, not NaN, in JSON
+
+
+def test_heard_frequency_matches_a_time_domain_signal_beside_the_pad():
+    """Oracle: simulate the free response of the doublet (DOP853) and take the spectral peak of the
+    displacement at a fixed point beside the pad.  A fast disc (300 rad/s) separates the
+    forward and backward travelling waves by 2 n Omega / 2 pi = 382 Hz."""
+    sysm = SYSTEM.with_(operation=Operation(speed=300.0))
+    n = 4
+    model = doublet_reduced_model(sysm, n)
+    ps = periodic_system(model, omegas=split_omegas(model.omegas[0], 0.2, DERIVED.split_on), readings=DERIVED,
+                         friction=0.6)
+    st = FloquetSettings(steps=720, method="magnus4", over="revolution")
+    part = participation(ps, settings=st)
+    lam, vec = part.exponents[0], part.vectors[:, 0]
+    if lam.imag < 0:
+        lam, vec = np.conj(lam), np.conj(vec)
+    r0, th0 = 0.12, 0.0
+    K0 = ps.K_cos[0]
+    f = fixed_frame_frequency(ps, model, st, vec, lam, r0, th0, frozen_frequency=float(np.sqrt(np.mean(np.diag(K0)))))
+    # time domain: 40 revolutions from the real part of the Floquet mode, sampled densely
+    x0 = np.real(vec)
+    resp = simulate(ps, x0[:2], x0[2:] * ps.frequency_scale, 40, samples_per_period=500)
+    t = resp.t
+    q = resp.states[:, :2] * np.exp(resp.log_scale)[:, None]
+    phi = th0 - 300.0 * t
+    w = np.einsum("ji,ij->j", q, model.shapes.evaluate(np.full(t.shape, r0), phi).w) * np.exp(-lam.real * t)
+    spec = np.abs(np.fft.rfft(w * np.hanning(t.size)))
+    freqs = np.fft.rfftfreq(t.size, t[1] - t[0])
+    peak = freqs[np.argmax(spec)]
+    assert abs(peak - f) < 1.5 * (freqs[1] - freqs[0])  # within the FFT resolution (1.2 Hz)
+    # and it is the travelling wave's frequency, not the material one
+    assert abs(f - lam.imag / (2 * math.pi)) > 100.0
+
+
+@pytest.mark.slow
+def test_mode_count_ladder_of_the_issue_coarse():
+    """The first rungs of the ladder in issue 10 (analytic modes, derived readings, lowest modes first):
+    n = 4: 0.300, 0.403, 0.606; n = 5: 0.207, 0.173, 0.089 (2, 4, 9 modes)."""
+    cand = candidate_orders(SYSTEM, n_max=12, m_max=2, f_max_hz=40000.0)
+    sets = {n: sets_of_size(SYSTEM, n, cand, (2, 4, 9)) for n in (4, 5)}
+    st = truncation_study(SYSTEM, doublets=(4, 5), mode_sets=sets, presets=("derived",), settings=FloquetSettings(steps=720),
+                          xtol=1e-3)
+    assert st.series("derived", 4)[1] == pytest.approx([0.300, 0.403, 0.606], abs=3e-3)
+    assert st.series("derived", 5)[1] == pytest.approx([0.207, 0.173, 0.089], abs=3e-3)
