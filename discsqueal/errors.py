@@ -43,6 +43,10 @@ class ParameterError(DiscsquealError, ValueError):
         super().__init__(msg)
 
 
+class InputError(DiscsquealError, ValueError):
+    """Inputs that are valid one by one but not together (two flags that set the same quantity, ...)."""
+
+
 class FileFormatError(DiscsquealError, ValueError):
     """A disc, study or mesh file that cannot be read or has wrong content."""
 

@@ -158,6 +158,16 @@ class Contact:
     def angle_deg(self) -> float:
         return math.degrees(self.angle)
 
+    @property
+    def area(self) -> float:
+        """Area of one face of the contact in m^2."""
+        return contact_area(self.inner_radius, self.outer_radius, self.angle)
+
+    @property
+    def pad_stiffness(self) -> float:
+        """The contact stiffness as the pad's normal stiffness per face, :math:`k_c A` in N/m."""
+        return self.stiffness * self.area
+
     def with_(self, **changes: object) -> "Contact":
         return replace(self, **changes)
 
@@ -181,6 +191,65 @@ class Operation:
     def revolution_period(self) -> float:
         """2 pi / Omega in s."""
         return 2 * math.pi / self.speed
+
+
+@dataclass(frozen=True)
+class ModalDamping:
+    r"""Structural damping of the disc modes (material and joints), modal.
+
+    .. math::
+
+        c_i = 2\zeta\,\omega_i + \alpha + \beta\,\omega_i^2
+
+    added to the diagonal of the modal damping matrix: a ratio ``ratio``
+    (:math:`\zeta`) for every mode, a Rayleigh pair (:math:`C = \alpha M +
+    \beta K`), or both.  Measured modal damping ratios of grey cast-iron
+    brake discs lie around 1e-4 to 1e-3; the paper's model has none
+    (:data:`NO_DAMPING`).
+
+    Parameters
+    ----------
+    ratio
+        :math:`\zeta`, in [0, 0.1].
+    alpha
+        Mass-proportional Rayleigh coefficient in 1/s, >= 0.
+    beta
+        Stiffness-proportional Rayleigh coefficient in s, >= 0.
+    """
+
+    ratio: float = 0.0
+    alpha: float = 0.0
+    beta: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "ratio", QUANTITIES["damping_ratio"].check_si(self.ratio, "damping.ratio"))
+        object.__setattr__(self, "alpha", QUANTITIES["rayleigh_alpha"].check_si(self.alpha, "damping.rayleigh_alpha"))
+        object.__setattr__(self, "beta", QUANTITIES["rayleigh_beta"].check_si(self.beta, "damping.rayleigh_beta"))
+
+    def modal(self, omegas: object) -> object:
+        """Diagonal modal damping :math:`c_i` in 1/s for natural frequencies ``omegas`` (rad/s, any shape)."""
+        import numpy as np
+
+        w = np.asarray(omegas, float)
+        return 2.0 * self.ratio * w + self.alpha + self.beta * w * w
+
+    @property
+    def is_zero(self) -> bool:
+        return self.ratio == 0.0 and self.alpha == 0.0 and self.beta == 0.0
+
+
+#: The paper's undamped disc.
+NO_DAMPING = ModalDamping()
+
+#: The default of ``discsqueal analyse``: a modal damping ratio of 2e-4, at the low end of
+#: measured grey cast-iron brake discs (1e-4 .. 1e-3), so that marginal cases are not
+#: decided by a disc without any damping.
+DEFAULT_DAMPING = ModalDamping(ratio=2e-4)
+
+
+def contact_area(inner_radius: float, outer_radius: float, angle: float) -> float:
+    """Area of one face of the annular-sector contact in m^2: :math:`\theta_c (r_o^2 - r_i^2)/2`."""
+    return 0.5 * angle * (outer_radius**2 - inner_radius**2)
 
 
 @dataclass(frozen=True)

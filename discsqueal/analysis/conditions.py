@@ -11,7 +11,7 @@ from dataclasses import dataclass, field, replace
 
 from ..errors import ParameterError, check_choice
 from ..floquet.settings import FloquetSettings
-from ..parameters import Contact, Operation
+from ..parameters import DEFAULT_DAMPING, Contact, ModalDamping, Operation
 from ..quantities import QUANTITIES
 from ..reduced.readings import READINGS_PRESETS, ModelReadings
 from .fe import ELEMENTS
@@ -90,12 +90,18 @@ class AnalysisSettings:
 
 @dataclass(frozen=True)
 class Conditions:
-    """Contact, operation and analysis settings of one analysis; ``source`` names where they came from."""
+    """Contact, operation, disc damping and analysis settings of one analysis; ``source`` names where they came from.
+
+    ``damping`` defaults to :data:`~discsqueal.parameters.DEFAULT_DAMPING`
+    (modal damping ratio 2e-4); the paper's undamped model is
+    :data:`~discsqueal.parameters.NO_DAMPING`.
+    """
 
     contact: Contact
     operation: Operation
     analysis: AnalysisSettings = field(default_factory=AnalysisSettings)
     source: str = "<python>"
+    damping: ModalDamping = DEFAULT_DAMPING
 
     def with_(self, **changes: object) -> "Conditions":
         return replace(self, **changes)

@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..floquet.result import VERDICTS, floquet_analysis
 from ..floquet.settings import PAPER_METHOD, FloquetSettings
-from ..parameters import BrakeSystem, Operation
+from ..parameters import BrakeSystem, ModalDamping, Operation
 from ..quantities import QUANTITIES, VARIABLE
 from ..reduced.doublet import doublet_reduced_model, split_omegas
 from ..reduced.model import ReducedModel, periodic_system
@@ -66,8 +66,11 @@ def apply(system: BrakeSystem, values: Mapping[str, float]) -> BrakeSystem:
 
 
 def doublet_grid(system: BrakeSystem, n: int, values: Mapping[str, Any], *, readings: ModelReadings = DEFAULT,
-                 model: ReducedModel | None = None, m: int = 0) -> PeriodicSystem:
-    """One batched doublet system for broadcastable arrays of :data:`BATCHED` quantities (display units)."""
+                 model: ReducedModel | None = None, m: int = 0, damping: ModalDamping | None = None) -> PeriodicSystem:
+    """One batched doublet system for broadcastable arrays of :data:`BATCHED` quantities (display units).
+
+    ``damping`` is the modal damping of the disc modes (None: the paper's undamped disc).
+    """
     bad = [k for k in values if k not in BATCHED]
     if bad:
         raise ParameterError("axis", bad[0], "", "one of " + ", ".join(BATCHED))
@@ -76,7 +79,7 @@ def doublet_grid(system: BrakeSystem, n: int, values: Mapping[str, Any], *, read
     split = QUANTITIES["split"].check_all(values.get("split", 0.0), "split")
     om = split_omegas(model.omegas[0], split, readings.split_on)
     kw = {k: QUANTITIES[k].to_si(np.asarray(values[k], float)) for k in ("friction", "stiffness", "pre_stress") if k in values}
-    return periodic_system(model, omegas=om, readings=readings, **kw)
+    return periodic_system(model, omegas=om, readings=readings, damping=damping, **kw)
 
 
 def by_rebuild(system: BrakeSystem, values: Mapping[str, np.ndarray],
@@ -121,7 +124,8 @@ class GridExponents:
 
 def exponents_on_grid(system: BrakeSystem, n: int, values: Mapping[str, Any], *, readings: ModelReadings = DEFAULT,
                       settings: FloquetSettings = PAPER_METHOD, error_estimate: bool = False, chunk: int = 4096,
-                      progress: Callable[[int, int], None] | None = None) -> GridExponents:
+                      progress: Callable[[int, int], None] | None = None,
+                      damping: ModalDamping | None = None) -> GridExponents:
     """Floquet verdicts of the doublet model for broadcastable arrays of quantities (display units).
 
     Batched quantities go into one periodic system per ``chunk`` points;
@@ -141,7 +145,7 @@ def exponents_on_grid(system: BrakeSystem, n: int, values: Mapping[str, Any], *,
         verd = np.empty(size, dtype=object)
         for start in range(0, size, chunk):
             sl = slice(start, min(size, start + chunk))
-            ps = doublet_grid(bs, n, {k: v[sl] for k, v in flat.items()}, readings=readings, model=model)
+            ps = doublet_grid(bs, n, {k: v[sl] for k, v in flat.items()}, readings=readings, model=model, damping=damping)
             res = floquet_analysis(ps, settings, error_estimate=error_estimate)
             out[0][sl] = res.floquet_exponent
             out[1][sl] = res.damping_ratio

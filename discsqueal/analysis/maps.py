@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import ParameterError, check_choice, check_int
 from ..floquet.result import roundoff_threshold
 from ..floquet.settings import PAPER_METHOD, FloquetSettings
-from ..parameters import BrakeSystem
+from ..parameters import BrakeSystem, ModalDamping
 from ..quantities import QUANTITIES
 from ..reduced.doublet import doublet_reduced_model
 from ..reduced.readings import DEFAULT, ModelReadings
@@ -122,10 +122,12 @@ def stability_map(
     settings: FloquetSettings = PAPER_METHOD,
     progress: Progress | None = None,
     error_estimate: bool = True,
+    damping: ModalDamping | None = None,
 ) -> StabilityMap:
     """Largest Floquet exponent over the grid ``x`` (columns) by ``y`` (rows).
 
-    With ``error_estimate`` (default) every point also carries the step-halving
+    ``damping`` is the modal damping of the disc modes (None: the paper's undamped
+    disc).  With ``error_estimate`` (default) every point also carries the
     estimate of its discretisation error (half as many steps once more, about
     1.5 times the cost); the verdict of a point within that error of zero is
     ``"marginal"``.
@@ -148,7 +150,7 @@ def stability_map(
         raise ParameterError("y axis", yn, "", f"an axis other than {xn!r}")
     X, Y = np.meshgrid(xv, yv)
     g = exponents_on_grid(system, n, {xn: X, yn: Y}, readings=readings, settings=settings,
-                          error_estimate=error_estimate, progress=progress)
+                          error_estimate=error_estimate, progress=progress, damping=damping)
     return StabilityMap(n=n, x_name=xn, x_values=xv, y_name=yn, y_values=yv, exponent=g.exponent,
                         damping_ratio=g.damping_ratio, readings=readings, settings=settings, system=system,
                         verdict=g.verdict, threshold=g.threshold, error=g.error)
@@ -191,6 +193,7 @@ def critical_boundary(
     readings: ModelReadings = DEFAULT,
     settings: FloquetSettings = PAPER_METHOD,
     progress: Progress | None = None,
+    damping: ModalDamping | None = None,
 ) -> StabilityBoundary:
     """Smallest value of ``parameter`` (friction or stiffness) at which the doublet goes unstable, per split.
 
@@ -206,7 +209,8 @@ def critical_boundary(
     model = doublet_reduced_model(system, n)
 
     def systems(vals: np.ndarray) -> Any:
-        return doublet_grid(system, n, {"split": splits[:, None], parameter: vals}, readings=readings, model=model)
+        return doublet_grid(system, n, {"split": splits[:, None], parameter: vals}, readings=readings, model=model,
+                            damping=damping)
 
     def expo(vals: np.ndarray) -> np.ndarray:
         from ..floquet.result import floquet_analysis

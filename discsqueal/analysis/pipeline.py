@@ -210,6 +210,7 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     system = BrakeSystem(disc=geometry.disc, contact=conditions.contact, operation=conditions.operation, name=geometry.name)
     rd = st.readings
     fs = st.floquet
+    dmp = conditions.damping
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
 
@@ -244,19 +245,19 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     for d in doublets:
         say(f"doublet n={d.n}, m={d.m}: Floquet")
         model = proj.model([d.low, d.high], doublet_n=d.n)
-        ps = periodic_system(model, readings=rd)
+        ps = periodic_system(model, readings=rd, damping=dmp)
         res = floquet_analysis(ps, fs, error_estimate=True)
         err = float(np.asarray(res.error_estimate))
         crit = float("nan")
         if st.critical_friction:
-            crit = crit_of(lambda v: periodic_system(model, friction=v, readings=rd))
+            crit = crit_of(lambda v: periodic_system(model, friction=v, readings=rd, damping=dmp))
         # the paper's analytic model with the FE split imposed (one quadrature for both uses)
         amodel = doublet_reduced_model(system, d.n, d.m)
         om = split_omegas(amodel.omegas[0], d.split_percent, rd.split_on)
-        ares = floquet_analysis(periodic_system(amodel, omegas=om, readings=rd), fs)
+        ares = floquet_analysis(periodic_system(amodel, omegas=om, readings=rd, damping=dmp), fs)
         acrit = float("nan")
         if st.critical_friction:
-            acrit = crit_of(lambda v: periodic_system(amodel, friction=v, omegas=om, readings=rd))
+            acrit = crit_of(lambda v: periodic_system(amodel, friction=v, omegas=om, readings=rd, damping=dmp))
         est = estimate_split(geometry, d.n, d.m, hole_model="polarized").split_percent
         f_err, s_err = mesh_err.of_doublet(table, d.n, d.m) if mesh_err is not None else (float("nan"),) * 2
         verdicts.append(DoubletVerdict(
@@ -274,7 +275,7 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     squeal = None
     if st.n_mode and doublets:
         t1 = time.perf_counter()
-        squeal = squeal_verdict(proj, table, doublets, readings=rd, settings=fs, friction_max=st.friction_max,
+        squeal = squeal_verdict(proj, table, doublets, readings=rd, settings=fs, damping=dmp, friction_max=st.friction_max,
                                 band_top_hz=hi, band_low_hz=lo, tolerance=st.tolerance, cutoff_factors=st.ladder,
                                 progress=say)
         fin = squeal.final

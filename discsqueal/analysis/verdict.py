@@ -39,6 +39,7 @@ from ..floquet.participation import participation
 from ..floquet.result import floquet_analysis, roundoff_threshold
 from ..floquet.settings import ROUNDOFF, FloquetSettings
 from ..floquet.spectrum import floquet_spectrum, group_exponents
+from ..parameters import ModalDamping
 from ..quantities import mode_label, mode_title
 from ..reduced.fe_projection import FEProjection
 from ..reduced.model import ReducedModel, periodic_system
@@ -211,23 +212,24 @@ def _groups(labels: Sequence[str]) -> dict[str, list[int]]:
 class _GroupExponents:
     """Largest exponent of the Floquet modes dominated by each group, memoised by friction."""
 
-    def __init__(self, model: ReducedModel, readings: ModelReadings, settings: FloquetSettings) -> None:
-        self.model, self.readings, self.settings = model, readings, settings
+    def __init__(self, model: ReducedModel, readings: ModelReadings, settings: FloquetSettings,
+                 damping: ModalDamping | None) -> None:
+        self.model, self.readings, self.settings, self.damping = model, readings, settings, damping
         self.groups = _groups(model.shapes.labels)
         self.cache: dict[float, dict[str, float]] = {}
 
     def at(self, mu: float) -> dict[str, float]:
         key = float(mu)
         if key not in self.cache:
-            ps = periodic_system(self.model, friction=key, readings=self.readings)
+            ps = periodic_system(self.model, friction=key, readings=self.readings, damping=self.damping)
             self.cache[key] = group_exponents(floquet_spectrum(ps, self.settings), self.groups)
         return self.cache[key]
 
 
 def _rung(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, settings: FloquetSettings,
-          friction: float, upper: float, xtol: float, scan: int) -> tuple[RungDoublet, ...]:
+          damping: ModalDamping | None, friction: float, upper: float, xtol: float, scan: int) -> tuple[RungDoublet, ...]:
     """Critical friction and operating exponent of every doublet ``labels`` in one N-mode model."""
-    ge = _GroupExponents(model, readings, settings)
+    ge = _GroupExponents(model, readings, settings, damping)
     om = model.omegas
     thr = np.array([max(NOISE_FLOOR, ROUNDOFF * float(np.mean(om[ge.groups[g]]))) for g in labels])
 
@@ -244,13 +246,14 @@ def _rung(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, s
 
 
 def _two_by_two(projection: FEProjection, doublets: Sequence[Any], readings: ModelReadings,
-                settings: FloquetSettings, friction: float, upper: float, xtol: float, scan: int) -> tuple[RungDoublet, ...]:
+                settings: FloquetSettings, damping: ModalDamping | None, friction: float, upper: float, xtol: float,
+                scan: int) -> tuple[RungDoublet, ...]:
     out = []
     for d in doublets:
         model = projection.model([d.low, d.high], doublet_n=d.n)
 
         def make(mu: Any, model: ReducedModel = model) -> Any:
-            return periodic_system(model, friction=mu, readings=readings)
+            return periodic_system(model, friction=mu, readings=readings, damping=damping)
 
         thr = roundoff_threshold(make(0.0))
         crit = critical_value(lambda v: floquet_analysis(make(v), settings).floquet_exponent, upper=upper,
@@ -341,6 +344,7 @@ def squeal_verdict(
     *,
     readings: ModelReadings,
     settings: FloquetSettings,
+    damping: ModalDamping | None = None,
     friction_max: float = 1.0,
     band_top_hz: float,
     band_low_hz: float = 0.0,
@@ -363,6 +367,8 @@ def squeal_verdict(
         The doublets in the analysis band (:class:`~discsqueal.fem.identify.Doublet`).
     readings, settings
         Model readings and Floquet settings.
+    damping
+        Modal damping of the disc modes (:class:`~discsqueal.parameters.ModalDamping`).
     friction_max
         Upper end of the critical-friction searches.
     band_top_hz, band_low_hz
@@ -382,8 +388,8 @@ def squeal_verdict(
     freqs = np.array([md.frequency_hz for md in table.modes])
     labels = [mode_label(d.n, d.m) for d in doublets]
     say("mode-count ladder: 2x2 models")
-    ladder = [_step(2, float("nan"), _two_by_two(projection, doublets, readings, settings, friction, friction_max,
-                                                  xtol, scan))]
+    ladder = [_step(2, float("nan"), _two_by_two(projection, doublets, readings, settings, damping, friction,
+                                                  friction_max, xtol, scan))]
     need = {i for d in doublets for i in (d.low, d.high)}
     converged, change, last_model = False, math.inf, None
     prev = -1
@@ -395,8 +401,8 @@ def squeal_verdict(
         prev = len(idx)
         say(f"mode-count ladder: {len(idx)} modes below {cutoff:.0f} Hz")
         model = projection.model(idx)
-        ladder.append(_step(len(idx), cutoff, _rung(model, labels, readings, settings, friction, friction_max,
-                                                    xtol, scan)))
+        ladder.append(_step(len(idx), cutoff, _rung(model, labels, readings, settings, damping, friction,
+                                                    friction_max, xtol, scan)))
         last_model = model
         change = ladder_change(ladder)
         if change <= tolerance:
@@ -407,7 +413,7 @@ def squeal_verdict(
         change = ch[-1] if ch else math.inf
     found: tuple[UnstableMode, ...] = ()
     if last_model is not None:
-        found = _unstable_modes(last_model, ladder[-1], readings, settings, projection)
+        found = _unstable_modes(last_model, ladder[-1], readings, settings, damping, projection)
     inside = tuple(u for u in found if band_low_hz <= u.frequency_hz <= band_top_hz)
     outside = tuple(u for u in found if u not in inside)
     return SquealVerdict(squeals=bool(inside), modes=ladder[-1].modes, converged=converged, tolerance=tolerance,
@@ -417,9 +423,9 @@ def squeal_verdict(
 
 
 def _unstable_modes(model: ReducedModel, rung: LadderStep, readings: ModelReadings, settings: FloquetSettings,
-                    projection: FEProjection) -> tuple[UnstableMode, ...]:
+                    damping: ModalDamping | None, projection: FEProjection) -> tuple[UnstableMode, ...]:
     """Unstable Floquet modes of ``model`` at the operating friction, least stable first."""
-    ps = periodic_system(model, readings=readings)
+    ps = periodic_system(model, readings=readings, damping=damping)
     groups = _groups(model.shapes.labels)
     part = participation(ps, groups, settings=settings.with_(over="revolution"))
     K0 = ps.K_cos[int(np.flatnonzero(ps.harmonics == 0)[0])]  # mean stiffness, contact included

@@ -7,12 +7,13 @@ import sys
 from typing import Any, Callable
 
 from ..floquet.settings import METHOD_HELP, METHODS, SAMPLES, FloquetSettings
-from ..parameters import BrakeSystem, preset
+from ..errors import InputError
+from ..parameters import BrakeSystem, ModalDamping, preset
 from ..quantities import QUANTITIES
 from ..reduced.readings import READINGS_PRESETS
 
-__all__ = ["Parser", "SYSTEM_QUANTITIES", "add_floquet_options", "add_system_options", "flag_of", "floquet_settings",
-           "progress_bar", "say", "system_from_args"]
+__all__ = ["Parser", "SYSTEM_QUANTITIES", "add_floquet_options", "add_system_options", "damping_from_args", "flag_of",
+           "floquet_settings", "progress_bar", "say", "system_from_args"]
 
 
 class Parser(argparse.ArgumentParser):
@@ -59,7 +60,10 @@ def progress_bar(label: str, quiet: bool) -> Callable[[int, int], None] | None:
 
 #: Registry quantities a command can set on the preset (contact and operation).
 SYSTEM_QUANTITIES = ("friction", "angle", "center", "stiffness", "pre_stress", "speed", "contact_inner_radius",
-                     "contact_outer_radius")
+                     "contact_outer_radius", "speed_rpm", "pad_stiffness", "braking_pressure", "piston_area_ratio",
+                     "damping_ratio")
+#: Pairs of flags that set the same quantity (at most one of each pair).
+_ALTERNATIVES = (("stiffness", "pad_stiffness"), ("pre_stress", "braking_pressure"), ("speed", "speed_rpm"))
 
 
 class _Given(argparse.Action):
@@ -91,24 +95,47 @@ def add_system_options(p: argparse.ArgumentParser) -> None:
                    help="model readings preset: derived (default, the physical model) or paper (reproduces the figures)")
 
 
-def system_from_args(args: argparse.Namespace) -> BrakeSystem:
-    """The preset with every given flag applied; a bad value names the flag, in its unit."""
-    sysm = preset(args.preset)
-    contact: dict[str, float] = {}
+def _given(args: argparse.Namespace) -> dict[str, float]:
+    """The system flags the user gave, checked in their units; a bad value names the flag as written."""
+    out = {}
     for name in SYSTEM_QUANTITIES:
         value = getattr(args, name, None)
-        if value is None:
-            continue
-        q = QUANTITIES[name]
-        x = q.check(value, flag_of(args, name))
-        section, attr = q.field.split(".")
-        if section == "contact":
-            contact[attr] = q.to_si(x)
-        else:
-            from ..parameters import Operation
+        if value is not None:
+            out[name] = QUANTITIES[name].check(value, flag_of(args, name))
+    for a, b in _ALTERNATIVES:
+        if a in out and b in out:
+            raise InputError(f"{flag_of(args, a)} and {flag_of(args, b)} set the same quantity: give one of them")
+    if "piston_area_ratio" in out and "braking_pressure" not in out:
+        raise InputError(f"{flag_of(args, 'piston_area_ratio')} needs {QUANTITIES['braking_pressure'].flag} beside it")
+    return out
 
-            sysm = sysm.with_(operation=Operation(**{attr: q.to_si(x)}))
-    return sysm.with_contact(**contact) if contact else sysm
+
+def system_from_args(args: argparse.Namespace) -> BrakeSystem:
+    """The preset with every given flag applied; a bad value names the flag, in its unit."""
+    from ..parameters import Operation
+
+    sysm = preset(args.preset)
+    given = _given(args)
+    contact: dict[str, float] = {}
+    for name in ("friction", "angle", "center", "stiffness", "pre_stress", "contact_inner_radius", "contact_outer_radius"):
+        if name in given:
+            contact[QUANTITIES[name].field.split(".")[1]] = QUANTITIES[name].to_si(given[name])
+    if contact:
+        sysm = sysm.with_contact(**contact)
+    if "pad_stiffness" in given:
+        sysm = sysm.with_contact(stiffness=given["pad_stiffness"] / sysm.contact.area)
+    if "braking_pressure" in given:
+        sysm = sysm.with_contact(pre_stress=given["braking_pressure"] * given.get("piston_area_ratio", 1.0))
+    for name in ("speed", "speed_rpm"):
+        if name in given:
+            sysm = sysm.with_(operation=Operation(speed=QUANTITIES[name].to_si(given[name])))
+    return sysm
+
+
+def damping_from_args(args: argparse.Namespace) -> ModalDamping | None:
+    """``--damping-ratio`` as :class:`~discsqueal.parameters.ModalDamping` (None: the paper's undamped disc)."""
+    given = _given(args)
+    return ModalDamping(ratio=given["damping_ratio"]) if "damping_ratio" in given else None
 
 
 def add_floquet_options(p: argparse.ArgumentParser) -> None:

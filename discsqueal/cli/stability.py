@@ -11,7 +11,8 @@ import numpy as np
 from ..errors import ParameterError
 from ..output import dumps_json
 from ..quantities import QUANTITIES, VARIABLE
-from .common import add_floquet_options, add_system_options, floquet_settings, progress_bar, system_from_args
+from .common import (add_floquet_options, add_system_options, damping_from_args, floquet_settings, progress_bar,
+                     system_from_args)
 
 __all__ = ["add_parsers", "parse_axis"]
 
@@ -57,7 +58,7 @@ def run_stability(args: argparse.Namespace) -> int:
     st = floquet_settings(args)
     split = QUANTITIES["split"].check(args.split, "--split")
     n = check_int("n", args.n, 1, 60)
-    ps = doublet_grid(sysm, n, {"split": split}, readings=readings)
+    ps = doublet_grid(sysm, n, {"split": split}, readings=readings, damping=damping_from_args(args))
     res = floquet_analysis(ps, st, error_estimate=True)
     err = float(res.error_estimate)
     out = {
@@ -74,7 +75,9 @@ def run_stability(args: argparse.Namespace) -> int:
     if args.json:
         print(dumps_json(out))
     else:
-        print(f"n = {args.n}, split = {split} %, friction = {sysm.contact.friction}, readings = {readings.name}")
+        words = ("the physical default" if readings.name == "derived"
+                 else "the readings that reproduce the paper's figures; 'derived' is the physical default")
+        print(f"n = {args.n}, split = {split} %, friction = {sysm.contact.friction}, readings = {readings.name} ({words})")
         print(f"  Floquet exponent       {out['floquet_exponent']:.6g} +- {err:.2g} 1/s (growth rate of the least stable "
               "Floquet mode; +-: step-halving error estimate)")
         print(f"  ln(spectral radius)    {res.log_spectral_radius:.6g} (natural log of the largest |multiplier| over one revolution)")
@@ -118,7 +121,7 @@ def run_map(args: argparse.Namespace) -> int:
         raise ParameterError("--y", y[0], "", f"an axis other than {x[0]!r}")
     out = Path(args.out)
     smap = stability_map(sysm, args.n, x, y, readings=readings, settings=st,
-                         progress=progress_bar(f"map n={args.n}", args.quiet or args.json))
+                         progress=progress_bar(f"map n={args.n}", args.quiet or args.json), damping=damping_from_args(args))
     stem = out / f"map_n{args.n}_{x[0]}_{y[0]}"
     nc = write_netcdf(stem.with_suffix(".nc"), smap.to_xarray())
     png = save_figure(stem.with_suffix(".png"), plot_stability_map(smap).figure)

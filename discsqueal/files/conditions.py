@@ -13,8 +13,19 @@ from the registry (:mod:`discsqueal.quantities`)::
     pre_stress_Pa = 8e5           # p_o
     friction = 0.5                # mu (the operating point)
 
+    # instead of stiffness_N_per_m3: the pad's normal stiffness per face, k_c = k_p / A
+    # pad_stiffness_N_per_m = 1.76e8
+    # instead of pre_stress_Pa: the braking (line) pressure and the piston/pad area ratio, p_o = p_b A_piston/A_pad
+    # braking_pressure_Pa = 8e5
+    # piston_area_ratio = 1.0
+
     [operation]
-    speed_rad_s = 3               # Omega
+    speed_rad_s = 3               # Omega (or speed_rpm = 28.65)
+
+    [damping]                     # modal damping of the disc (optional; default ratio = 2e-4)
+    ratio = 2e-4                  # zeta for every mode (0: the paper's undamped disc)
+    rayleigh_alpha_per_s = 0      # C = alpha M + beta K, added to the ratio
+    rayleigh_beta_s = 0
 
     [analysis]                    # all optional
     band_hz = [3000, 15000]       # doublets analysed: those with both frequencies in the band
@@ -40,20 +51,22 @@ from ..analysis.conditions import AnalysisSettings, Conditions
 from ..analysis.fe import ELEMENTS
 from ..errors import DiscsquealError
 from ..floquet.settings import METHODS, FloquetSettings
-from ..parameters import Contact, Operation
+from ..parameters import DEFAULT_DAMPING, Contact, ModalDamping, Operation, contact_area
 from ..quantities import QUANTITIES
 from ..reduced.readings import READINGS_PRESETS
 from .toml import TomlReader, decode, read_text
 
-__all__ = ["ANALYSIS_KEYS", "CONDITION_SECTIONS", "CONTACT_QUANTITIES", "parse_conditions", "read_conditions"]
+__all__ = ["ANALYSIS_KEYS", "CONDITION_SECTIONS", "CONTACT_QUANTITIES", "DAMPING_QUANTITIES", "parse_conditions",
+           "read_conditions"]
 
 #: The sections a conditions file holds.
-CONDITION_SECTIONS = ("contact", "operation", "analysis")
+CONDITION_SECTIONS = ("contact", "operation", "analysis", "damping")
 
-#: ``[contact]`` keys, from the registry (required unless a default is given here).
+#: ``[contact]`` keys, from the registry (required unless a default is given here or an alternative is given).
 CONTACT_QUANTITIES = ("contact_inner_radius", "contact_outer_radius", "angle", "center", "stiffness", "pre_stress",
-                      "friction")
+                      "friction", "pad_stiffness", "braking_pressure", "piston_area_ratio")
 _CONTACT_DEFAULTS = {"center": 0.0}
+DAMPING_QUANTITIES = ("damping_ratio", "rayleigh_alpha", "rayleigh_beta")
 
 ANALYSIS_KEYS = ("band_hz", "readings", "steps", "method", "critical_friction", "friction_max", "n_mode", "element",
                  "mesh_error", "tolerance", "ladder")
@@ -70,17 +83,28 @@ def parse_conditions(doc: dict[str, Any], source: str = "<string>", *, strict: b
     if strict:
         rd.sections(doc, CONDITION_SECTIONS, "conditions file")
     c = rd.table(doc, "contact", required=True)
-    qs = [QUANTITIES[name] for name in CONTACT_QUANTITIES]
-    rd.keys(c, "[contact]", tuple(q.key for q in qs))
-    kw = {q.field.split(".")[1]: rd.quantity(c, "[contact]", q, _CONTACT_DEFAULTS.get(q.name, ...)) for q in qs}
+    Q = QUANTITIES
+    rd.keys(c, "[contact]", tuple(Q[name].key for name in CONTACT_QUANTITIES))
+    kw = {Q[name].field.split(".")[1]: rd.quantity(c, "[contact]", Q[name], _CONTACT_DEFAULTS.get(name, ...))
+          for name in ("contact_inner_radius", "contact_outer_radius", "angle", "center", "friction")}
+    area = contact_area(kw["inner_radius"], kw["outer_radius"], kw["angle"])
+    kw["stiffness"] = _one_of(rd, c, Q["stiffness"], Q["pad_stiffness"], lambda kp: kp / area)
+    if Q["piston_area_ratio"].key in c and Q["braking_pressure"].key not in c:
+        raise rd.fail(f"[contact].{Q['piston_area_ratio'].key}", f"needs {Q['braking_pressure'].key} beside it")
+    ratio = rd.quantity(c, "[contact]", Q["piston_area_ratio"], 1.0)
+    kw["pre_stress"] = _one_of(rd, c, Q["pre_stress"], Q["braking_pressure"], lambda pb: pb * ratio)
     try:
         contact = Contact(**kw)
     except DiscsquealError as exc:
         raise rd.wrap(exc, "[contact]") from None
     o = rd.table(doc, "operation", required=True)
-    sq = QUANTITIES["speed"]
-    rd.keys(o, "[operation]", (sq.key,))
-    operation = Operation(speed=rd.quantity(o, "[operation]", sq))
+    rd.keys(o, "[operation]", (Q["speed"].key, Q["speed_rpm"].key))
+    operation = Operation(speed=_one_of(rd, o, Q["speed"], Q["speed_rpm"], lambda x: x, where="[operation]"))
+    dt = rd.table(doc, "damping", required=False)
+    damping = DEFAULT_DAMPING
+    if dt is not None:
+        rd.keys(dt, "[damping]", tuple(Q[name].key for name in DAMPING_QUANTITIES))
+        damping = ModalDamping(*(rd.quantity(dt, "[damping]", Q[name], 0.0) for name in DAMPING_QUANTITIES))
     a = rd.table(doc, "analysis", required=False) or {}
     rd.keys(a, "[analysis]", ANALYSIS_KEYS)
     band = a.get("band_hz", None)
@@ -119,7 +143,19 @@ def parse_conditions(doc: dict[str, Any], source: str = "<string>", *, strict: b
         tolerance=tolerance,
         ladder=tuple(ladder),
     )
-    return Conditions(contact=contact, operation=operation, analysis=analysis, source=source)
+    return Conditions(contact=contact, operation=operation, analysis=analysis, source=source, damping=damping)
+
+
+def _one_of(rd: TomlReader, t: dict[str, Any], main: Any, alt: Any, convert: Any, where: str = "[contact]") -> float:
+    """The quantity ``main`` or (converted) ``alt``: exactly one of the two keys must be given."""
+    has_main, has_alt = main.key in t, alt.key in t
+    if has_main and has_alt:
+        raise rd.fail(f"{where}.{alt.key}", f"give either {main.key} or {alt.key}, not both")
+    if not has_main and not has_alt:
+        raise rd.fail(f"{where}.{main.key}", f"missing key (or give {alt.key})")
+    if has_main:
+        return rd.quantity(t, where, main)
+    return float(convert(rd.quantity(t, where, alt)))
 
 
 def read_conditions(path: str | PathLike[str]) -> Conditions:

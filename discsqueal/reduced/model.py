@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
-from ..parameters import Contact
+from ..parameters import Contact, ModalDamping
 from .contact import ContactQuadrature, ContactTerms, contact_terms, default_n_time, sector_quadrature
 from .modes import ModeShapes
 from .periodic import PeriodicSystem
@@ -143,6 +143,7 @@ def periodic_system(
     friction: float | np.ndarray | None = None,
     omegas: np.ndarray | None = None,
     readings: ModelReadings = DEFAULT,
+    damping: ModalDamping | None = None,
 ) -> PeriodicSystem:
     """Batched :class:`PeriodicSystem` for parameter arrays (broadcast together).
 
@@ -158,6 +159,9 @@ def periodic_system(
         set's (this is how a split is imposed on analytic modes).
     readings
         :class:`ModelReadings`.
+    damping
+        :class:`~discsqueal.parameters.ModalDamping` of the disc modes (added to
+        the diagonal of C at their natural frequencies ``omegas``); None: none.
     """
     c = model.contact
     kc = np.asarray(c.stiffness if stiffness is None else stiffness, float)
@@ -197,6 +201,8 @@ def periodic_system(
     omb = np.broadcast_to(om, batch + (m,))
     idx = np.arange(m)
     K_cos[..., h0, idx, idx] += omb**2
+    if damping is not None and not damping.is_zero:
+        C_cos[..., h0, idx, idx] += damping.modal(omb)
     if readings.kinematics == "fixed_frame":
         K_cos[..., h0, :, :] += model.speed**2 * model.W2
         C_cos[..., h0, :, :] += -2.0 * model.speed * model.W1
