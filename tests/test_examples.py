@@ -33,3 +33,9 @@ def test_parameter_study():
     assert ns["HEADLINE"] == pytest.approx(0.292, abs=0.005)
     crit = ns["critical"]
     assert crit[3] < crit[2] and crit[3] < crit[4]  # the 45 deg pad is the most squeal-prone of the span sweep
+
+
+def test_reproduction_checks():
+    ns = run("reproduction_checks.py")
+    assert ns["HEADLINE"] == 1  # of the paper's four "unstable" Fig. 3 cases only n = 4 is unstable at 8 bar
+    assert [round(x, 2) for x in ns["LOG_RHO"]] == [1.87, -0.11, -3.41, -2.23]

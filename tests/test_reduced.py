@@ -159,3 +159,20 @@ def test_midpoint_rule_converges_to_gauss():
         errs.append(np.abs(ct.cos["N"] - ref.cos["N"]).max() / np.abs(ref.cos["N"]).max())
     rate = -np.polyfit(np.log([20, 40, 80]), np.log(errs), 1)[0]
     assert rate == pytest.approx(2.0, abs=0.2)
+
+
+def test_derived_drops_the_fixed_frame_sliding_term():
+    """The derived preset's p_o stiffness is the -Omega v part alone (nRC); the fixed-frame -Omega d_theta Phi_r
+    part (nRR) changes the critical friction by ~1e-4 only (docs/model.md)."""
+    import numpy as np
+
+    from discsqueal import seo_kang_2025
+    from discsqueal.analysis.maps import critical_boundary
+    from discsqueal.reduced.readings import DERIVED
+
+    assert DERIVED.po_stiffness == "nRC"
+    s = seo_kang_2025()
+    sp = np.array([0.0, 0.3, 0.6])
+    a = critical_boundary(s, 5, sp, readings=DERIVED.with_(po_stiffness="nRR+nRC"), xtol=1e-6).critical
+    b = critical_boundary(s, 5, sp, readings=DERIVED, xtol=1e-6).critical
+    assert np.all(np.abs(a - b) < 4e-4) and np.all(np.abs(a - b) > 0)

@@ -1,6 +1,6 @@
 r"""Frozen-time complex eigenvalue analysis (CEA) and its comparison with Floquet.
 
-A commercial CEA (Abaqus ``*COMPLEX FREQUENCY``, ANSYS QRDAMP/UNSYM) freezes
+A complex eigenvalue analysis (CEA) of one frozen configuration freezes
 the geometry at one rotation angle and reports the eigenvalues of the
 constant-coefficient system found there.  For a :class:`PeriodicSystem` that is
 

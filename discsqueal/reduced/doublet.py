@@ -157,6 +157,7 @@ def closed_form_matrices(
     po_factor = {
         "nRR": n * ri.RR,
         "nRR+nRC": n * (ri.RR + ri.RC),
+        "nRC": n * ri.RC,
         "RR": ri.RR,
         "unit": 1.0,
         "none": 0.0,

@@ -9,7 +9,7 @@ r"""Assemble the moving-mode reduced model into a :class:`PeriodicSystem`.
 with the contact matrices of :mod:`discsqueal.reduced.contact`,
 :math:`G=-2\Omega W^{(1)}`, :math:`K^\Omega=\Omega^2W^{(2)}` in the fixed-frame
 reading (zero in the material reading), :math:`c_D` = 1 (two faces) or 1/2
-(one face), and :math:`P_o = P` (``"nRR"``), :math:`P+V` (``"nRR+nRC"``) or the
+(one face), and :math:`P_o = P` (``"nRR"``), :math:`P+V` (``"nRR+nRC"``), :math:`V` (``"nRC"``) or the
 doublet-only literal readings.  See :mod:`discsqueal.reduced.readings`.
 
 The parameter-free part (:class:`ReducedModel`) is built once per mode set and
@@ -125,8 +125,10 @@ def _po_term(model: ReducedModel, readings: ModelReadings, part: str) -> np.ndar
         return arr["P"]
     if kind == "nRR+nRC":
         return arr["P"] + arr["V"]
+    if kind == "nRC":
+        return arr["V"]
     if model.doublet_n is None:
-        raise ParameterError("readings.po_stiffness", kind, "", "'nRR', 'nRR+nRC' or 'none' for a multi-mode model",
+        raise ParameterError("readings.po_stiffness", kind, "", "'nRR', 'nRR+nRC', 'nRC' or 'none' for a multi-mode model",
                              "literal readings are defined for a single doublet only")
     n = model.doublet_n
     if kind == "RR":

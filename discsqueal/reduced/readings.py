@@ -19,6 +19,7 @@ brackets.  Each term that the print leaves ambiguous is an option here (see
     Radial factor of the :math:`\mu p_o S_2^T` stiffness: ``"nRR"`` (derived from
     the :math:`-\Omega\partial_\theta\Phi_r` part of the sliding velocity),
     ``"nRR+nRC"`` (plus the :math:`-\Omega v` part, not in the print),
+    ``"nRC"`` (the :math:`-\Omega v` part alone: the material kinematics of the ``derived`` preset),
     ``"RR"``, ``"unit"`` (the bare SI factor 1 m/kg the print literally shows),
     ``"none"``.  ``"RR"`` and ``"unit"`` are doublet-only literal readings.
 ``s2_orientation``
@@ -45,7 +46,7 @@ from ..errors import check_choice
 
 KINEMATICS = ("fixed_frame", "material")
 FRICTION_DAMPING = ("two_faces", "one_face")
-PO_STIFFNESS = ("nRR", "nRR+nRC", "RR", "unit", "none")
+PO_STIFFNESS = ("nRR", "nRR+nRC", "nRC", "RR", "unit", "none")
 S2_ORIENTATION = ("derived", "transposed")
 STATE_FORM = ("exact", "symmetric", "literal")
 SPLIT_ON = ("sin", "cos")
@@ -57,7 +58,7 @@ class ModelReadings:
 
     kinematics: str = "material"
     friction_damping: str = "two_faces"
-    po_stiffness: str = "nRR+nRC"
+    po_stiffness: str = "nRC"
     s2_orientation: str = "derived"
     state_form: str = "exact"
     split_on: str = "sin"
@@ -109,12 +110,18 @@ PAPER = ModelReadings(
 
 #: The physically consistent derived model: material kinematics (moving modes
 #: fixed to the rotating material carry no gyroscopic or softening term),
-#: friction on both pad faces, both parts of the radial sliding velocity in the
-#: p_o stiffness, the exact first-order form.
+#: friction on both pad faces, the exact first-order form.  The p_o stiffness
+#: keeps only the rigid-rotation part of the radial sliding velocity,
+#: :math:`V_r = \dot u_r - \Omega u_\theta` (n R_C): the velocity of the material
+#: point under the pad.  The other part, :math:`-\Omega\,\partial_\theta u_r`
+#: (n R_R), is the time derivative at a fixed point of a mode moving with the
+#: material; under material kinematics it is not there (it cancels against the
+#: convective part of the material derivative).  Dropping it moves the
+#: critical friction by at most 4e-4 (docs/model.md).
 DERIVED = ModelReadings(
     kinematics="material",
     friction_damping="two_faces",
-    po_stiffness="nRR+nRC",
+    po_stiffness="nRC",
     s2_orientation="derived",
     state_form="exact",
     split_on="sin",
