@@ -113,3 +113,24 @@ def test_small_study_runs():
     assert nm.tolist() == [2, 4]
     assert c[0] == pytest.approx(0.207, abs=4e-3)  # the 2x2 value (docs/model.md)
     assert math.isfinite(c[1])
+
+
+def test_low_modes_change_the_contact_anisotropy():
+    """docs/nmode.md: the contact adds ~3.8e7 s^-2 to every mode; condensing the lowest modes onto the doublet
+    grows n = 4's contact anisotropy ~2.7x and shrinks n = 5's to ~0.6x."""
+    from discsqueal.analysis.truncation import candidate_orders, contact_anisotropy, sets_of_size
+
+    cand = candidate_orders(SYSTEM, n_max=12, m_max=2, f_max_hz=40000.0)
+    out = {}
+    for n in (4, 5):
+        alone, low = (contact_anisotropy(SYSTEM, s) for s in sets_of_size(SYSTEM, n, cand, (2, 9)))
+        assert 3.7e7 < alone.added < 3.9e7 and low.added == pytest.approx(alone.added, rel=1e-9)
+        # with the doublet alone the anisotropy is k_c R_A |sin n theta_c| / (2 n): check against the closed form
+        from discsqueal.reduced.doublet import radial_integrals
+        from discsqueal.reduced.modes import analytic_doublet
+
+        ri = radial_integrals(analytic_doublet(SYSTEM.disc, n).modes[0], SYSTEM.contact)
+        c = SYSTEM.contact
+        assert alone.anisotropy == pytest.approx(c.stiffness * ri.RA * abs(math.sin(n * c.angle)) / (2 * n), rel=1e-3)
+        out[n] = low.anisotropy / alone.anisotropy
+    assert 2.3 < out[4] < 3.0 and 0.5 < out[5] < 0.75

@@ -46,6 +46,8 @@ from .critical import critical_value
 
 __all__ = [
     "NOISE_FLOOR",
+    "ContactAnisotropy",
+    "contact_anisotropy",
     "TruncationStudy",
     "candidate_orders",
     "combine",
@@ -461,3 +463,54 @@ def combine(studies: Sequence[TruncationStudy]) -> TruncationStudy:
         j += len(st.doublets)
     return TruncationStudy(doublets=doublets, presets=first.presets, mode_sets=sets, critical=crit,
                            upper=first.upper, tolerance=first.tolerance)
+
+
+@dataclass(frozen=True)
+class ContactAnisotropy:
+    """How the other modes change a doublet's contact stiffness (quasi-static condensation at its frequency).
+
+    ``added`` is the mean contact stiffness added to the doublet's own
+    :math:`\\omega^2` (s^-2); ``anisotropy`` the period mean of half the
+    eigenvalue difference of the condensed 2x2 normal-contact stiffness
+    (s^-2): with the doublet alone it is :math:`k_cR_A|\\sin n\\theta_c|/(2n)`
+    per unit modal mass; the lowest modes, whose :math:`\\omega^2` is of the
+    size of the added stiffness, change it.
+    """
+
+    n: int
+    modes: int
+    added: float
+    anisotropy: float
+
+
+def contact_anisotropy(system: BrakeSystem, orders: Sequence[tuple[int, int]], *, n_time: int = 256) -> ContactAnisotropy:
+    r"""The doublet ``orders[0]``'s normal-contact stiffness with the other modes of ``orders`` condensed out.
+
+    .. math::
+
+        K_{eff}(t) = K_{dd}(t) - K_{do}(t)\,\big(K_{oo}(t) - \omega_n^2 I\big)^{-1}K_{od}(t)
+
+    for the frictionless model (normal contact stiffness only), d the doublet's
+    coordinates and o the others: the static part of their influence at the
+    doublet's frequency.
+    """
+    from ..reduced.readings import DERIVED
+
+    shapes = analytic_mode_set(system.disc, orders)
+    model = build_reduced_model(shapes, system.contact, system.operation.speed, system.disc.thickness)
+    ps = periodic_system(model, readings=DERIVED, friction=0.0)
+    om = shapes.omegas
+    t = np.linspace(0.0, ps.period, int(n_time), endpoint=False)
+    K = ps.K(t)
+    d, o = [0, 1], list(range(2, om.size))
+    w2 = om[0] ** 2
+    half = []
+    for Kt in K:
+        A = Kt[np.ix_(d, d)]
+        if o:
+            A = A - Kt[np.ix_(d, o)] @ np.linalg.solve(Kt[np.ix_(o, o)] - w2 * np.eye(len(o)), Kt[np.ix_(o, d)])
+        ev = np.linalg.eigvalsh(0.5 * (A + A.T))
+        half.append(0.5 * (ev[1] - ev[0]))
+    h0 = int(np.flatnonzero(ps.harmonics == 0)[0])
+    added = float(np.mean(np.diag(ps.K_cos[h0])[:2] - om[:2] ** 2))
+    return ContactAnisotropy(n=int(orders[0][0]), modes=int(om.size), added=added, anisotropy=float(np.mean(half)))
