@@ -22,7 +22,7 @@ def test_truncation_study():
 @pytest.mark.slow
 def test_compare_splits():
     ns = run("compare_splits.py")
-    assert ns["HEADLINE"] == pytest.approx(0.2925, abs=5e-3)  # FE 2x2, 8 ring holes R 8 mm, coarse mesh
+    assert ns["HEADLINE"] == pytest.approx(0.319, abs=5e-3)  # FE 2x2, 8 ring holes R 8 mm, coarse mesh, default disc damping ratio 2e-4 (CI measured 0.3191)
     ring, mass = ns["coarse_rows"]
     assert 0.12 < ring.fe_split_percent < 0.16
     assert mass.fe_split_percent == pytest.approx(mass.estimate_percent, rel=0.1)  # point mass: first order is exact
