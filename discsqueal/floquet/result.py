@@ -29,8 +29,8 @@ from ..reduced.periodic import PeriodicSystem, PiecewiseSystem
 from .monodromy import Monodromy, minimal_period, monodromy, step_propagators
 from .settings import ORDER_SLACK, PAPER_METHOD, RESOLUTION, ROUNDOFF, SPECTRUM_RTOL, FloquetSettings
 
-__all__ = ["VERDICTS", "FloquetResult", "floquet_analysis", "log_multipliers", "resolution", "roundoff_threshold",
-           "verdict"]
+__all__ = ["VERDICTS", "FloquetResult", "floquet_analysis", "hill_unresolved", "log_multipliers", "resolution",
+           "roundoff_threshold", "verdict"]
 
 #: Absolute floor of the error estimate, times the reference frequency (round-off of the exponent).
 NOISE = 1e-14
@@ -150,7 +150,12 @@ class FloquetResult:
         ``FloquetSettings(spectrum="full")`` for all of them.
     steps_used
         Shape ``batch``: steps per revolution behind each entry (above
-        ``steps`` where ``max_steps`` let the estimate raise them).
+        ``steps`` where ``max_steps`` let the estimate raise them; 0 for an
+        entry of ``method="hill"`` that Hill's method resolved).
+    harmonics_used
+        ``hill`` only, shape ``batch``: Hill truncation K behind each entry
+        (0: the transformed system is constant, exact; -1: the entry fell back
+        to time stepping, see :data:`~discsqueal.floquet.settings.HILL_FALLBACK`).
 
     Derived attributes are :attr:`multipliers`, :attr:`spectral_radius`,
     :attr:`log_spectral_radius`, :attr:`exponents`, :attr:`floquet_exponent`,
@@ -172,6 +177,7 @@ class FloquetResult:
     exponent_errors: np.ndarray | None = None
     resolved: np.ndarray | None = None
     steps_used: np.ndarray | None = None
+    harmonics_used: np.ndarray | None = None
 
     @cached_property
     def multipliers(self) -> np.ndarray:
@@ -266,6 +272,7 @@ class FloquetResult:
             "exponent_errors": plain(self.exponent_errors),
             "resolved": plain(self.resolved),
             "steps_used": plain(self.steps_used),
+            **({} if self.harmonics_used is None else {"harmonics_used": plain(self.harmonics_used)}),
             "verdict": np.asarray(self.verdict).tolist(),
         }
 
@@ -300,6 +307,9 @@ class FloquetResult:
             data["resolved"] = (dm, np.asarray(self.resolved).astype("i1"))
         if self.steps_used is not None:
             data["steps_used"] = (dims, np.asarray(self.steps_used, "i8"))
+        if self.harmonics_used is not None:
+            data["harmonics_used"] = (dims, np.asarray(self.harmonics_used, "i8"),
+                                      {"long_name": "Hill harmonics K (0: exact, constant; -1: time-stepping fallback)"})
         attrs = {"period_s": self.period, "steps": self.steps, "method": self.method, "sample": self.sample,
                  "form": self.form, "power": self.power}
         return xr.Dataset(data, attrs=attrs)
@@ -385,6 +395,8 @@ def floquet_analysis(
         return _piecewise_analysis(system, settings, error_estimate)
     if not isinstance(system, PeriodicSystem):
         raise ParameterError("system", type(system).__name__, "", "a PeriodicSystem or PiecewiseSystem")
+    if settings.method == "hill":
+        return _hill_analysis(system, settings, error_estimate)
     settings = _resolved_settings(system, settings)
     res = _analyse(system, settings)
     if not error_estimate:
@@ -412,6 +424,60 @@ def floquet_analysis(
         res = replace(res, log_multipliers=lm,
                       exponent_errors=_merge(res.exponent_errors, r2.exponent_errors, bad))
     return _with_estimate(res, est, steps)
+
+
+def hill_unresolved(exponent: np.ndarray, error: np.ndarray, threshold: Any) -> np.ndarray:
+    """Entries whose Hill error estimate exceeds ``max(1e-6 |exponent|, threshold)``."""
+    return ~(np.asarray(error) <= np.maximum(SPECTRUM_RTOL * np.abs(exponent), np.asarray(threshold, float)))
+
+
+def _hill_analysis(system: PeriodicSystem, settings: FloquetSettings, error_estimate: bool) -> FloquetResult:
+    """Hill's method (:mod:`.hill`); with an estimate, harmonics raised and time-stepping fallback where unresolved."""
+    from .hill import hill_exponents
+    from .settings import HILL_FALLBACK
+
+    b = system.batch_shape
+    h = hill_exponents(system, settings.harmonics, estimate=error_estimate)
+    lam, errs = h.exponents, h.errors
+    kused = np.full(b, h.harmonics)
+    steps = np.zeros(b, int)
+    thr = roundoff_threshold(system)
+    if error_estimate:
+        flat = _flat(system) if len(b) != 1 else system
+        n = int(np.prod(b, dtype=int))
+        lam, errs, kused, steps = (x.reshape((n,) + x.shape[len(b):]).copy() for x in (lam, errs, kused, steps))
+        thr_f = np.broadcast_to(np.asarray(thr, float), b).reshape(n)
+        K = settings.harmonics
+        bad = np.flatnonzero(hill_unresolved(lam[:, 0].real, errs[:, 0], thr_f))
+        while bad.size and h.harmonics > 0 and 0 < 2 * K <= settings.max_harmonics:
+            K *= 2
+            h2 = hill_exponents(flat[bad], K)
+            lam[bad], errs[bad], kused[bad] = h2.exponents, h2.errors, K
+            bad = bad[hill_unresolved(lam[bad, 0].real, errs[bad, 0], thr_f[bad])]
+        lm_fb = None
+        if bad.size:
+            fb = floquet_analysis(flat[bad], settings.with_(method=HILL_FALLBACK), error_estimate=True)
+            lm_fb = fb.log_multipliers
+            errs[bad] = fb.exponent_errors
+            kused[bad] = -1
+            steps[bad] = fb.steps_used
+        lam, errs, kused, steps = (x.reshape(b + x.shape[1:]) for x in (lam, errs, kused, steps))
+    T = float(system.revolution_period)
+    lm = lam * T
+    lm = lm.real + 1j * np.angle(np.exp(1j * lm.imag))
+    if error_estimate and lm_fb is not None:
+        lm = lm.reshape((-1, lm.shape[-1]))
+        lm[bad] = lm_fb
+        lm = lm.reshape(b + lm.shape[-1:])
+    res = FloquetResult(
+        log_multipliers=lm, period=T, steps=0, method="hill", reference_frequency=system.reference_frequency,
+        sample=settings.sample, form=system.form, power=1, order=0, threshold=thr, harmonics_used=kused,
+        steps_used=steps)
+    if not error_estimate:
+        return res
+    est = errs[..., 0]
+    return replace(res, error_estimate=est, exponent_errors=errs,
+                   resolved=_resolved_mask(res.exponents.real, errs, thr))
 
 
 def _flat(system: PeriodicSystem) -> PeriodicSystem:

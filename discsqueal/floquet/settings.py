@@ -13,10 +13,10 @@ from dataclasses import dataclass, replace
 
 from ..errors import check_choice, check_int
 
-__all__ = ["FloquetSettings", "METHODS", "METHOD_HELP", "ORDER_SLACK", "OVER", "PAPER_METHOD", "RESOLUTION", "ROUNDOFF", "SAMPLES", "SPECTRA", "SPECTRUM_RTOL"]
+__all__ = ["FloquetSettings", "METHODS", "METHOD_HELP", "ORDER_SLACK", "OVER", "PAPER_METHOD", "RESOLUTION", "ROUNDOFF", "SAMPLES", "SPECTRA", "SPECTRUM_RTOL", "HILL_FALLBACK"]
 
 #: Integrators, in the order they are documented (the one list: CLI, docs and code use it).
-METHODS: tuple[str, ...] = ("piecewise", "magnus4", "magnus6", "interaction")
+METHODS: tuple[str, ...] = ("piecewise", "magnus4", "magnus6", "interaction", "hill")
 
 #: One line per method, for ``--help`` and the docs.
 METHOD_HELP: dict[str, str] = {
@@ -24,6 +24,8 @@ METHOD_HELP: dict[str, str] = {
     "magnus4": "4th-order Magnus, two Gauss points per step (cheapest to 1e-6 on a doublet)",
     "magnus6": "6th-order Magnus, three Gauss points; needs |A| h <= 8 per step (refused below that, many steps)",
     "interaction": "4th-order exponential integrator in the interaction picture of the mean state matrix",
+    "hill": "frequency domain: eigenvalues of the Hill matrix in the doublets' rotating frame, K harmonics, "
+            "checked against K + 4 (exact for an axisymmetric disc; the fast N-mode method)",
 }
 
 #: Largest |A| h (spectral radius of A(t) times the step) at which each method
@@ -32,12 +34,16 @@ METHOD_HELP: dict[str, str] = {
 #: exponent 2.7e4 1/s instead of 0.88).  The other methods treat the frozen
 #: matrix exactly and have no such limit; their step resonances at large
 #: |A| h are caught by the error estimate's consistency checks.
-RESOLUTION: dict[str, float] = {"piecewise": math.inf, "magnus4": math.inf, "magnus6": 8.0, "interaction": math.inf}
+RESOLUTION: dict[str, float] = {"piecewise": math.inf, "magnus4": math.inf, "magnus6": 8.0, "interaction": math.inf,
+                                "hill": math.inf}
 
 #: Observed-order band of the error estimate: the ratio of successive
 #: step-halving differences must lie in [2^(p - 1/2), 2^(p + ORDER_SLACK[m])]
 #: (``magnus6`` converges pre-asymptotically at about order 8 while |A| h > 1).
-ORDER_SLACK: dict[str, float] = {"piecewise": 1.0, "magnus4": 1.0, "magnus6": 2.0, "interaction": 1.0}
+ORDER_SLACK: dict[str, float] = {"piecewise": 1.0, "magnus4": 1.0, "magnus6": 2.0, "interaction": 1.0, "hill": 1.0}
+
+#: Time-stepping method that ``hill`` falls back to where its harmonics do not resolve an exponent.
+HILL_FALLBACK = "magnus4"
 
 #: Sampling points of ``piecewise``.
 SAMPLES: tuple[str, ...] = ("left", "midpoint")
@@ -84,6 +90,14 @@ class FloquetSettings:
         resolve the least stable multipliers (the rest are flagged);
         ``"full"``: multiple shooting (:mod:`~discsqueal.floquet.shooting`),
         every exponent.
+    harmonics
+        ``hill`` only: truncation K of the Hill matrix (harmonics -K..K of the
+        minimal period), 0 .. 400; the error estimate compares K + 4.
+    max_harmonics
+        ``hill`` only, with an error estimate: entries whose estimate exceeds
+        ``max(1e-6 |exponent|, round-off)`` are recomputed with doubled
+        harmonics up to this many; entries still unresolved then are computed
+        by :data:`HILL_FALLBACK` at ``steps`` (with ``max_steps``).  Default 48.
     """
 
     steps: int = 720
@@ -92,8 +106,12 @@ class FloquetSettings:
     over: str = "minimal"
     max_steps: int = 0
     spectrum: str = "leading"
+    harmonics: int = 12
+    max_harmonics: int = 48
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "harmonics", check_int("harmonics", self.harmonics, 0, 400))
+        object.__setattr__(self, "max_harmonics", check_int("max_harmonics", self.max_harmonics, 0, 400))
         object.__setattr__(self, "steps", check_int("steps", self.steps, 1, 10**7))
         object.__setattr__(self, "max_steps", check_int("max_steps", self.max_steps, 0, 10**7))
         check_choice("spectrum", self.spectrum, SPECTRA)
@@ -107,7 +125,8 @@ class FloquetSettings:
     def describe(self) -> dict[str, object]:
         """Plain dict for JSON and netCDF attributes."""
         return {"steps": self.steps, "method": self.method, "sample": self.sample, "over": self.over,
-                "max_steps": self.max_steps, "spectrum": self.spectrum}
+                "max_steps": self.max_steps, "spectrum": self.spectrum,
+                **({"harmonics": self.harmonics, "max_harmonics": self.max_harmonics} if self.method == "hill" else {})}
 
 
 #: The paper's method: piecewise-constant exponentials at left points, k = 720 per revolution.

@@ -40,7 +40,8 @@ from .result import roundoff_threshold
 from .settings import PAPER_METHOD, SPECTRUM_RTOL, FloquetSettings
 from .shooting import group_factors, product_eigen
 
-__all__ = ["FloquetSpectrum", "floquet_spectrum", "floquet_spectrum_qr", "group_exponents"]
+__all__ = ["FloquetSpectrum", "floquet_spectrum", "floquet_spectrum_qr", "group_errors", "group_exponents",
+           "hill_spectrum"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -156,6 +157,8 @@ def floquet_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: Floquet
         raise ParameterError("system", getattr(system, "batch_shape", None), "", "one unbatched PeriodicSystem")
     if not isinstance(settings, FloquetSettings):
         raise ParameterError("settings", type(settings).__name__, "", "a FloquetSettings")
+    if settings.method == "hill" and isinstance(system, PeriodicSystem):
+        return hill_spectrum(system, settings)
     E, ls, sys_min, _ = step_propagators(system, settings)
     F, lF, per = group_factors(E, ls)
     pe = product_eigen(F, lF, factor_eps=np.finfo(float).eps * per)
@@ -166,6 +169,53 @@ def floquet_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: Floquet
     resolved = err <= np.maximum(SPECTRUM_RTOL * np.abs(expo), thr)
     return FloquetSpectrum(exponents=expo, vectors=pe.vectors, period=T, periods=1, error=err,
                            log_multipliers=pe.log_values, resolved=resolved, method="shooting", segments=pe.segments)
+
+
+#: Largest Hill matrix (rows) the harmonics of :func:`hill_spectrum` are raised to.
+HILL_MAX_SIZE = 3000
+
+
+def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings) -> FloquetSpectrum:
+    r"""All Floquet exponents of one system by Hill's method (:mod:`.hill`), with the K versus K + 4 error.
+
+    Where an exponent is not resolved (error above ``max(1e-6 |exponent|,
+    round-off)``) the harmonics are doubled while ``settings.max_harmonics``
+    and a Hill matrix of at most :data:`HILL_MAX_SIZE` rows allow; the
+    ``resolved`` flags and ``error`` say what remains.  ``vectors`` are the
+    Floquet modes at t = 0 and ``log_multipliers`` are over the revolution.
+    """
+    from .hill import hill_exponents
+
+    thr = float(np.asarray(roundoff_threshold(system)))
+    K = settings.harmonics
+    h = hill_exponents(system, K, vectors=True)
+
+    def ok(h):  # noqa: ANN001, ANN202
+        return h.errors <= np.maximum(SPECTRUM_RTOL * np.abs(h.exponents.real), thr)
+
+    while (h.harmonics > 0 and not np.all(ok(h)) and 2 * K <= settings.max_harmonics
+           and system.state_size * (4 * K + 1) <= HILL_MAX_SIZE):
+        K *= 2
+        h = hill_exponents(system, K, vectors=True)
+    T = float(system.revolution_period)
+    lm = h.exponents * T
+    lm = lm.real + 1j * np.angle(np.exp(1j * lm.imag))
+    return FloquetSpectrum(exponents=h.exponents.real, vectors=h.vectors, period=T, periods=1, error=h.errors,
+                           log_multipliers=lm, resolved=ok(h), method="hill", segments=2 * h.harmonics + 1)
+
+
+def group_errors(spec: FloquetSpectrum, groups: dict[str, list[int]]) -> dict[str, float]:
+    """Error bound (1/s) of each group's exponent of :func:`group_exponents` (NaN without one)."""
+    names, P = spec.participation(groups)
+    owner = np.argmax(P, axis=1)
+    out: dict[str, float] = {}
+    for gi, g in enumerate(names):
+        cols = np.flatnonzero(owner == gi)
+        if cols.size == 0 or spec.error is None or spec.method == "qr":
+            out[g] = float("nan")
+            continue
+        out[g] = float(spec.error[cols[int(np.argmax(spec.exponents[cols]))]])
+    return out
 
 
 def floquet_spectrum_qr(system: PeriodicSystem, settings: FloquetSettings = PAPER_METHOD, *, periods: int = 8,

@@ -1,0 +1,356 @@
+r"""Floquet exponents in the frequency domain: Hill's method, batched, with an error estimate.
+
+For :math:`\dot x = A(t)\,x` with :math:`A(t)=\sum_k A_k e^{ik\omega t}`
+(:math:`\omega = 2\pi/T` of the minimal period) a Floquet solution
+:math:`x = e^{\lambda t}\sum_j c_j e^{ij\omega t}` satisfies
+
+.. math::
+
+    \lambda c_j = \sum_l A_{j-l}c_l - ij\omega\,c_j ,
+
+so the Floquet exponents are eigenvalues of the Hill matrix
+:math:`H_{jl} = A_{j-l} - ij\omega\,\delta_{jl}I`, truncated to the harmonics
+:math:`j, l \in [-K, K]`.  Each exponent appears once per harmonic shift
+(:math:`\lambda + ij\omega`); the copy whose eigenvector is centred on the
+harmonic 0 (harmonic centroid in :math:`(-1/2, 1/2]`) is the best resolved and
+is the one kept.  The eigenvector summed over the harmonics is the Floquet
+mode at :math:`t = 0`.
+
+**Rotating frame.**  In the disc's (body-fixed) modal coordinates the
+coupling of the modes with n and n' nodal diameters carries the harmonics
+:math:`|n\pm n'|\,\Omega`, up to 16 per revolution for n <= 8, so a Hill
+matrix in those coordinates needs many harmonics.  Rotating each cos/sin pair
+of order n by :math:`n\Omega t`, :math:`x = P(t)\,y` with
+:math:`P = \mathrm{diag}(R, R)`, :math:`R` the block rotations, gives
+
+.. math::
+
+    \dot y = \big(P^TAP - P^T\dot P\big)\,y,
+
+the same real parts of the exponents (P is periodic and P(0) = I), and for an
+axisymmetric disc with equal doublet frequencies a *constant* matrix: then
+K = 0 is exact.  A frequency split or a perturbed (FE) mode set leaves small
+harmonics; each pair's frame (body, or rotating in either sense) is the one
+that leaves the least time-varying content in its own block
+(:func:`frame_pairs`, from the ``"n=4,m=0 ..."`` labels).
+
+**Error estimate.**  The exponents are also computed with K + 4 harmonics;
+the difference (per exponent, sorted by real part) plus a round-off floor of
+1e-14 times the reference frequency is the error estimate of the K result.
+Hill truncations converge geometrically, so the difference bounds the error
+once the exponent is resolved.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import ParameterError, check_int
+from ..reduced.periodic import PeriodicSystem
+
+__all__ = ["DEFAULT_HARMONICS", "EXTRA_HARMONICS", "HillExponents", "frame_pairs", "hill_exponents",
+           "rotated_fourier"]
+
+#: Default truncation K (harmonics of the minimal period on each side of 0).
+DEFAULT_HARMONICS = 12
+#: The error estimate compares K with K + EXTRA_HARMONICS harmonics.
+EXTRA_HARMONICS = 4
+#: Harmonics below this times the largest coefficient are dropped (exact zeros of an axisymmetric disc).
+ACTIVE_RTOL = 1e-12
+#: Round-off floor of the error estimate, times the reference frequency.
+NOISE = 1e-14
+#: Batch entries per eigen-decomposition call (memory of the complex Hill matrices).
+CHUNK_BYTES = 64 * 2**20
+
+_LABEL = re.compile(r"^n=(\d+),m=(\d+)\b")
+
+
+@dataclass(frozen=True, eq=False)
+class HillExponents:
+    r"""Hill's-method Floquet exponents of a batch of periodic systems.
+
+    Attributes
+    ----------
+    exponents
+        Complex, shape ``batch + (N,)``, 1/s, sorted by decreasing real part.
+        The imaginary parts are known modulo :math:`2\pi/T` of the revolution.
+    errors
+        Shape ``batch + (N,)``, 1/s: the K versus K + 4 difference of each
+        (sorted) real part plus the round-off floor; None without an estimate.
+    vectors
+        Shape ``batch + (N, N)`` (column j for exponent j): the Floquet modes
+        at t = 0, unit norm, in the state coordinates of the system; None
+        unless asked for.
+    harmonics
+        Truncation K used (0 where the transformed system is constant: exact).
+    fundamental
+        :math:`\omega` in rad/s of the Hill harmonics (minimal period of the
+        transformed system).
+    pairs
+        The rotated coordinate pairs ``(i, j, s n)`` (s = +-1 the sense).
+    centred
+        Bool, shape ``batch``: every kept eigenvalue had its harmonic centroid
+        in (-1/2, 1/2] (one copy per exponent, no fallback).
+    """
+
+    exponents: np.ndarray
+    errors: np.ndarray | None
+    vectors: np.ndarray | None
+    harmonics: int
+    fundamental: float
+    pairs: tuple[tuple[int, int, int], ...]
+    centred: np.ndarray
+
+    @property
+    def floquet_exponent(self) -> np.ndarray:
+        """Largest real part, shape ``batch``."""
+        return self.exponents[..., 0].real
+
+    @property
+    def error(self) -> np.ndarray | None:
+        """Error estimate of :attr:`floquet_exponent`, shape ``batch``."""
+        return None if self.errors is None else self.errors[..., 0]
+
+
+def frame_pairs(labels: Sequence[str], m: int) -> list[tuple[int, int, int]]:
+    """Coordinate pairs ``(i, j, n)`` of the doublets named by the labels (``"n=4,m=0 cos"``, ``"... sin"``).
+
+    Two coordinates whose labels share a prefix ``n=N,m=M`` with N >= 1 form
+    a pair (the first is taken as the cosine-like one); other coordinates
+    (singlets, unlabelled modes, groups of another size) are left alone.
+    """
+    groups: dict[str, list[int]] = {}
+    for i, lab in enumerate(labels[:m] if len(labels) == m else ()):
+        mt = _LABEL.match(str(lab))
+        if mt and int(mt.group(1)) >= 1:
+            groups.setdefault(mt.group(0), []).append(i)
+    out = []
+    for key, idx in groups.items():
+        if len(idx) == 2:
+            out.append((idx[0], idx[1], int(_LABEL.match(key).group(1))))
+    return out
+
+
+def _samples(system: PeriodicSystem, n_max: int) -> tuple[np.ndarray, np.ndarray]:
+    """A(t) at N equally spaced times of the revolution, N enough for the rotated product's harmonics."""
+    T = float(system.revolution_period)
+    ratio = T / system.period
+    hmax = int(round(ratio * int(np.max(system.harmonics))))
+    if system.form != "exact":
+        hmax *= 2  # C^2
+    N = 2 * (hmax + 2 * n_max) + 1
+    t = np.arange(N) * (T / N)
+    return t, system.state_matrix(t)
+
+
+def _transform(A: np.ndarray, t: np.ndarray, m: int, pairs: Sequence[tuple[int, int, int]], Omega: float) -> np.ndarray:
+    """:math:`P^TAP - P^T\\dot P` at the sample times (P = diag(R, R), rotation s n Omega t per pair)."""
+    if not pairs:
+        return A
+    ns = 2 * m
+    P = np.broadcast_to(np.eye(ns), (t.size, ns, ns)).copy()
+    D = np.zeros((ns, ns))
+    for i, j, sn in pairs:
+        a = sn * Omega * t
+        c, s = np.cos(a), np.sin(a)
+        for off in (0, m):
+            P[:, i + off, i + off] = c
+            P[:, i + off, j + off] = -s
+            P[:, j + off, i + off] = s
+            P[:, j + off, j + off] = c
+            D[i + off, j + off] = -sn * Omega
+            D[j + off, i + off] = sn * Omega
+    return np.swapaxes(P, -1, -2) @ A @ P - D
+
+
+def rotated_fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]
+                    ) -> tuple[np.ndarray, np.ndarray, float]:
+    r"""Complex Fourier coefficients of the (rotated) state matrix over its minimal period.
+
+    Returns
+    -------
+    k, B, omega
+        Signed harmonic numbers ``(n_k,)`` of :math:`\omega` (0 included),
+        coefficients ``batch + (n_k, 2m, 2m)`` with
+        :math:`B(t) = \sum_k B_k e^{ik\omega t}`, and :math:`\omega` in rad/s.
+    """
+    n_max = max((abs(p[2]) for p in pairs), default=0)
+    t, A = _samples(system, n_max)
+    Omega = 2.0 * math.pi / float(system.revolution_period)
+    B = _transform(A, t, system.n_modes, pairs, Omega)
+    N = t.size
+    F = np.fft.fft(B, axis=-3) / N
+    k = np.fft.fftfreq(N, d=1.0 / N).astype(int)
+    mag = np.max(np.abs(F), axis=tuple(range(F.ndim - 3)) + (-2, -1)) if F.ndim > 3 else np.max(np.abs(F), axis=(-2, -1))
+    scale = max(float(np.max(mag)), 1e-300)
+    active = (mag > ACTIVE_RTOL * scale) | (k == 0)
+    # harmonics at the Nyquist edge cannot be told from aliasing: none are expected (N covers all)
+    ka = k[active]
+    p = math.gcd(*[abs(int(x)) for x in ka if x != 0]) if np.any(ka != 0) else 0
+    order = np.argsort(ka)
+    ka, Fa = ka[order], F[..., np.flatnonzero(active)[order], :, :]
+    if p == 0:
+        return np.array([0]), Fa, Omega
+    return ka // p, Fa, p * Omega
+
+
+def _choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]) -> list[tuple[int, int, int]]:
+    """Per pair, body frame or rotating frame of either sense, whichever leaves the least time variation.
+
+    The measure is the norm of the non-constant Fourier coefficients of the
+    pair's own 4x4 block of the transformed state matrix (summed over the batch).
+    """
+    if not pairs:
+        return []
+    n_max = max(abs(p[2]) for p in pairs)
+    t, A = _samples(system, n_max)
+    m = system.n_modes
+    Omega = 2.0 * math.pi / float(system.revolution_period)
+    out = []
+    for i, j, n in pairs:
+        idx = [i, j, i + m, j + m]
+        Ab = A[..., idx, :][..., idx]
+        best, score = None, math.inf
+        for sn in (0, n, -n):
+            B = _transform(Ab, t, 2, [(0, 1, sn)] if sn else [], Omega)
+            F = np.fft.fft(B, axis=-3) / t.size
+            F[..., 0, :, :] = 0.0
+            r = float(np.sqrt(np.sum(np.abs(F) ** 2)))
+            if r < score * (1.0 - 1e-9):
+                best, score = sn, r
+        if best:
+            out.append((i, j, best))
+    return out
+
+
+def _hill_matrix(k: np.ndarray, B: np.ndarray, omega: float, K: int) -> np.ndarray:
+    """Hill matrices ``batch + (M, M)``, M = N(2K+1)."""
+    ns = B.shape[-1]
+    nh = 2 * K + 1
+    batch = B.shape[:-3]
+    H = np.zeros(batch + (nh, ns, nh, ns), complex)
+    pos = {int(x): c for c, x in enumerate(k)}
+    for a in range(nh):
+        for b in range(nh):
+            c = pos.get(a - b)
+            if c is not None:
+                H[..., a, :, b, :] = B[..., c, :, :]
+    eye = np.eye(ns)
+    for a in range(nh):
+        H[..., a, :, a, :] -= 1j * (a - K) * omega * eye
+    return H.reshape(batch + (nh * ns, nh * ns))
+
+
+def _central(H: np.ndarray, ns: int, K: int, vectors: bool) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+    """The N centred eigenvalues of each Hill matrix (and the Floquet modes at t = 0)."""
+    nh = 2 * K + 1
+    if K == 0:
+        if vectors:
+            lam, V = np.linalg.eig(H)
+            return lam, V / np.linalg.norm(V, axis=-2, keepdims=True), np.ones(H.shape[:-2], bool)
+        return np.linalg.eigvals(H), None, np.ones(H.shape[:-2], bool)
+    lam, V = np.linalg.eig(H)
+    Vh = V.reshape(V.shape[:-2] + (nh, ns, V.shape[-1]))
+    w = np.sum(np.abs(Vh) ** 2, axis=-2)  # batch + (nh, M)
+    j = np.arange(-K, K + 1, dtype=float)
+    cen = np.einsum("...hm,h->...m", w, j) / np.sum(w, axis=-2)
+    inside = (cen > -0.5) & (cen <= 0.5)
+    key = np.where(inside, np.abs(cen), 1.0 + np.abs(cen))
+    sel = np.argsort(key, axis=-1, kind="stable")[..., :ns]
+    centred = np.sum(inside, axis=-1) == ns
+    lam_s = np.take_along_axis(lam, sel, axis=-1)
+    if not vectors:
+        return lam_s, None, centred
+    x0 = np.sum(Vh, axis=-3)  # batch + (ns, M): sum over harmonics = the mode at t = 0
+    x0 = np.take_along_axis(x0, sel[..., None, :], axis=-1)
+    x0 = x0 / np.linalg.norm(x0, axis=-2, keepdims=True)
+    return lam_s, x0, centred
+
+
+def _solve(k: np.ndarray, B: np.ndarray, omega: float, K: int, vectors: bool
+           ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+    """Centred exponents sorted by decreasing real part, over the batch in memory-sized chunks."""
+    ns = B.shape[-1]
+    batch = B.shape[:-3]
+    nb = int(np.prod(batch, dtype=int))
+    Bf = B.reshape((nb,) + B.shape[-3:])
+    M = ns * (2 * K + 1)
+    chunk = max(1, int(CHUNK_BYTES // (16 * 3 * M * M)))
+    lam = np.empty((nb, ns), complex)
+    vec = np.empty((nb, ns, ns), complex) if vectors else None
+    cen = np.empty(nb, bool)
+    for s in range(0, nb, chunk):
+        H = _hill_matrix(k, Bf[s:s + chunk], omega, K)
+        l, v, c = _central(H, ns, K, vectors)
+        order = np.argsort(-l.real, axis=-1, kind="stable")
+        lam[s:s + chunk] = np.take_along_axis(l, order, axis=-1)
+        cen[s:s + chunk] = c
+        if vectors:
+            vec[s:s + chunk] = np.take_along_axis(v, order[..., None, :], axis=-1)
+    return (lam.reshape(batch + (ns,)), None if vec is None else vec.reshape(batch + (ns, ns)),
+            cen.reshape(batch))
+
+
+def hill_exponents(
+    system: PeriodicSystem,
+    harmonics: int = DEFAULT_HARMONICS,
+    *,
+    frame: str | Sequence[tuple[int, int, int]] = "auto",
+    estimate: bool = True,
+    vectors: bool = False,
+) -> HillExponents:
+    r"""All Floquet exponents of a (batched) :class:`~discsqueal.reduced.periodic.PeriodicSystem` by Hill's method.
+
+    Parameters
+    ----------
+    system
+        The periodic system (its state ``form`` is used, so the exponents are
+        those of the time-stepping methods of the same system).
+    harmonics
+        Truncation K >= 0: harmonics :math:`-K..K` of the minimal period of
+        the transformed system (ignored where it is constant: K = 0 is exact).
+    frame
+        ``"auto"``: rotate the doublet pairs named by the labels where that
+        leaves less time variation (:func:`frame_pairs`); ``"body"``: no
+        rotation; or explicit pairs ``(i, j, s n)`` (rotation
+        :math:`s n\Omega t` of coordinates i, j).
+    estimate
+        Also solve with K + :data:`EXTRA_HARMONICS` and report the difference
+        as the error.
+    vectors
+        Also return the Floquet modes at t = 0.
+    """
+    if not isinstance(system, PeriodicSystem):
+        raise ParameterError("system", type(system).__name__, "", "a PeriodicSystem")
+    K = check_int("harmonics", harmonics, 0, 400)
+    if isinstance(frame, str):
+        if frame not in ("auto", "body"):
+            raise ParameterError("frame", frame, "", "'auto', 'body' or a list of (i, j, n) pairs")
+        pairs = [] if frame == "body" else _choose_frame(system, frame_pairs(system.labels, system.n_modes))
+    else:
+        pairs = [(int(i), int(j), int(n)) for i, j, n in frame]
+        m = system.n_modes
+        if any(not (0 <= i < m and 0 <= j < m and i != j) for i, j, _ in pairs):
+            raise ParameterError("frame", pairs, "", f"pairs of distinct coordinate indices in 0..{m - 1}")
+    k, B, omega = rotated_fourier(system, pairs)
+    constant = k.size == 1
+    K_used = 0 if constant else K
+    lam, vec, cen = _solve(k, B, omega, K_used, vectors)
+    errs = None
+    if estimate:
+        ref = np.abs(np.asarray(system.reference_frequency, float))
+        floor = NOISE * np.maximum(ref, 2.0 * math.pi / float(system.revolution_period))
+        floor = np.broadcast_to(floor, system.batch_shape)[..., None]
+        if constant:
+            errs = np.broadcast_to(floor, lam.shape).copy()
+        else:
+            lam2, _, _ = _solve(k, B, omega, K + EXTRA_HARMONICS, False)
+            errs = np.abs(lam.real - lam2.real) + floor
+        errs = np.where(np.isfinite(errs), errs, np.inf)
+    return HillExponents(exponents=lam, errors=errs, vectors=vec, harmonics=K_used, fundamental=float(omega),
+                         pairs=tuple(pairs), centred=cen)

@@ -1,0 +1,184 @@
+"""Oracle tests of Hill's method (discsqueal.floquet.hill) and its use through FloquetSettings(method="hill")."""
+
+import math
+
+import numpy as np
+import pytest
+
+from discsqueal import seo_kang_2025
+from discsqueal.errors import ParameterError
+from discsqueal.floquet import FloquetSettings, floquet_analysis
+from discsqueal.floquet.hill import frame_pairs, hill_exponents
+from discsqueal.floquet.participation import default_groups
+from discsqueal.floquet.spectrum import floquet_spectrum, group_exponents
+from discsqueal.reduced.doublet import doublet_system, split_omegas
+from discsqueal.reduced.model import build_reduced_model, periodic_system
+from discsqueal.reduced.modes import analytic_mode_set
+from discsqueal.reduced.periodic import PeriodicSystem, constant_system
+from discsqueal.reduced.readings import DERIVED, PAPER
+
+SYSTEM = seo_kang_2025()
+
+
+def random_system(seed=0, m=2, harmonics=(0, 1, 2), amp=0.3, period=2 * math.pi, damping=0.0):
+    rng = np.random.default_rng(seed)
+    shape = (len(harmonics), m, m)
+    Kc, Ks, Cc, Cs = (amp * rng.standard_normal(shape) for _ in range(4))
+    Kc[0] += np.diag(np.arange(2.0, 2.0 + m) ** 2)
+    Cc[0] += damping * np.eye(m)
+    return PeriodicSystem(period=period, harmonics=np.array(harmonics), K_cos=Kc, K_sin=Ks, C_cos=Cc, C_sin=Cs,
+                          frequency_scale=2.0, reference_frequency=2.0)
+
+
+def mathieu(a, q):
+    r""":math:`x'' + (a - 2q\cos 2t)x = 0`, period pi."""
+    return PeriodicSystem(period=math.pi, harmonics=np.array([0, 1]),
+                          K_cos=np.array([[[a]], [[-2.0 * q]]]), K_sin=np.zeros((2, 1, 1)),
+                          C_cos=np.zeros((2, 1, 1)), C_sin=np.zeros((2, 1, 1)))
+
+
+def test_constant_coefficients_are_the_eigenvalues():
+    rng = np.random.default_rng(3)
+    K = rng.standard_normal((5, 3, 3)) + np.diag([4.0, 9.0, 16.0])
+    C = 0.3 * rng.standard_normal((5, 3, 3))
+    ps = constant_system(K, C, 1.0)
+    h = hill_exponents(ps, 12)
+    assert h.harmonics == 0  # a constant system is solved exactly with no harmonics
+    ref = np.linalg.eigvals(ps.state_matrix(np.array([0.0]))[:, 0])
+    ref = -np.sort(-ref.real, axis=-1)
+    assert np.allclose(h.exponents.real, ref, rtol=1e-12, atol=1e-12)
+    assert np.all(h.errors < 1e-12)
+
+
+# Abramowitz & Stegun Table 20.1, q = 1: at a characteristic value the exponent is i*nu, nu = 0 or 1 (mod 2)
+MATHIEU_Q1 = {"a0": (-0.45513860, 0), "b1": (-0.11024882, 1), "a1": (1.85910807, 1),
+              "b2": (3.91702477, 0), "a2": (4.37130098, 0)}
+
+
+@pytest.mark.parametrize("name", MATHIEU_Q1)
+def test_mathieu_characteristic_values(name):
+    a, nu = MATHIEU_Q1[name]
+    h = hill_exponents(mathieu(a, 1.0), 16)
+    lam = h.exponents
+    # the table's 8 decimals leave |a - a_r| ~ 5e-9, so |Re| ~ sqrt(5e-9) at most
+    assert np.max(np.abs(lam.real)) < 2e-4
+    frac = np.mod(np.abs(lam.imag), 2.0)
+    assert np.min(np.abs(frac - nu)) < 2e-4 or (nu == 0 and np.min(np.abs(frac - 2.0)) < 2e-4)
+
+
+@pytest.mark.parametrize("a,stable", [(-0.8, False), (-0.3, True), (0.0, False), (1.0, False),
+                                      (3.0, True), (4.1, False), (5.5, True)])
+def test_mathieu_stability_intervals_and_magnus4(a, stable):
+    h = hill_exponents(mathieu(a, 1.0), 16)
+    assert bool(h.floquet_exponent > 1e-6) is not stable
+    ref = floquet_analysis(mathieu(a, 1.0), FloquetSettings(steps=2000, method="magnus4", over="revolution"))
+    assert float(h.floquet_exponent) == pytest.approx(float(ref.floquet_exponent), abs=1e-9)
+
+
+def test_liouville_trace_identity():
+    """Sum of all exponents = time average of trace A (central copies are one per exponent)."""
+    ps = random_system(seed=5, m=3, damping=0.4)
+    h = hill_exponents(ps, 20)
+    assert bool(h.centred)
+    assert float(np.sum(h.exponents.real)) == pytest.approx(float(ps.mean_trace()), rel=1e-10)
+    # and time stepping agrees exponent by exponent
+    spec = floquet_spectrum(ps, FloquetSettings(steps=2000, method="magnus4"))
+    assert np.allclose(h.exponents.real, spec.exponents, atol=1e-8)
+
+
+# DOP853 at rtol 1e-12 (discsqueal.floquet.reference.reference_monodromy) of the paper's doublet, paper
+# readings, split 0.5 %, mu = 0.3, computed on this branch by benchmarks/bench_converged_exponent.py
+# (the same points; DOP853 takes 50-100 s per point, too slow for a unit test).
+DOP853 = {1: -0.48494175668519307, 2: -2.1999066544395083, 3: -6.0821829238291505, 4: 13.67594907059741,
+          5: -4.286959432268917}
+
+
+@pytest.mark.parametrize("n", sorted(DOP853))
+def test_doublet_against_dop853(n):
+    ps = doublet_system(SYSTEM, n, 0.5, readings=PAPER, friction=0.3)
+    res = floquet_analysis(ps, FloquetSettings(method="hill"), error_estimate=True)
+    x = float(res.floquet_exponent)
+    assert x == pytest.approx(DOP853[n], rel=1e-6)
+    err = float(res.error_estimate)
+    assert abs(x - DOP853[n]) <= max(10 * err, 1e-9 * abs(DOP853[n]))  # the estimate is not optimistic
+    assert res.harmonics_used is not None and int(res.harmonics_used) >= 12
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 6, 7])
+def test_doublet_against_magnus4(n):
+    """n = 1..7, derived readings, split 0.3 %: magnus4 at 11520 steps (its error <~ 1e-7 relative)."""
+    ps = doublet_system(SYSTEM, n, 0.3, readings=DERIVED, friction=0.5)
+    h = hill_exponents(ps, 16)
+    ref = floquet_analysis(ps, FloquetSettings(steps=11520, method="magnus4"), error_estimate=True)
+    x, r, e = float(h.floquet_exponent), float(ref.floquet_exponent), float(ref.error_estimate)
+    assert abs(x - r) <= max(1e-6 * abs(r), 3 * e)
+
+
+def test_frames_agree_and_rotation_makes_axisymmetric_constant():
+    ps = doublet_system(SYSTEM, 4, 0.0, readings=DERIVED, friction=0.5)
+    rot = hill_exponents(ps, 12)
+    assert rot.harmonics == 0 and rot.pairs == ((0, 1, -4),)  # exact: the contact is constant in the rotating frame
+    body = hill_exponents(ps, 24, frame="body")
+    assert body.harmonics == 24
+    assert float(body.floquet_exponent) == pytest.approx(float(rot.floquet_exponent), rel=1e-9)
+    # the wrong sense doubles the harmonics instead of removing them, and still converges
+    wrong = hill_exponents(ps, 24, frame=[(0, 1, 4)])
+    assert float(wrong.floquet_exponent) == pytest.approx(float(rot.floquet_exponent), rel=1e-7)
+
+
+def test_frame_pairs_from_labels():
+    assert frame_pairs(("n=4,m=0 cos", "n=4,m=0 sin", "n=0,m=0 cos", "n=2,m=1 a", "n=2,m=1 b"), 5) == [
+        (0, 1, 4), (3, 4, 2)]
+    assert frame_pairs(("q0", "q1"), 2) == []
+
+
+def nmode_model(orders):
+    return build_reduced_model(analytic_mode_set(SYSTEM.disc, orders), SYSTEM.contact, SYSTEM.operation.speed,
+                               SYSTEM.disc.thickness)
+
+
+def test_nmode_agrees_with_time_stepping():
+    """Three groups (5 modes) with a split on the n = 4 doublet (time-varying in every frame): group exponents
+    against magnus4 at 5760 and 11520 steps, Richardson-extrapolated (4th order)."""
+    model = nmode_model([(4, 0), (0, 0), (1, 0)])
+    om = model.omegas.copy()
+    om[1] *= 1.004
+    ps = periodic_system(model, friction=0.5, omegas=om, readings=DERIVED)
+    g = default_groups(ps)
+    hs = floquet_spectrum(ps, FloquetSettings(method="hill"))
+    assert hs.method == "hill" and np.all(hs.resolved)
+    t1 = floquet_spectrum(ps, FloquetSettings(steps=5760, method="magnus4"))
+    t2 = floquet_spectrum(ps, FloquetSettings(steps=11520, method="magnus4"))
+    a, b1, b2 = group_exponents(hs, g), group_exponents(t1, g), group_exponents(t2, g)
+    for k in a:
+        ref = b2[k] + (b2[k] - b1[k]) / 15.0
+        assert a[k] == pytest.approx(ref, abs=1e-4 + 0.1 * abs(b2[k] - b1[k]))
+    assert np.allclose(hs.exponents, t2.exponents, atol=1e-4 * np.max(np.abs(t2.exponents)) + 1e-3)
+    assert float(np.sum(hs.exponents)) == pytest.approx(float(ps.mean_trace()), abs=1e-8)
+
+
+def test_floquet_analysis_hill_batched_and_fallback():
+    n = 4
+    split = np.array([0.0, 0.3, 1.0])
+    ps = doublet_system(SYSTEM, n, split, readings=PAPER, friction=0.3)
+    res = floquet_analysis(ps, FloquetSettings(method="hill"), error_estimate=True)
+    assert res.method == "hill" and res.floquet_exponent.shape == (3,)
+    assert np.all(res.error_estimate <= 1e-6 * np.abs(res.floquet_exponent) + 1e-9)
+    ref = floquet_analysis(ps, FloquetSettings(steps=5760, method="magnus4"))
+    assert np.allclose(res.floquet_exponent, ref.floquet_exponent, rtol=1e-6, atol=1e-6)
+    # too few harmonics and no room to raise them: those entries fall back to time stepping (marked -1)
+    few = floquet_analysis(ps, FloquetSettings(method="hill", harmonics=1, max_harmonics=1, steps=2880),
+                           error_estimate=True)
+    # (the unsplit entry has no time variation in the rotating frame: resolved with K = 1)
+    assert int(few.harmonics_used[0]) == 1 and np.all(few.harmonics_used[1:] == -1)
+    assert np.allclose(few.floquet_exponent, ref.floquet_exponent, rtol=1e-5, atol=1e-5)
+    assert few.to_dict()["harmonics_used"] == [1, -1, -1]
+
+
+def test_bad_inputs():
+    with pytest.raises(ParameterError, match="harmonics"):
+        FloquetSettings(method="hill", harmonics=-1)
+    with pytest.raises(ParameterError, match="frame"):
+        hill_exponents(mathieu(1.0, 1.0), 4, frame="spin")
+    with pytest.raises(ParameterError, match="frame"):
+        hill_exponents(mathieu(1.0, 1.0), 4, frame=[(0, 3, 1)])
