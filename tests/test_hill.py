@@ -88,9 +88,9 @@ def test_liouville_trace_identity():
 
 # DOP853 at rtol 1e-12 (discsqueal.floquet.reference.reference_monodromy) of the paper's doublet, paper
 # readings, split 0.5 %, mu = 0.3, computed on this branch by benchmarks/bench_converged_exponent.py
-# (the same points; DOP853 takes 50-100 s per point, too slow for a unit test).
+# (the same points; DOP853 takes 50-230 s per point, too slow for a unit test).
 DOP853 = {1: -0.48494175668519307, 2: -2.1999066544395083, 3: -6.0821829238291505, 4: 13.67594907059741,
-          5: -4.286959432268917}
+          5: -4.286959432268917, 6: -13.896987735871656, 7: -21.76851399776827}
 
 
 @pytest.mark.parametrize("n", sorted(DOP853))

@@ -36,7 +36,7 @@ import numpy as np
 from ..errors import ParameterError, check_choice, check_int, check_positive
 from ..fem.analytic import analytic_mode
 from ..floquet.settings import PAPER_METHOD, ROUNDOFF, FloquetSettings
-from ..floquet.spectrum import floquet_spectrum, group_exponents
+from ..floquet.spectrum import floquet_spectrum, group_errors, group_exponents
 from ..parameters import BrakeSystem
 from ..quantities import mode_label
 from ..reduced.model import ReducedModel, build_reduced_model, periodic_system
@@ -124,10 +124,18 @@ def group_exponent(
     periods
         QR-iteration periods of :func:`~discsqueal.floquet.spectrum.floquet_spectrum`.
     """
+    return _group_exponent_error(model, group, friction, readings=readings, settings=settings, omegas=omegas,
+                                 periods=periods)[0]
+
+
+def _group_exponent_error(model: ReducedModel, group: str | Sequence[int], friction: float, *,
+                          readings: ModelReadings, settings: FloquetSettings, omegas: np.ndarray | None,
+                          periods: int) -> tuple[float, float]:
+    """:func:`group_exponent` and the error bound of that exponent (NaN where the spectrum has none)."""
     groups, name = _group_of(model, group)
     ps = periodic_system(model, friction=float(friction), omegas=omegas, readings=readings)
     spec = floquet_spectrum(ps, settings, periods=periods)
-    return group_exponents(spec, groups)[name]
+    return group_exponents(spec, groups)[name], group_errors(spec, groups)[name]
 
 
 def critical_friction_n_mode(
@@ -169,7 +177,10 @@ def critical_friction_n_mode(
         Exponent (1/s) above which the group counts as unstable; default the
         larger of :data:`NOISE_FLOOR` and ``ROUNDOFF`` times the mean natural
         frequency of the group (the round-off level of every verdict,
-        :data:`~discsqueal.floquet.settings.ROUNDOFF`).
+        :data:`~discsqueal.floquet.settings.ROUNDOFF`).  With
+        ``settings.method == "hill"`` a point counts as unstable only where
+        the exponent exceeds the larger of the threshold and its Hill error
+        estimate.
     periods
         QR-iteration periods per spectrum.
 
@@ -184,12 +195,19 @@ def critical_friction_n_mode(
     xtol = check_positive("xtol", xtol)
     groups, name = _group_of(model, group)
     om = model.omegas if omegas is None else np.asarray(omegas, float)
-    thr = max(NOISE_FLOOR, ROUNDOFF * float(np.mean(om[groups[name]]))) if threshold is None else float(threshold)
+    hill = settings.method == "hill"
+    roundoff = ROUNDOFF * float(np.mean(om[groups[name]]))
+    thr = max(NOISE_FLOOR, roundoff) if threshold is None else float(threshold)
     target = groups[name] if name == "target" else name
 
+    def one(mu: float) -> float:
+        e, err = _group_exponent_error(model, target, mu, readings=readings, settings=settings, omegas=om,
+                                       periods=periods)
+        # unstable only above max(threshold, error): e - max(0, err - thr) > thr
+        return e - max(0.0, err - thr) if hill and math.isfinite(err) else e
+
     def expo(vals: np.ndarray) -> np.ndarray:
-        return np.array([[group_exponent(model, target, float(mu), readings=readings, settings=settings, omegas=om,
-                                         periods=periods) for mu in row] for row in vals])
+        return np.array([[one(float(mu)) for mu in row] for row in vals])
 
     return float(critical_value(expo, upper=upper, threshold=thr, scan=scan, xtol=xtol, sequential=True)[0])
 

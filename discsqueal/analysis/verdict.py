@@ -37,8 +37,8 @@ from ..errors import check_positive
 from ..floquet.monodromy import state_trajectory
 from ..floquet.participation import participation
 from ..floquet.result import floquet_analysis, roundoff_threshold
-from ..floquet.settings import ROUNDOFF, FloquetSettings
-from ..floquet.spectrum import floquet_spectrum, group_exponents
+from ..floquet.settings import HILL_FALLBACK, ROUNDOFF, FloquetSettings
+from ..floquet.spectrum import floquet_spectrum, group_errors, group_exponents
 from ..parameters import ModalDamping
 from ..quantities import mode_label, mode_title
 from ..reduced.fe_projection import FEProjection
@@ -210,20 +210,31 @@ def _groups(labels: Sequence[str]) -> dict[str, list[int]]:
 
 
 class _GroupExponents:
-    """Largest exponent of the Floquet modes dominated by each group, memoised by friction."""
+    """Largest exponent of the Floquet modes dominated by each group (and its error bound), memoised by friction."""
 
     def __init__(self, model: ReducedModel, readings: ModelReadings, settings: FloquetSettings,
                  damping: ModalDamping | None) -> None:
         self.model, self.readings, self.settings, self.damping = model, readings, settings, damping
         self.groups = _groups(model.shapes.labels)
         self.cache: dict[float, dict[str, float]] = {}
+        self.errors: dict[float, dict[str, float]] = {}
 
     def at(self, mu: float) -> dict[str, float]:
         key = float(mu)
         if key not in self.cache:
             ps = periodic_system(self.model, friction=key, readings=self.readings, damping=self.damping)
-            self.cache[key] = group_exponents(floquet_spectrum(ps, self.settings), self.groups)
+            spec = floquet_spectrum(ps, self.settings)
+            self.cache[key] = group_exponents(spec, self.groups)
+            self.errors[key] = group_errors(spec, self.groups)
         return self.cache[key]
+
+    def judged(self, mu: float, group: str, threshold: float) -> float:
+        """The exponent, lowered by its error where that exceeds ``threshold`` (Hill: unstable above both)."""
+        e = self.at(mu)[group]
+        err = self.errors[float(mu)][group]
+        if self.settings.method == "hill" and math.isfinite(err):
+            return e - max(0.0, err - threshold)
+        return e
 
 
 def _rung(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, settings: FloquetSettings,
@@ -231,10 +242,11 @@ def _rung(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, s
     """Critical friction and operating exponent of every doublet ``labels`` in one N-mode model."""
     ge = _GroupExponents(model, readings, settings, damping)
     om = model.omegas
+    # the same floor for every method (Hill adds its own error estimate in ``judged``)
     thr = np.array([max(NOISE_FLOOR, ROUNDOFF * float(np.mean(om[ge.groups[g]]))) for g in labels])
 
     def expo(vals: np.ndarray) -> np.ndarray:
-        return np.array([[ge.at(v)[g] for v in row] for g, row in zip(labels, vals)])
+        return np.array([[ge.judged(v, g, t) for v in row] for g, t, row in zip(labels, thr, vals)])
 
     crit = critical_value(expo, upper=upper, threshold=thr, scan=scan, xtol=xtol, batch=len(labels), sequential=True)
     op = ge.at(friction)
@@ -256,8 +268,14 @@ def _two_by_two(projection: FEProjection, doublets: Sequence[Any], readings: Mod
             return periodic_system(model, friction=mu, readings=readings, damping=damping)
 
         thr = roundoff_threshold(make(0.0))
-        crit = critical_value(lambda v: floquet_analysis(make(v), settings).floquet_exponent, upper=upper,
-                              threshold=thr, scan=scan, xtol=xtol)[0]
+
+        def expo(v: Any, make: Any = make, thr: Any = thr) -> np.ndarray:
+            if settings.method != "hill":
+                return floquet_analysis(make(v), settings).floquet_exponent
+            r = floquet_analysis(make(v), settings, error_estimate=True)  # unstable above max(round-off, error)
+            return r.floquet_exponent - np.maximum(0.0, r.error_estimate - thr)
+
+        crit = critical_value(expo, upper=upper, threshold=thr, scan=scan, xtol=xtol)[0]
         e = float(floquet_analysis(make(friction), settings).floquet_exponent)
         out.append(RungDoublet(n=d.n, m=d.m, critical_friction=float(crit), floquet_exponent=e))
     return tuple(out)
@@ -427,6 +445,8 @@ def _unstable_modes(model: ReducedModel, rung: LadderStep, readings: ModelReadin
     """Unstable Floquet modes of ``model`` at the operating friction, least stable first."""
     ps = periodic_system(model, readings=readings, damping=damping)
     groups = _groups(model.shapes.labels)
+    if settings.method == "hill":  # the Floquet modes over time (heard frequency) come from time stepping
+        settings = settings.with_(method=HILL_FALLBACK)
     part = participation(ps, groups, settings=settings.with_(over="revolution"))
     K0 = ps.K_cos[int(np.flatnonzero(ps.harmonics == 0)[0])]  # mean stiffness, contact included
     c = projection.system.contact

@@ -171,32 +171,44 @@ def floquet_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: Floquet
                            log_multipliers=pe.log_values, resolved=resolved, method="shooting", segments=pe.segments)
 
 
-#: Largest Hill matrix (rows) the harmonics of :func:`hill_spectrum` are raised to.
-HILL_MAX_SIZE = 3000
+#: Largest Hill matrix (rows, at K + 4) that :func:`hill_spectrum` raises the harmonics to before it falls
+#: back to time stepping (an eigen-decomposition of 600 complex rows takes about a second).
+HILL_MAX_SIZE = 600
 
 
 def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings) -> FloquetSpectrum:
     r"""All Floquet exponents of one system by Hill's method (:mod:`.hill`), with the K versus K + 4 error.
 
-    Where an exponent is not resolved (error above ``max(1e-6 |exponent|,
-    round-off)``) the harmonics are doubled while ``settings.max_harmonics``
-    and a Hill matrix of at most :data:`HILL_MAX_SIZE` rows allow; the
-    ``resolved`` flags and ``error`` say what remains.  ``vectors`` are the
-    Floquet modes at t = 0 and ``log_multipliers`` are over the revolution.
+    The truncation starts at ``min(4, settings.harmonics)`` harmonics and is
+    raised (to ``settings.harmonics``, then doubled up to
+    ``settings.max_harmonics``) while an exponent is not resolved (error above
+    ``max(1e-6 |exponent|, round-off)``) and the Hill matrix at K + 4 has at
+    most :data:`HILL_MAX_SIZE` rows.  A system whose transformed matrix is
+    constant (axisymmetric disc, equal doublet frequencies) is exact at K = 0.
+    Still unresolved, the spectrum is computed by multiple shooting with
+    :data:`~discsqueal.floquet.settings.HILL_FALLBACK` at ``settings.steps``
+    (its ``method`` then says so).  ``vectors`` are the Floquet modes at
+    t = 0 and ``log_multipliers`` are over the revolution.
     """
-    from .hill import hill_exponents
+    from .hill import EXTRA_HARMONICS, hill_exponents
+    from .settings import HILL_FALLBACK
 
     thr = float(np.asarray(roundoff_threshold(system)))
+    ns = system.state_size
     K = settings.harmonics
-    h = hill_exponents(system, K, vectors=True)
+    ladder = [min(4, K), K] + [K * 2**i for i in range(1, 8) if K * 2**i <= settings.max_harmonics]
+    ladder = sorted({k for k in ladder if ns * (2 * (k + EXTRA_HARMONICS) + 1) <= HILL_MAX_SIZE} | {min(4, K)})
 
     def ok(h):  # noqa: ANN001, ANN202
         return h.errors <= np.maximum(SPECTRUM_RTOL * np.abs(h.exponents.real), thr)
 
-    while (h.harmonics > 0 and not np.all(ok(h)) and 2 * K <= settings.max_harmonics
-           and system.state_size * (4 * K + 1) <= HILL_MAX_SIZE):
-        K *= 2
-        h = hill_exponents(system, K, vectors=True)
+    h = None
+    for k in ladder:
+        h = hill_exponents(system, k, vectors=True)
+        if h.harmonics == 0 or np.all(ok(h)):
+            break
+    if not (h.harmonics == 0 or np.all(ok(h))):
+        return floquet_spectrum(system, settings.with_(method=HILL_FALLBACK))
     T = float(system.revolution_period)
     lm = h.exponents * T
     lm = lm.real + 1j * np.angle(np.exp(1j * lm.imag))
