@@ -140,9 +140,12 @@ def damping_from_args(args: argparse.Namespace) -> ModalDamping | None:
 
 def add_floquet_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("Floquet integration")
-    g.add_argument("--steps", type=int, default=720, help="time steps per revolution (default 720, as the paper)")
-    g.add_argument("--method", default="piecewise", choices=METHODS,
-                   help="; ".join(f"{m}: {METHOD_HELP[m]}" for m in METHODS))
+    g.add_argument("--steps", type=int, default=720,
+                   help="time steps per revolution of the time-stepping methods (default 720, as the paper)")
+    g.add_argument("--method", default="hill", choices=METHODS,
+                   help="default hill (converged: its error estimate is checked to 1e-6 relative, the harmonics "
+                        "raised or the point recomputed by time stepping where needed; the paper's method is "
+                        "piecewise at --steps 720); " + "; ".join(f"{m}: {METHOD_HELP[m]}" for m in METHODS))
     g.add_argument("--sample", default="left", choices=SAMPLES, help="piecewise sampling: left (paper) or midpoint")
 
 

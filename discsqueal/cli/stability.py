@@ -78,8 +78,9 @@ def run_stability(args: argparse.Namespace) -> int:
         words = ("the physical default" if readings.name == "derived"
                  else "the readings that reproduce the paper's figures; 'derived' is the physical default")
         print(f"n = {args.n}, split = {split} %, friction = {sysm.contact.friction}, readings = {readings.name} ({words})")
+        how = ("Hill harmonics K against K + 4" if st.method == "hill" else "step-halving error estimate")
         print(f"  Floquet exponent       {out['floquet_exponent']:.6g} +- {err:.2g} 1/s (growth rate of the least stable "
-              "Floquet mode; +-: step-halving error estimate)")
+              f"Floquet mode; +-: {how})")
         print(f"  ln(spectral radius)    {res.log_spectral_radius:.6g} (natural log of the largest |multiplier| over one revolution)")
         print(f"  damping ratio          {out['damping_ratio']:.4g} (equivalent, of the least stable mode)")
         print(f"  verdict                {VERDICT_WORDS[str(res.verdict)]}")

@@ -272,6 +272,53 @@ def _central(H: np.ndarray, ns: int, K: int, vectors: bool) -> tuple[np.ndarray,
     return lam_s, x0, centred
 
 
+def _real_form(H: np.ndarray, ns: int, K: int) -> np.ndarray:
+    """The same operator in the real basis 1, cos jwt, sin jwt (a real matrix for a real system: half the cost)."""
+    nh = 2 * K + 1
+    V = H.reshape(H.shape[:-2] + (nh, ns, nh, ns))
+    j = np.arange(1, K + 1)
+    p, q = K + j, K - j
+
+    def cols(X: np.ndarray) -> np.ndarray:  # X U (column harmonic axis -2)
+        c0 = X[..., K:K + 1, :]
+        ca = 0.5 * (X[..., p, :] + X[..., q, :])
+        cb = 0.5j * (X[..., q, :] - X[..., p, :])
+        return np.concatenate([c0, np.stack([ca, cb], -2).reshape(X.shape[:-2] + (2 * K, ns))], -2)
+
+    W = cols(V)
+    r0 = W[..., K:K + 1, :, :, :]
+    ra = W[..., p, :, :, :] + W[..., q, :, :, :]
+    rb = 1j * (W[..., p, :, :, :] - W[..., q, :, :, :])
+    R = np.concatenate([r0, np.stack([ra, rb], -4).reshape(W.shape[:-4] + (2 * K,) + W.shape[-3:])], -4)
+    return R.real.reshape(H.shape)
+
+
+def _windowed(H: np.ndarray, B0: np.ndarray, ns: int, K: int, omega: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """Eigenvalues only, one copy per exponent from the windows (+-c - w/2, +-c + w/2] (None: not applicable).
+
+    Applicable when the eigenvalues of the mean matrix B_0 lie in two conjugate
+    clusters at +-c within K w / 4 (a doublet, or modes of similar frequency):
+    every exponent then has exactly one copy in each window of width w, and it
+    lies in the well-resolved middle of its copies.  Entries whose count comes
+    out wrong are flagged (False) for the eigenvector rule.
+    """
+    if K < 4:
+        return None
+    mu = np.linalg.eigvals(B0)
+    im = np.abs(mu.imag)
+    c = np.mean(im, axis=-1, keepdims=True)
+    if not np.all(np.max(np.abs(im - c), axis=-1) <= K * omega / 4) or not np.all(c > (K + 1) * omega):
+        return None
+    lam = np.linalg.eigvals(_real_form(H, ns, K))
+    up = (lam.imag > c - 0.5 * omega) & (lam.imag <= c + 0.5 * omega)
+    lo = (lam.imag >= -c - 0.5 * omega) & (lam.imag < -c + 0.5 * omega)
+    keep = up | lo
+    good = np.sum(keep, axis=-1) == ns
+    key = np.where(keep, 0, 1)
+    sel = np.argsort(key, axis=-1, kind="stable")[..., :ns]
+    return np.take_along_axis(lam, sel, axis=-1), good
+
+
 def _solve(k: np.ndarray, B: np.ndarray, omega: float, K: int, vectors: bool
            ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     """Centred exponents sorted by decreasing real part, over the batch in memory-sized chunks."""
@@ -279,14 +326,24 @@ def _solve(k: np.ndarray, B: np.ndarray, omega: float, K: int, vectors: bool
     batch = B.shape[:-3]
     nb = int(np.prod(batch, dtype=int))
     Bf = B.reshape((nb,) + B.shape[-3:])
+    i0 = int(np.flatnonzero(k == 0)[0])
     M = ns * (2 * K + 1)
-    chunk = max(1, int(CHUNK_BYTES // (16 * 3 * M * M)))
+    chunk = max(1, int(CHUNK_BYTES // (16 * 4 * M * M)))
     lam = np.empty((nb, ns), complex)
     vec = np.empty((nb, ns, ns), complex) if vectors else None
     cen = np.empty(nb, bool)
     for s in range(0, nb, chunk):
         H = _hill_matrix(k, Bf[s:s + chunk], omega, K)
-        l, v, c = _central(H, ns, K, vectors)
+        win = None if vectors else _windowed(H, Bf[s:s + chunk, i0], ns, K, omega)
+        if win is not None:
+            l, c = win
+            if not np.all(c):
+                bad = np.flatnonzero(~c)
+                l2, _, c2 = _central(H[bad], ns, K, False)
+                l[bad], c[bad] = l2, c2
+            v = None
+        else:
+            l, v, c = _central(H, ns, K, vectors)
         order = np.argsort(-l.real, axis=-1, kind="stable")
         lam[s:s + chunk] = np.take_along_axis(l, order, axis=-1)
         cen[s:s + chunk] = c
