@@ -59,6 +59,20 @@ def plot_stability_map(smap: Any, ax: Any = None, boundary: Any = None) -> Any:
     return ax
 
 
+def plot_nmode_boundaries(boundaries: Sequence[Any], ax: Any = None) -> Any:
+    """Critical friction versus split: N-mode model (solid) beside the 2x2 model (dashed), per doublet."""
+    ax = _axes(ax)
+    for b in boundaries:
+        line = ax.plot(b.split, b.critical, "-o", ms=3, label=f"n = {b.n}, N-mode ({b.modes} modes)"
+                       + (": stable up to {:g} at every split".format(b.upper) if b.stable_everywhere else ""))[0]
+        ax.plot(b.split, b.critical_2x2, "--", color=line.get_color(), label=f"n = {b.n}, 2x2 (doublet alone)")
+    ax.set_xlabel(label("split"))
+    ax.set_ylabel("critical " + label("friction"))
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return ax
+
+
 def plot_boundaries(boundaries: Sequence[Any], ax: Any = None) -> Any:
     """Critical friction (or stiffness) versus split for several doublets."""
     ax = _axes(ax)

@@ -8,6 +8,7 @@ writes it into DIR:
 ``fig3_convergence.png``  spectral radius versus steps per revolution (4 cases)
 ``fig4_n{n}.png``         (split, mu) maps with the root-found boundary, n = 4..7
 ``fig4_boundaries.png``   critical mu versus split, both readings presets
+``fig4_nmode.png``        critical mu versus split, N-mode model (26 modes) beside the 2x2, n = 4..6
 ``fig5_n{n}.png``         (split, contact angle) maps at mu = 0.5
 ``fig6_n{n}.png``         (split, contact stiffness) maps at mu = 0.5
 ``maps.nc``               every map and boundary, labelled (xarray/netCDF)
@@ -31,12 +32,17 @@ from ..parameters import seo_kang_2025
 from ..reduced.doublet import doublet_system
 from ..reduced.readings import DERIVED, PAPER
 from .maps import StabilityBoundary, StabilityMap, critical_boundary, stability_map
+from .nmode_boundary import NModeBoundary, nmode_critical_boundary
 
 __all__ = ["FIG3_CASES", "PAPER_MINIMA", "TABLE2_HZ", "Reproduction", "convergence_study", "reproduce_paper", "table2"]
 
 TABLE2_HZ = {1: 1012, 2: 1366, 3: 2673, 4: 4629, 5: 7089, 6: 10022, 7: 13418}
 FIG3_CASES = [(4, 0.25), (5, 0.1), (6, 0.3), (7, 0.6)]
 PAPER_MINIMA = {4: 0.7, 5: 0.3, 6: 0.2}
+
+#: The N-mode curves of Fig. 4 (the paper's figure as a multi-mode model draws it):
+#: Hill's method, converged (a 26-mode critical friction takes about a second).
+NMODE_SETTINGS = FloquetSettings(method="hill")
 
 
 def table2(system: Any = None) -> list[dict[str, Any]]:
@@ -95,6 +101,9 @@ class Reproduction:
         ``"fig4_n4"`` ... ``"fig6_n7"``: the :class:`~discsqueal.analysis.maps.StabilityMap` s.
     boundaries
         ``{"paper": [...], "derived": [...]}``: critical friction versus split, n = 4..7.
+    nmode_boundaries
+        :class:`~discsqueal.analysis.nmode_boundary.NModeBoundary` per doublet n = 4..6
+        (paper readings): the N-mode model's critical friction versus split beside the 2x2.
     summary
         The paper's claims beside ours (JSON-ready), with ``"lines"``: one sentence per claim.
     """
@@ -105,6 +114,7 @@ class Reproduction:
     maps: dict
     boundaries: dict
     summary: dict = field(default_factory=dict)
+    nmode_boundaries: list = field(default_factory=list)
 
     @property
     def lines(self) -> list[str]:
@@ -173,6 +183,8 @@ def reproduce_paper(*, quick: bool = False, progress: Callable[[str], None] | No
 
         lines.append(f"Fig. 4: n={n}: {said(rec_p, 'paper')}, {said(rec_d, 'derived')}; {claim}")
 
+    nmode = _nmode_fig4(system, quick, lines, summary, say)
+
     low = {}
     for name, rd in (("paper", PAPER), ("derived", DERIVED)):
         low[name] = [float(np.max(floquet_analysis(doublet_system(system, n, splits, readings=rd, friction=0.5),
@@ -197,4 +209,24 @@ def reproduce_paper(*, quick: bool = False, progress: Callable[[str], None] | No
         )
         say(f"fig5/6 n={n} done")
     summary["lines"] = lines
-    return Reproduction(quick=quick, table2=rows, fig3=conv, maps=maps, boundaries=bounds, summary=summary)
+    return Reproduction(quick=quick, table2=rows, fig3=conv, maps=maps, boundaries=bounds, summary=summary,
+                        nmode_boundaries=nmode)
+
+
+def _nmode_fig4(system: Any, quick: bool, lines: list[str], summary: dict[str, Any],
+                say: Callable[[str], None]) -> list[NModeBoundary]:
+    """Fig. 4 as the N-mode model draws it: n = 4..6, paper readings, 26 modes (quick: 4 modes, 3 splits)."""
+    splits = np.linspace(0.0, 1.0, 3 if quick else 11)
+    modes, doublets = (4, (4, 5)) if quick else (26, (4, 5, 6))
+    out = []
+    for n in doublets:
+        b = nmode_critical_boundary(system, n, splits, modes=modes, readings=PAPER, settings=NMODE_SETTINGS, xtol=1e-3)
+        out.append(b)
+        s, c = b.minimum()
+        s2, c2 = b.minimum_2x2()
+        where = "stable up to mu = 1 at every split" if b.stable_everywhere else f"min critical mu {c:.3f} at split {s:.2f} %"
+        lines.append(f"Fig. 4 (N-mode, {b.modes} modes, paper readings): n={n}: {where}; "
+                     f"2x2: min critical mu {c2:.3f} at split {s2:.2f} %")
+        say(f"fig4 N-mode n={n} done")
+    summary["fig4_nmode"] = [b.to_dict() for b in out]
+    return out

@@ -37,7 +37,7 @@ from ..errors import ParameterError, check_choice, check_int, check_positive
 from ..fem.analytic import analytic_mode
 from ..floquet.settings import PAPER_METHOD, ROUNDOFF, FloquetSettings
 from ..floquet.spectrum import floquet_spectrum, group_errors, group_exponents
-from ..parameters import BrakeSystem
+from ..parameters import BrakeSystem, ModalDamping
 from ..quantities import mode_label
 from ..reduced.model import ReducedModel, build_reduced_model, periodic_system
 from ..reduced.modes import analytic_mode_set
@@ -103,6 +103,7 @@ def group_exponent(
     settings: FloquetSettings = PAPER_METHOD,
     omegas: np.ndarray | None = None,
     periods: int = 8,
+    damping: ModalDamping | None = None,
 ) -> float:
     """Largest Floquet exponent (1/s) of the Floquet modes dominated by ``group`` at ``friction``.
 
@@ -123,17 +124,19 @@ def group_exponent(
         default the mode set's.
     periods
         QR-iteration periods of :func:`~discsqueal.floquet.spectrum.floquet_spectrum`.
+    damping
+        Modal damping of the disc modes (None: none).
     """
     return _group_exponent_error(model, group, friction, readings=readings, settings=settings, omegas=omegas,
-                                 periods=periods)[0]
+                                 periods=periods, damping=damping)[0]
 
 
 def _group_exponent_error(model: ReducedModel, group: str | Sequence[int], friction: float, *,
                           readings: ModelReadings, settings: FloquetSettings, omegas: np.ndarray | None,
-                          periods: int) -> tuple[float, float]:
+                          periods: int, damping: ModalDamping | None = None) -> tuple[float, float]:
     """:func:`group_exponent` and the error bound of that exponent (NaN where the spectrum has none)."""
     groups, name = _group_of(model, group)
-    ps = periodic_system(model, friction=float(friction), omegas=omegas, readings=readings)
+    ps = periodic_system(model, friction=float(friction), omegas=omegas, readings=readings, damping=damping)
     spec = floquet_spectrum(ps, settings, periods=periods)
     return group_exponents(spec, groups)[name], group_errors(spec, groups)[name]
 
@@ -150,6 +153,7 @@ def critical_friction_n_mode(
     omegas: np.ndarray | None = None,
     threshold: float | None = None,
     periods: int = 8,
+    damping: ModalDamping | None = None,
 ) -> float:
     r"""Smallest mu in ``[0, upper]`` at which a Floquet mode dominated by ``group`` is unstable.
 
@@ -183,6 +187,8 @@ def critical_friction_n_mode(
         estimate.
     periods
         QR-iteration periods per spectrum.
+    damping
+        Modal damping of the disc modes (None: none).
 
     Returns
     -------
@@ -202,7 +208,7 @@ def critical_friction_n_mode(
 
     def one(mu: float) -> float:
         e, err = _group_exponent_error(model, target, mu, readings=readings, settings=settings, omegas=om,
-                                       periods=periods)
+                                       periods=periods, damping=damping)
         # unstable only above max(threshold, error): e - max(0, err - thr) > thr
         return e - max(0.0, err - thr) if hill and math.isfinite(err) else e
 

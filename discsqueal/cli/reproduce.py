@@ -86,6 +86,19 @@ def _boundaries_figure(rep: Any, out: Path) -> None:
     plt.close(fig)
 
 
+def _nmode_figure(rep: Any, out: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    from ..plotting import plot_nmode_boundaries
+
+    if not rep.nmode_boundaries:
+        return
+    ax = plot_nmode_boundaries(rep.nmode_boundaries)
+    ax.set_title("Fig. 4 with the multi-mode model (paper readings)")
+    save_figure(out / "fig4_nmode.png", ax.figure)
+    plt.close(ax.figure)
+
+
 def _netcdf(rep: Any, out: Path) -> None:
     import xarray as xr
 
@@ -99,6 +112,10 @@ def _netcdf(rep: Any, out: Path) -> None:
             ds[f"boundary_{name}_n{b.n}"] = xr.DataArray(b.critical, dims=["boundary_split"],
                                                           coords={"boundary_split": b.split},
                                                           attrs={"long_name": "critical friction coefficient", "readings": name})
+    for b in rep.nmode_boundaries:
+        ds[f"nmode_boundary_n{b.n}"] = xr.DataArray(b.critical, dims=[f"nmode_split_n{b.n}"], coords={f"nmode_split_n{b.n}": b.split},
+                                                     attrs={"long_name": f"critical friction coefficient, N-mode model ({b.modes} modes)",
+                                                            "readings": "paper"})
     ds.attrs.update({"source": "discsqueal reproduce", "paper": "Seo & Kang, Lubricants 2025, 13, 69", "quick": int(rep.quick)})
     write_netcdf(out / "maps.nc", ds)
 
@@ -110,5 +127,6 @@ def write_reproduction(rep: Any, out: Path) -> None:
     _fig3(rep, out)
     _map_figures(rep, out)
     _boundaries_figure(rep, out)
+    _nmode_figure(rep, out)
     _netcdf(rep, out)
     write_json(out / "summary.json", rep.summary)
