@@ -19,6 +19,9 @@ from .quantities import QUANTITIES
 
 EdgeCondition = Literal["clamped", "simply_supported", "free"]
 EDGE_CONDITIONS: tuple[str, ...] = ("clamped", "simply_supported", "free")
+#: Plate theories of the disc's bending modes (``[disc] plate_theory``): Kirchhoff (the
+#: paper's) or Reissner-Mindlin (shear deformation and rotary inertia, docs/thick_plates.md).
+PLATE_THEORIES = ("kirchhoff", "mindlin")
 
 
 @dataclass(frozen=True)

@@ -325,6 +325,10 @@ class MindlinMode:
         """Deflection W(r) in m kg^-1/2."""
         return self._fields(r)["W"]
 
+    def dW(self, r: np.ndarray | float) -> np.ndarray:
+        """dW/dr(r) in kg^-1/2 (the slope; Theta_r is the rotation)."""
+        return self._fields(r)["Ws"] / self.disc.outer_radius
+
     def Theta_r(self, r: np.ndarray | float) -> np.ndarray:
         """Radial rotation Theta_r(r) (-> dW/dr for thin plates), kg^-1/2."""
         return self._fields(r)["Tr"] / self.disc.outer_radius

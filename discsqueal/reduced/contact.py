@@ -19,6 +19,15 @@ radial sliding velocity (reading ``po_stiffness="nRR+nRC"``).  For the analytic
 doublet they reduce to :math:`R_AS_1`, :math:`R_BS_2`, :math:`R_RS_1`,
 :math:`nR_RS_2^T` and :math:`nR_CS_2^T` (tested in ``tests/test_reduced.py``).
 
+**Mindlin modes.**  The factors :math:`\partial_r\Phi` (radial face
+displacement :math:`\mp\tfrac h2\partial_r\Phi`), :math:`\tfrac1r\partial_\theta\Phi`
+(tangential, :math:`\mp\tfrac h2\tfrac1r\partial_\theta\Phi`) and
+:math:`\partial_r\partial_\theta\Phi` come from the Kirchhoff in-plane displacement
+:math:`-z\nabla w`.  For a Reissner-Mindlin mode set the face displacement is
+:math:`\mp\tfrac h2\theta` and they become :math:`\theta_r`, :math:`\theta_\varphi` and
+:math:`\partial_\theta\theta_r` (:meth:`~discsqueal.reduced.modes.ModeValues.levers`);
+``N`` is unchanged (normal displacement :math:`w`).
+
 The matrices are sampled at ``n_time`` equally spaced instants of one revolution
 and stored as Fourier series, exact when ``n_time`` exceeds twice the highest
 angular harmonic of the products :math:`\Phi_i\Phi_j`.
@@ -148,15 +157,16 @@ def contact_terms(
     PHI = quadrature.theta[None, None, :] - shift[:, None, None]
     PHI = np.broadcast_to(PHI, R.shape)
     v = shapes.evaluate(R, PHI)
+    tr, rtp, trp = v.levers()  # theta_r, r theta_phi, d theta_r / d phi (Kirchhoff: derivatives of w)
     w = quadrature.weights
     inv_r = 1.0 / quadrature.r[:, None]
     h = float(thickness)
     samples = {
         "N": 2.0 * np.einsum("itxy,jtxy,xy->tij", v.w, v.w, w),
-        "F": -h * np.einsum("itxy,jtxy,xy->tij", v.dphi, v.w, w * inv_r),
-        "D": 0.5 * h * h * np.einsum("itxy,jtxy,xy->tij", v.dr, v.dr, w * inv_r),
-        "P": -0.5 * h * h * np.einsum("itxy,jtxy,xy->tij", v.dr, v.drdphi, w * inv_r),
-        "V": -0.5 * h * h * np.einsum("itxy,jtxy,xy->tij", v.dr, v.dphi, w * inv_r**2),
+        "F": -h * np.einsum("itxy,jtxy,xy->tij", rtp, v.w, w * inv_r),
+        "D": 0.5 * h * h * np.einsum("itxy,jtxy,xy->tij", tr, tr, w * inv_r),
+        "P": -0.5 * h * h * np.einsum("itxy,jtxy,xy->tij", tr, trp, w * inv_r),
+        "V": -0.5 * h * h * np.einsum("itxy,jtxy,xy->tij", tr, rtp, w * inv_r**2),
     }
     cos, sin = {}, {}
     harm = None

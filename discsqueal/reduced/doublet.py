@@ -32,7 +32,7 @@ from ..fem.analytic import AnalyticMode
 from ..parameters import BrakeSystem, Contact
 from ..quantities import QUANTITIES
 from .model import ReducedModel, build_reduced_model, periodic_system
-from .modes import analytic_doublet
+from .modes import doublet
 from .periodic import PeriodicSystem
 from .readings import DEFAULT, ModelReadings
 
@@ -95,11 +95,23 @@ def split_omegas(omega: float, split_percent: np.ndarray | float, split_on: str 
     return np.stack([lo, hi], -1) if split_on == "sin" else np.stack([hi, lo], -1)
 
 
-def doublet_reduced_model(system: BrakeSystem, n: int, m: int = 0, *, n_r: int = 16, n_theta: int = 48) -> ReducedModel:
-    """Parameter-free doublet model of the analytic (m, n) mode of ``system.disc``."""
+def doublet_reduced_model(system: BrakeSystem, n: int, m: int = 0, *, n_r: int = 16, n_theta: int = 48,
+                          plate_theory: str = "kirchhoff") -> ReducedModel:
+    r"""Parameter-free doublet model of the analytic (m, n) mode of ``system.disc``.
+
+    ``plate_theory="mindlin"`` uses the Bessel-Mindlin doublet
+    (:class:`~discsqueal.reduced.modes.MindlinModeShapes`); its :math:`R_R` is
+    :math:`\tfrac{h^2}{2}\int\Theta_r^2\,dr` (the rotation in place of the slope).
+    """
     n = check_int("n", n, 1, 60)
-    shapes = analytic_doublet(system.disc, n, m)
-    ri = radial_integrals(shapes.modes[0], system.contact)
+    shapes = doublet(system.disc, n, m, plate_theory)
+    if shapes.plate_theory == "kirchhoff":
+        RR = radial_integrals(shapes.modes[0], system.contact).RR
+    else:
+        x, wq = np.polynomial.legendre.leggauss(64)
+        ri, ro = system.contact.inner_radius, system.contact.outer_radius
+        h = system.disc.thickness
+        RR = 0.5 * h * h * 0.5 * (ro - ri) * float(np.sum(wq * shapes.modes[0].Theta_r(0.5 * (ro - ri) * x + 0.5 * (ro + ri)) ** 2))
     return build_reduced_model(
         shapes,
         system.contact,
@@ -108,7 +120,7 @@ def doublet_reduced_model(system: BrakeSystem, n: int, m: int = 0, *, n_r: int =
         n_r=n_r,
         n_theta=n_theta,
         doublet_n=n,
-        doublet_RR=ri.RR,
+        doublet_RR=RR,
     )
 
 

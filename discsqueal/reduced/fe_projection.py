@@ -19,6 +19,13 @@ scikit-fem over the whole FE disc (holes and thickness variation included):
 with :math:`\partial_\varphi = x\partial_y - y\partial_x` and
 :math:`\partial_\varphi^2 = x^2\partial_{yy} - 2xy\,\partial_{xy} + y^2\partial_{xx}
 - x\partial_x - y\partial_y`.
+
+Reissner-Mindlin FE modes (:class:`~discsqueal.fem.mindlin.MindlinModes`,
+``plate_theory == "mindlin"``) are tabulated with their rotation fields
+:math:`\theta = \nabla w - \gamma` as well (:func:`~discsqueal.reduced.polar.polar_rotations`),
+which the contact integrals use for the in-plane face displacement
+(:mod:`discsqueal.reduced.contact`); ``w`` and its derivatives, and
+:math:`W^{(1)}, W^{(2)}`, come from the deflection part of the mode vectors.
 """
 
 from __future__ import annotations
@@ -32,9 +39,20 @@ from ..errors import ParameterError
 from ..parameters import BrakeSystem
 from .contact import ContactQuadrature, default_n_time
 from .model import ReducedModel, build_reduced_model
-from .polar import PolarGrid, PolarModeValues, contact_polar_grid, grid_sector_quadrature, material_mask, polar_derivatives
+from .polar import (PolarGrid, PolarModeValues, contact_polar_grid, grid_sector_quadrature, material_mask,
+                    polar_derivatives, polar_rotations)
 
 COMPONENTS = ("value", "dx", "dy", "dxx", "dxy", "dyy")
+
+
+def plate_theory_of(fe_modes: Any) -> str:
+    """``"mindlin"`` for :class:`~discsqueal.fem.mindlin.MindlinModes`, ``"kirchhoff"`` for :class:`~discsqueal.fem.eigen.FEModes`."""
+    return str(getattr(fe_modes, "plate_theory", "kirchhoff"))
+
+
+def _deflection(fe_modes: Any) -> np.ndarray:
+    """Mode vectors of the deflection basis (the w part of Mindlin vectors)."""
+    return getattr(fe_modes, "deflection_vectors", fe_modes.vectors)
 
 
 def fe_inertia_integrals(fe_modes: Any, indices: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
@@ -62,7 +80,7 @@ def fe_inertia_integrals(fe_modes: Any, indices: Sequence[int]) -> tuple[np.ndar
         return rhoh(w.x) * v * d2
 
     basis = fe_modes.basis
-    V = fe_modes.vectors[:, list(indices)]
+    V = _deflection(fe_modes)[:, list(indices)]
     A1 = w1.assemble(basis)
     A2 = w2.assemble(basis)
     return V.T @ (A1 @ V), V.T @ (A2 @ V)
@@ -78,14 +96,25 @@ def tabulate_fe(fe_modes: Any, indices: Sequence[int], grid: PolarGrid, *, label
         raise ParameterError("indices", idx, "", "at least one mode index")
     if max(idx) >= fe_modes.n_modes or min(idx) < 0:
         raise ParameterError("indices", idx, "", f"mode indices in [0, {fe_modes.n_modes - 1}]")
-    E = evaluation_matrices(fe_modes.basis, grid.points(), COMPONENTS)
-    V = fe_modes.vectors[:, idx]
+    pts = grid.points()
+    E = evaluation_matrices(fe_modes.basis, pts, COMPONENTS)
+    V = _deflection(fe_modes)[:, idx]
     shape = (len(idx), grid.r.size, grid.n_phi)
     cart = {c: np.ascontiguousarray((E[c] @ V).T).reshape(shape) for c in COMPONENTS}
     pol = polar_derivatives(grid, cart)
     holes = fe_modes.geometry.all_holes() if fe_modes.geometry is not None else ()
     mask = material_mask(grid, holes)
     W1, W2 = fe_inertia_integrals(fe_modes, idx)
+    rot: dict[str, np.ndarray] = {}
+    if plate_theory_of(fe_modes) == "mindlin":
+        from ..fem.mindlin import mindlin_evaluation
+
+        Em = mindlin_evaluation(fe_modes, pts)
+        Vm = fe_modes.vectors[:, idx]
+        mats = {"tx": Em.THETA_X, "ty": Em.THETA_Y, "tx_dx": Em.THETA_X_DX, "tx_dy": Em.THETA_X_DY,
+                "ty_dx": Em.THETA_Y_DX, "ty_dy": Em.THETA_Y_DY}
+        rc = {k: np.ascontiguousarray((A @ Vm).T).reshape(shape) for k, A in mats.items()}
+        rot = {k: v * mask for k, v in polar_rotations(grid, rc).items()}
     return PolarModeValues(
         grid=grid,
         w=pol["w"] * mask,
@@ -97,6 +126,7 @@ def tabulate_fe(fe_modes: Any, indices: Sequence[int], grid: PolarGrid, *, label
         W1=W1,
         W2=W2,
         nodal_diameters=None if nodal_diameters is None else np.asarray(nodal_diameters, int),
+        **rot,
     )
 
 
@@ -205,8 +235,9 @@ def align_pair(values: PolarModeValues, reference: PolarModeValues) -> np.ndarra
 def rotated(values: PolarModeValues, Q: np.ndarray) -> PolarModeValues:
     """Mode set ``Q @ values`` (a new basis of the same modal subspace)."""
     f = lambda A: np.einsum("ij,jkl->ikl", Q, A)  # noqa: E731
+    rot = {} if values.rot_r is None else {k: f(getattr(values, k)) for k in ("rot_r", "rot_phi", "rot_r_dphi")}
     return PolarModeValues(
         grid=values.grid, w=f(values.w), dr=f(values.dr), dphi=f(values.dphi), drdphi=f(values.drdphi),
         omegas=values.omegas, labels=values.labels, W1=Q @ values.W1 @ Q.T, W2=Q @ values.W2 @ Q.T,
-        nodal_diameters=values.nodal_diameters,
+        nodal_diameters=values.nodal_diameters, **rot,
     )

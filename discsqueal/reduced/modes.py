@@ -16,9 +16,25 @@ A mode-shape set is any object with
     :math:`W^{(2)}_{ij}=\rho h\int\Phi_i\,\partial_\varphi^2\Phi_j\,dA` over the
     whole disc (for the fixed-frame gyroscopic and softening terms).
 
-The modes are unit-modal-mass: :math:`\rho h\int\Phi_i\Phi_j\,dA=\delta_{ij}`.
-:class:`AnalyticModeShapes` wraps the Bessel modes of :mod:`discsqueal.fem.analytic`;
-the FE-backed set lives with the FE projection.
+The modes are unit-modal-mass: :math:`\rho h\int\Phi_i\Phi_j\,dA=\delta_{ij}`
+(Mindlin: :math:`\int\rho h\,\Phi_i\Phi_j+\tfrac{\rho h^3}{12}\theta_i\cdot\theta_j\,dA=\delta_{ij}`).
+:class:`AnalyticModeShapes` wraps the Bessel modes of :mod:`discsqueal.fem.analytic`,
+:class:`MindlinModeShapes` those of :mod:`discsqueal.fem.mindlin_analytic`;
+the FE-backed sets live with the FE projection.
+
+**Plate theory: the in-plane lever fields.**  The contact integrals need the
+in-plane displacement of the faces, :math:`\mp\tfrac h2\theta` with the
+rotation :math:`\theta`.  A Kirchhoff set has :math:`\theta=\nabla\Phi`
+and leaves :attr:`ModeValues.rot_r` etc. ``None`` (they are then
+:math:`\partial_r\Phi`, :math:`\partial_\varphi\Phi`,
+:math:`\partial_r\partial_\varphi\Phi`); a Mindlin set fills them with
+:math:`\theta_r`, :math:`r\,\theta_\varphi` and
+:math:`\partial_\varphi\theta_r` (the same scaling, so that
+:math:`\theta\to\nabla w` gives the Kirchhoff fields exactly).  The inertia
+integrals :math:`W^{(1)}, W^{(2)}` keep the translational part
+:math:`\rho h` only for both theories (the rotary-inertia part is of relative
+size :math:`(kh)^2/12` of terms that are themselves of order
+:math:`\Omega/\omega`).
 """
 
 from __future__ import annotations
@@ -31,7 +47,8 @@ import numpy as np
 
 from ..errors import ParameterError, check_choice, check_int
 from ..fem.analytic import AnalyticMode, analytic_mode
-from ..parameters import AnnularDisc
+from ..fem.mindlin_analytic import SHEAR_FACTOR, MindlinMode, mindlin_mode
+from ..parameters import PLATE_THEORIES, AnnularDisc
 from ..quantities import mode_label
 
 
@@ -43,6 +60,19 @@ class ModeValues:
     dr: np.ndarray
     dphi: np.ndarray
     drdphi: np.ndarray
+    rot_r: np.ndarray | None = None
+    rot_phi: np.ndarray | None = None
+    rot_r_dphi: np.ndarray | None = None
+
+    def levers(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        r"""``(theta_r, r theta_phi, d theta_r / d phi)`` of the in-plane face displacement.
+
+        Kirchhoff (no rotation fields): :math:`(\partial_r\Phi, \partial_\varphi\Phi,
+        \partial_r\partial_\varphi\Phi)`.
+        """
+        if self.rot_r is None:
+            return self.dr, self.dphi, self.drdphi
+        return self.rot_r, self.rot_phi, self.rot_r_dphi  # type: ignore[return-value]
 
 
 class ModeShapes(Protocol):
@@ -68,6 +98,7 @@ class AnalyticModeShapes:
 
     modes: tuple[AnalyticMode, ...]
     kinds: tuple[str, ...]
+    plate_theory = "kirchhoff"
 
     def __post_init__(self) -> None:
         if len(self.modes) == 0 or len(self.modes) != len(self.kinds):
@@ -169,3 +200,78 @@ def analytic_mode_set(disc: AnnularDisc, orders: Sequence[tuple[int, int]]) -> A
             modes += [md, md]
             kinds += ["cos", "sin"]
     return AnalyticModeShapes(modes=tuple(modes), kinds=tuple(kinds))
+
+
+@dataclass(frozen=True, eq=False)
+class MindlinModeShapes(AnalyticModeShapes):
+    r"""Bessel-Mindlin modes: :math:`w = W\cos n\varphi`, :math:`\theta_r = \Theta_r\cos n\varphi`,
+    :math:`\theta_\varphi = \Theta_\varphi\sin n\varphi` (``"sin"``: :math:`W\sin n\varphi`,
+    :math:`\Theta_r\sin n\varphi`, :math:`-\Theta_\varphi\cos n\varphi`), with the rotation fields
+    of :class:`ModeValues` filled.
+
+    Parameters
+    ----------
+    modes
+        :class:`~discsqueal.fem.mindlin_analytic.MindlinMode`, one per coordinate.
+    kinds
+        ``"cos"`` or ``"sin"`` per coordinate.
+    """
+
+    modes: tuple[MindlinMode, ...]  # type: ignore[assignment]
+    plate_theory = "mindlin"
+
+    def evaluate(self, r: np.ndarray, phi: np.ndarray) -> ModeValues:
+        r, phi = np.broadcast_arrays(np.asarray(r, float), np.asarray(phi, float))
+        ru, inv = np.unique(r, return_inverse=True)
+        inv = inv.reshape(r.shape)
+        keys = ("w", "dr", "dphi", "drdphi", "rot_r", "rot_phi", "rot_r_dphi")
+        out = {key: np.empty((len(self.modes),) + r.shape) for key in keys}
+        cache: dict[int, tuple[np.ndarray, ...]] = {}
+        for i, (md, k) in enumerate(zip(self.modes, self.kinds)):
+            if id(md) not in cache:
+                W, Tr, Tp = md.radial(ru)
+                cache[id(md)] = (W[inv], md.dW(ru)[inv], Tr[inv], Tp[inv])
+            W, dW, Tr, Tp = cache[id(md)]
+            n = md.n
+            c, s = np.cos(n * phi), np.sin(n * phi)
+            # f: angular factor of w and theta_r, g: of theta_phi; df = d f / d phi
+            f, df, g = (c, -n * s, s) if k == "cos" else (s, n * c, -c)
+            out["w"][i] = W * f
+            out["dr"][i] = dW * f
+            out["dphi"][i] = W * df
+            out["drdphi"][i] = dW * df
+            out["rot_r"][i] = Tr * f
+            out["rot_phi"][i] = r * Tp * g
+            out["rot_r_dphi"][i] = Tr * df
+        return ModeValues(**out)
+
+
+@lru_cache(maxsize=256)
+def _cached_mindlin(disc: AnnularDisc, n: int, m: int, shear_factor: float) -> MindlinMode:
+    return mindlin_mode(disc, n, m, shear_factor=shear_factor)
+
+
+def mode_set(disc: AnnularDisc, orders: Sequence[tuple[int, int]], plate_theory: str = "kirchhoff", *,
+             shear_factor: float = SHEAR_FACTOR) -> AnalyticModeShapes:
+    r"""Analytic modes of either theory: each ``(n, m)`` gives a doublet (n >= 1) or a singlet (n = 0).
+
+    ``plate_theory="kirchhoff"`` is :func:`analytic_mode_set`; ``"mindlin"`` gives
+    :class:`MindlinModeShapes` (``shear_factor`` :math:`\kappa`).
+    """
+    check_choice("plate_theory", plate_theory, PLATE_THEORIES)
+    if plate_theory == "kirchhoff":
+        return analytic_mode_set(disc, orders)
+    modes: list[MindlinMode] = []
+    kinds: list[str] = []
+    for n, m in orders:
+        md = _cached_mindlin(disc, int(n), int(m), float(shear_factor))
+        modes += [md] if md.n == 0 else [md, md]
+        kinds += ["cos"] if md.n == 0 else ["cos", "sin"]
+    return MindlinModeShapes(modes=tuple(modes), kinds=tuple(kinds))
+
+
+def doublet(disc: AnnularDisc, n: int, m: int = 0, plate_theory: str = "kirchhoff", *,
+            shear_factor: float = SHEAR_FACTOR) -> AnalyticModeShapes:
+    """The (m, n) doublet (n >= 1) of the axisymmetric disc under either plate theory (:func:`mode_set`)."""
+    n = check_int("n", n, 1)
+    return mode_set(disc, [(n, m)], plate_theory, shear_factor=shear_factor)

@@ -28,7 +28,18 @@ From Cartesian derivatives (FE) the polar ones are
     \partial_r\partial_\varphi w = -s\,w_x + c\,w_y
         + r\big(-s c\,w_{xx} + (c^2 - s^2) w_{xy} + s c\,w_{yy}\big),
 
-with :math:`c=\cos\varphi`, :math:`s=\sin\varphi`.
+with :math:`c=\cos\varphi`, :math:`s=\sin\varphi`.  Mindlin modes also carry the
+rotation :math:`\theta` (:func:`polar_rotations`):
+
+.. math::
+
+    \theta_r = c\,\theta_x + s\,\theta_y,\qquad
+    r\theta_\varphi = r(-s\,\theta_x + c\,\theta_y),\qquad
+    \partial_\varphi\theta_r = \theta_\varphi
+        + r\big(c(-s\,\partial_x\theta_x + c\,\partial_y\theta_x)
+        + s(-s\,\partial_x\theta_y + c\,\partial_y\theta_y)\big),
+
+which are the Kirchhoff lines above for :math:`\theta=\nabla w`.
 """
 
 from __future__ import annotations
@@ -128,6 +139,14 @@ class PolarModeValues:
     W1: np.ndarray
     W2: np.ndarray
     nodal_diameters: np.ndarray | None = None
+    rot_r: np.ndarray | None = None
+    rot_phi: np.ndarray | None = None
+    rot_r_dphi: np.ndarray | None = None
+
+    @property
+    def plate_theory(self) -> str:
+        """``"mindlin"`` when the rotation fields are tabulated, else ``"kirchhoff"``."""
+        return "kirchhoff" if self.rot_r is None else "mindlin"
 
     def evaluate(self, r: np.ndarray, phi: np.ndarray) -> ModeValues:
         r, phi = np.broadcast_arrays(np.asarray(r, float), np.asarray(phi, float))
@@ -140,8 +159,9 @@ class PolarModeValues:
             raise ParameterError("evaluate points", "off the polar grid", "", "grid radii and angles",
                                  "use the contact quadrature of grid_sector_quadrature")
         ip = ip.astype(np.int64) % self.grid.n_phi
+        rot = {} if self.rot_r is None else {k: getattr(self, k)[:, ir, ip] for k in ("rot_r", "rot_phi", "rot_r_dphi")}
         return ModeValues(
-            w=self.w[:, ir, ip], dr=self.dr[:, ir, ip], dphi=self.dphi[:, ir, ip], drdphi=self.drdphi[:, ir, ip]
+            w=self.w[:, ir, ip], dr=self.dr[:, ir, ip], dphi=self.dphi[:, ir, ip], drdphi=self.drdphi[:, ir, ip], **rot
         )
 
     def inertia_integrals(self) -> tuple[np.ndarray, np.ndarray]:
@@ -151,6 +171,7 @@ class PolarModeValues:
         """Some of the modes (optionally with other frequencies)."""
         idx = np.asarray(index, int)
         nd = None if self.nodal_diameters is None else self.nodal_diameters[idx]
+        rot = {} if self.rot_r is None else {k: getattr(self, k)[idx] for k in ("rot_r", "rot_phi", "rot_r_dphi")}
         return PolarModeValues(
             grid=self.grid,
             w=self.w[idx],
@@ -162,6 +183,7 @@ class PolarModeValues:
             W1=self.W1[np.ix_(idx, idx)],
             W2=self.W2[np.ix_(idx, idx)],
             nodal_diameters=nd,
+            **rot,
         )
 
 
@@ -180,16 +202,33 @@ def polar_derivatives(grid: PolarGrid, cart: dict[str, np.ndarray]) -> dict[str,
     }
 
 
+def polar_rotations(grid: PolarGrid, rot: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """``rot_r, rot_phi (= r theta_phi), rot_r_dphi`` from Cartesian rotations and their derivatives.
+
+    ``rot`` holds ``tx, ty, tx_dx, tx_dy, ty_dx, ty_dy``, arrays ``(m, nr, n_phi)``.
+    """
+    R, P = np.meshgrid(grid.r, grid.phi, indexing="ij")
+    c, s = np.cos(P), np.sin(P)
+    tp = -s * rot["tx"] + c * rot["ty"]
+    return {
+        "rot_r": c * rot["tx"] + s * rot["ty"],
+        "rot_phi": R * tp,
+        "rot_r_dphi": tp + R * (c * (-s * rot["tx_dx"] + c * rot["tx_dy"]) + s * (-s * rot["ty_dx"] + c * rot["ty_dy"])),
+    }
+
+
 def tabulate_analytic(shapes, grid: PolarGrid, holes=()) -> PolarModeValues:
-    """Analytic mode shapes on a polar grid (the oracle for FE projections)."""
+    """Analytic mode shapes on a polar grid (the oracle for FE projections); Mindlin sets keep their rotations."""
     R, P = np.meshgrid(grid.r, grid.phi, indexing="ij")
     v = shapes.evaluate(R, P)
     mask = material_mask(grid, holes)
     W1, W2 = shapes.inertia_integrals()
+    rot = {} if v.rot_r is None else {k: getattr(v, k) * mask for k in ("rot_r", "rot_phi", "rot_r_dphi")}
     return PolarModeValues(
         grid=grid, w=v.w * mask, dr=v.dr * mask, dphi=v.dphi * mask, drdphi=v.drdphi * mask,
         omegas=np.asarray(shapes.omegas, float), labels=tuple(shapes.labels), W1=W1, W2=W2,
         nodal_diameters=np.asarray(getattr(shapes, "nodal_diameters", None)) if getattr(shapes, "nodal_diameters", None) is not None else None,
+        **rot,
     )
 
 
