@@ -22,7 +22,8 @@ geometry = load_disc(HERE / "discs" / "ring_holes.toml")
 conditions = read_conditions(HERE / "conditions" / "paper_pad.toml")
 # a quick run: doublets n = 4..7 only, no N-mode model; coarse mesh
 conditions = replace(conditions, analysis=replace(conditions.analysis, band_hz=(4000.0, 15000.0), n_mode=False))
-result = analyse(geometry, conditions, mesh_settings=MeshSettings(size=0.015, boundary_size=0.003))
+# Kirchhoff (the paper's plate theory; analyse defaults to Mindlin, see examples/thick_disc_verdicts.py)
+result = analyse(geometry, conditions, mesh_settings=MeshSettings(size=0.015, boundary_size=0.003), plate_theory="kirchhoff")
 
 n4 = next(v for v in result.verdicts if (v.n, v.m) == (4, 0))
 #: headline: the FE split of the n = 4 doublet in percent (allowed by the 8-fold pattern)

@@ -37,7 +37,8 @@ def json_run(disc_file, tmp_path_factory):
 
     buf_out, buf_err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(buf_out), contextlib.redirect_stderr(buf_err):
-        code = main(["modes", str(disc_file), "--n-max", "5", "--json", "--vtu", str(vtu), "--figure", str(fig)])
+        code = main(["modes", str(disc_file), "--n-max", "5", "--json", "--vtu", str(vtu), "--figure", str(fig),
+                     "--plate-theory", "kirchhoff"])  # the pinned Kirchhoff facts below
     return code, buf_out.getvalue(), buf_err.getvalue(), vtu, fig
 
 
@@ -46,7 +47,9 @@ def test_json_keys(json_run):
     assert code == 0, err
     data = json.loads(out)  # exactly one JSON object
     assert {"modes", "doublets", "disc", "dofs", "element"} <= set(data)
-    assert data["element"] == "argyris" and data["dofs"] > 1000
+    assert data["element"] == "argyris" and data["dofs"] > 1000 and data["plate_theory"] == "kirchhoff"
+    # a 28 mm disc under Kirchhoff: the one-line warning (Mindlin correction of the band well above 2 %)
+    assert len(data["notes"]) == 1 and "mindlin" in data["notes"][0] and "%" in data["notes"][0]
     for md in data["modes"]:
         assert {"n", "m", "frequency_hz"} <= set(md)
     for d in data["doublets"]:
@@ -94,7 +97,7 @@ def test_figure_written(json_run):
 
 
 def test_table_output(disc_file, capsys):
-    code = main(["modes", str(disc_file), "--n-max", "2", "--quiet"])
+    code = main(["modes", str(disc_file), "--n-max", "2", "--quiet", "--plate-theory", "kirchhoff"])
     cap = capsys.readouterr()
     assert code == 0, cap.err
     assert "split [%]" in cap.out and "frequency [Hz]" in cap.out
@@ -102,7 +105,7 @@ def test_table_output(disc_file, capsys):
 
 
 def test_progress_on_stderr(disc_file, capsys):
-    code = main(["modes", str(disc_file), "--n-max", "1"])
+    code = main(["modes", str(disc_file), "--n-max", "1", "--plate-theory", "kirchhoff"])
     cap = capsys.readouterr()
     assert code == 0 and "discsqueal modes:" in cap.err
 
@@ -162,3 +165,77 @@ def test_export_formats(tmp_path, disc_file):
     m = meshio.read(tmp_path / "modes.vtu")
     np.testing.assert_array_equal(m.point_data["mode_002"], vertex_values(fm)[:, 2])  # exact round trip
     np.testing.assert_array_equal(m.points[:, :2], fm.basis.mesh.p.T)
+
+
+def _json(argv):
+    import contextlib
+    import io
+
+    buf_out, buf_err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(buf_out), contextlib.redirect_stderr(buf_err):
+        code = main(argv)
+    assert code == 0, buf_err.getvalue()
+    return json.loads(buf_out.getvalue())
+
+
+#: A coarse Mindlin mesh (the P2 shear field tolerates a coarse interior; fem.mindlin.DEFAULT_MESH is 60 mm).
+MINDLIN_MESH = """
+[mesh]
+size_mm = 60
+boundary_size_mm = 8
+inner_boundary_size_mm = 3
+hole_boundary_size_mm = 3
+grading = 1.5
+"""
+
+
+def test_mindlin_modes_json(json_run, tmp_path):
+    """``modes DISC.toml`` defaults to Mindlin; [disc] plate_theory and --plate-theory choose; JSON as for Kirchhoff."""
+    disc_file = tmp_path / "ring_holes_mindlin.toml"
+    disc_file.write_text((EXAMPLES / "ring_holes.toml").read_text(encoding="utf-8") + MINDLIN_MESH, encoding="utf-8")
+    data = _json(["modes", str(disc_file), "--n-max", "5", "--json", "--no-mesh-error"])
+    assert data["plate_theory"] == "mindlin" and data["element"] == "argyris+P2" and data["notes"] == []
+    for md in data["modes"]:
+        assert {"n", "m", "frequency_hz"} <= set(md)
+    split = {d["n"]: d for d in data["doublets"] if d["m"] == 0}
+    assert {1, 2, 3, 4, 5} <= set(split) and split[4]["split_percent"] > 1e-2  # the 8-fold selection rule holds
+    assert all({"split_percent", "orientation_deg", "f_low_hz", "f_high_hz"} <= set(d) for d in data["doublets"])
+    kir = {(md["n"], md["m"]): md["frequency_hz"] for md in json.loads(json_run[1])["modes"]}
+    mind = {(md["n"], md["m"]): md["frequency_hz"] for md in data["modes"]}
+    # Mindlin below Kirchhoff, by 9-18 % for n = 1..5 (m = 0) of the 28 mm disc (docs/thick_plates.md)
+    for n in range(1, 6):
+        assert 0.80 < mind[(n, 0)] / kir[(n, 0)] < 0.93, n
+    # the file's key and the flag
+    text = disc_file.read_text(encoding="utf-8").replace("[disc]\n", '[disc]\nplate_theory = "kirchhoff"\n', 1)
+    p = tmp_path / "kirchhoff.toml"
+    p.write_text(text, encoding="utf-8")
+    assert _json(["modes", str(p), "--n-max", "1", "--json", "--no-mesh-error"])["plate_theory"] == "kirchhoff"
+    from argparse import Namespace
+
+    from discsqueal.cli.common import plate_theory_from
+
+    assert plate_theory_from(Namespace(plate_theory="mindlin"), "kirchhoff", "kirchhoff") == "mindlin"  # flag first
+    assert plate_theory_from(Namespace(plate_theory=None), None, "mindlin") == "mindlin"
+
+
+def test_plate_theory_bad_values(tmp_path, capsys, disc_file):
+    assert main(["modes", str(disc_file), "--plate-theory", "timoshenko", "--json"]) == 2
+    err = capsys.readouterr().err
+    assert "--plate-theory" in err and len(err.strip().splitlines()) == 1
+    p = tmp_path / "bad.toml"
+    p.write_text(disc_file.read_text(encoding="utf-8").replace("[disc]\n", '[disc]\nplate_theory = "thick"\n', 1),
+                 encoding="utf-8")
+    assert main(["modes", str(p), "--json"]) == 2
+    err = capsys.readouterr().err
+    assert "[disc].plate_theory" in err and "'thick'" in err and len(err.strip().splitlines()) == 1
+    assert main(["modes", str(disc_file), "--element", "morley", "--plate-theory", "mindlin", "--json"]) == 2
+    assert "element" in capsys.readouterr().err
+
+
+def test_analytic_modes_of_the_preset_both_theories():
+    k = _json(["modes", "--json", "--n-max", "4"])
+    m = _json(["modes", "--json", "--n-max", "4", "--plate-theory", "mindlin"])
+    assert k["plate_theory"] == "kirchhoff" and m["plate_theory"] == "mindlin"
+    fk = {(r["n"], r["m"]): r["frequency_hz"] for r in k["modes"]}
+    fm = {(r["n"], r["m"]): r["frequency_hz"] for r in m["modes"]}
+    assert fm[(4, 0)] == pytest.approx(4052.4, abs=0.1) and fk[(4, 0)] == pytest.approx(4628.7, abs=0.1)

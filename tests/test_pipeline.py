@@ -36,7 +36,7 @@ tolerance = 0.05
 
 @pytest.fixture(scope="module")
 def result():
-    return analyse(GEOM, CONDITIONS, mesh_settings=COARSE)
+    return analyse(GEOM, CONDITIONS, mesh_settings=COARSE, plate_theory="kirchhoff")  # pinned Kirchhoff numbers
 
 
 def test_verdicts_for_the_band(result):

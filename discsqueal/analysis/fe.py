@@ -19,10 +19,15 @@ from ..errors import ParameterError, check_choice
 from ..fem.analytic import frequency_roots
 from ..fem.eigen import FEModes, solve_modes
 from ..fem.identify import ModeTable, identify_modes
+from ..fem.mindlin import DEFAULT_MESH as MINDLIN_MESH
+from ..fem.mindlin import solve_mindlin_modes
+from ..fem.mindlin_analytic import mindlin_frequency_roots
 from ..meshes.geometry import DiscGeometry
 from ..meshes.gmsh_mesh import DiscMesh, MeshSettings, mesh_disc
+from ..parameters import PLATE_THEORIES
 
-__all__ = ["BAND_MARGIN", "ELEMENTS", "FEStage", "default_band_hz", "geometry_key", "solve_fe"]
+__all__ = ["BAND_MARGIN", "CORRECTION_NOTE", "ELEMENTS", "FEStage", "PLATE_THEORIES", "default_band_hz",
+           "default_mesh", "geometry_key", "mindlin_correction", "plate_theory_note", "solve_fe"]
 
 Progress = Callable[[str], None]
 
@@ -33,21 +38,85 @@ ELEMENTS: tuple[str, ...] = ("argyris", "morley")
 BAND_MARGIN = 0.10
 
 
-def default_band_hz(disc: Any, n_max: int, m_max: int) -> tuple[float, float]:
-    """``(0, 1.1 max f_{n,m})`` over ``n <= n_max, m <= m_max`` of the nominal (Bessel) disc, in Hz."""
-    top = max(float(frequency_roots(disc, n, m_max + 1)[-1]) for n in range(n_max + 1))
+#: Relative Mindlin correction of the band's frequencies above which a Kirchhoff run says so.
+CORRECTION_NOTE = 0.02
+
+
+def _roots(disc: Any, n: int, count: int, plate_theory: str) -> Any:
+    if plate_theory == "mindlin":
+        return mindlin_frequency_roots(disc, n, count)
+    return frequency_roots(disc, n, count)
+
+
+def default_band_hz(disc: Any, n_max: int, m_max: int, plate_theory: str = "kirchhoff") -> tuple[float, float]:
+    """``(0, 1.1 max f_{n,m})`` over ``n <= n_max, m <= m_max`` of the nominal (Bessel) disc, in Hz.
+
+    ``plate_theory`` chooses the Bessel solution: Kirchhoff or Mindlin (whose
+    frequencies of a thick disc are lower, so its band is narrower).
+    """
+    check_choice("plate_theory", plate_theory, PLATE_THEORIES)
+    top = max(float(_roots(disc, n, m_max + 1, plate_theory)[-1]) for n in range(n_max + 1))
     return 0.0, (1.0 + BAND_MARGIN) * top / (2.0 * math.pi)
 
 
+def mindlin_correction(disc: Any, band_hz: tuple[float, float], *, n_max: int = 40, m_max: int = 2) -> tuple[float, int, int]:
+    """Largest ``1 - f_Mindlin / f_Kirchhoff`` over the Bessel modes of ``disc`` whose Kirchhoff frequency is in ``band_hz``.
+
+    The estimate of how much a Kirchhoff run overestimates the band's
+    frequencies: the analytic modes of the equivalent annular disc (the
+    nominal :class:`~discsqueal.parameters.AnnularDisc`: same radii, thickness,
+    edges; holes and other perturbations ignored), ``n <= n_max``,
+    ``m <= m_max`` (n stops at the first n >= 2 whose lowest mode lies above the band).  Returns ``(correction, n, m)`` of the worst mode, or
+    ``(0.0, -1, -1)`` when no mode is in the band.
+    """
+    lo, hi = (float(x) for x in band_hz)
+    worst = (0.0, -1, -1)
+    for n in range(n_max + 1):
+        fk = frequency_roots(disc, n, m_max + 1) / (2.0 * math.pi)
+        if n >= 2 and fk[0] > hi:  # (m = 0) frequencies rise with n from n = 2 on
+            break
+        inside = [m for m in range(m_max + 1) if lo <= fk[m] <= hi]
+        if not inside:
+            continue
+        fm = mindlin_frequency_roots(disc, n, max(inside) + 1) / (2.0 * math.pi)
+        for m in inside:
+            c = 1.0 - float(fm[m] / fk[m])
+            if c > worst[0]:
+                worst = (c, n, m)
+    return worst
+
+
+def plate_theory_note(disc: Any, band_hz: tuple[float, float], plate_theory: str) -> str | None:
+    """One line when Kirchhoff is used where the Mindlin correction in the band exceeds :data:`CORRECTION_NOTE`, else None."""
+    if plate_theory != "kirchhoff":
+        return None
+    c, n, m = mindlin_correction(disc, band_hz)
+    if c <= CORRECTION_NOTE:
+        return None
+    return (f"Kirchhoff plate theory on a disc where shear deformation matters: the Mindlin frequencies of the "
+            f"equivalent annular disc are up to {100 * c:.0f} % lower in the band (n = {n}, m = {m}); "
+            "use plate_theory = \"mindlin\" (docs/thick_plates.md)")
+
+
+def default_mesh(plate_theory: str = "kirchhoff") -> MeshSettings:
+    """The package's default mesh of each plate theory (``MeshSettings()``, :data:`discsqueal.fem.mindlin.DEFAULT_MESH`)."""
+    check_choice("plate_theory", plate_theory, PLATE_THEORIES)
+    return MINDLIN_MESH if plate_theory == "mindlin" else MeshSettings()
+
+
 def geometry_key(geometry: DiscGeometry, mesh_settings: MeshSettings | None, band_hz: tuple[float, float],
-                 element: str) -> str:
-    """SHA-256 of everything the FE stage depends on (geometry, mesh settings, band, element).
+                 element: str, plate_theory: str = "kirchhoff") -> str:
+    """SHA-256 of everything the FE stage depends on (geometry, mesh settings, band, element, plate theory).
 
     Built from the ``repr`` of the frozen dataclasses (floats print with their
     exact round-trip digits), so equal inputs give equal keys on any machine.
+    Kirchhoff keys are those of the inputs without the theory (unchanged caches).
     """
-    text = repr((geometry, mesh_settings or MeshSettings(), tuple(float(x) for x in band_hz), element))
-    return hashlib.sha256(text.encode()).hexdigest()
+    check_choice("plate_theory", plate_theory, PLATE_THEORIES)
+    parts: tuple = (geometry, mesh_settings or default_mesh(plate_theory), tuple(float(x) for x in band_hz), element)
+    if plate_theory != "kirchhoff":
+        parts = parts + (plate_theory,)
+    return hashlib.sha256(repr(parts).encode()).hexdigest()
 
 
 @dataclass(frozen=True, eq=False)
@@ -67,8 +136,9 @@ class FEStage:
         :func:`geometry_key` of the inputs.
     timings
         Seconds per step (``mesh``, ``fe_modes``, ``identify``).
-    geometry, mesh_settings, band_hz, element
-        The inputs.
+    geometry, mesh_settings, band_hz, element, plate_theory
+        The inputs (``element``: the element of the deflection w; the Mindlin
+        modes name theirs, ``fe_modes.element = "argyris+P2"``).
     cache
         Derived data (mesh-error estimate, polar tabulations), filled on demand.
     """
@@ -83,6 +153,7 @@ class FEStage:
     element: str = "argyris"
     mesh: DiscMesh | None = None
     cache: dict = field(default_factory=dict)
+    plate_theory: str = "kirchhoff"
 
     def mesh_errors(self) -> Any:
         """Mesh-error estimate of every frequency and split (:func:`~discsqueal.analysis.mesh_errors.mesh_errors`, cached)."""
@@ -109,7 +180,7 @@ class FEStage:
 
 def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = None,
              band_hz: tuple[float, float] = (0.0, 15000.0), element: str = "argyris", m_max: int = 3,
-             progress: Progress | None = None) -> FEStage:
+             progress: Progress | None = None, plate_theory: str = "kirchhoff") -> FEStage:
     """Mesh ``geometry``, solve the plate modes in ``band_hz`` and identify them.
 
     Parameters
@@ -117,18 +188,25 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
     geometry
         :class:`~discsqueal.meshes.geometry.DiscGeometry`.
     mesh_settings
-        :class:`~discsqueal.meshes.gmsh_mesh.MeshSettings` (default: the package default).
+        :class:`~discsqueal.meshes.gmsh_mesh.MeshSettings` (default: :func:`default_mesh` of the theory).
     band_hz
         ``(low, high)`` in Hz: every mode in the band is solved.
     element
-        ``"argyris"`` (default) or ``"morley"``.
+        ``"argyris"`` (default) or ``"morley"`` (Kirchhoff only).
     m_max
         Highest nodal-circle count the identification considers.
     progress
         Called with a short message per step.
+    plate_theory
+        ``"kirchhoff"`` (default: :func:`~discsqueal.fem.eigen.solve_modes`) or
+        ``"mindlin"`` (:func:`~discsqueal.fem.mindlin.solve_mindlin_modes`: Argyris
+        w + P2 shear strain, kappa = pi^2/12; docs/thick_plates.md).
     """
     check_choice("element", element, ELEMENTS)
-    settings = mesh_settings or MeshSettings()
+    check_choice("plate_theory", plate_theory, PLATE_THEORIES)
+    if plate_theory == "mindlin" and element != "argyris":
+        raise ParameterError("element", element, "", "'argyris'", "the Mindlin plate uses the Argyris deflection")
+    settings = mesh_settings or default_mesh(plate_theory)
     lo, hi = (float(x) for x in band_hz)
     if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo < hi):
         raise ParameterError("band_hz", [lo, hi], "Hz", "[low, high] with 0 <= low < high")
@@ -137,13 +215,17 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
     say("meshing")
     dm = mesh_disc(geometry, settings)
     t1 = time.perf_counter()
-    say(f"{dm.n_elements} triangles, {dm.sectors}-fold mesh symmetry; FE modes in {lo:g}..{hi:g} Hz")
-    fm = solve_modes(dm, element=element, band_hz=(lo, hi))
+    say(f"{dm.n_elements} triangles, {dm.sectors}-fold mesh symmetry; {plate_theory} FE modes in {lo:g}..{hi:g} Hz")
+    if plate_theory == "mindlin":
+        fm = solve_mindlin_modes(dm, band_hz=(lo, hi))
+    else:
+        fm = solve_modes(dm, element=element, band_hz=(lo, hi))
     t2 = time.perf_counter()
     if fm.n_modes == 0:
         raise ParameterError("band_hz", [lo, hi], "Hz", "a band containing at least one mode")
     table = identify_modes(fm, m_max=m_max)
     t3 = time.perf_counter()
-    return FEStage(fe_modes=fm, table=table, key=geometry_key(geometry, settings, (lo, hi), element),
+    return FEStage(fe_modes=fm, table=table, key=geometry_key(geometry, settings, (lo, hi), element, plate_theory),
                    timings={"mesh": round(t1 - t0, 3), "fe_modes": round(t2 - t1, 3), "identify": round(t3 - t2, 3)},
-                   geometry=geometry, mesh_settings=settings, band_hz=(lo, hi), element=element, mesh=dm)
+                   geometry=geometry, mesh_settings=settings, band_hz=(lo, hi), element=element, mesh=dm,
+                   plate_theory=plate_theory)

@@ -31,11 +31,11 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import ParameterError, check_choice
 from ..fem.perturbation import estimate_split
 from ..floquet.result import floquet_analysis, roundoff_threshold
 from ..floquet.frozen import frozen_eigenvalues
-from ..parameters import BrakeSystem
+from ..parameters import PLATE_THEORIES, BrakeSystem
 from ..quantities import mode_label, mode_title
 from ..reduced.contact import default_n_time
 from ..reduced.doublet import doublet_reduced_model, split_omegas
@@ -43,10 +43,14 @@ from ..reduced.fe_projection import fe_projection
 from ..reduced.model import periodic_system
 from .conditions import AnalysisSettings, Conditions
 from .critical import critical_value
-from .fe import FEStage, solve_fe
+from .fe import FEStage, plate_theory_note, solve_fe
 from .verdict import SquealVerdict, squeal_verdict
 
-__all__ = ["AnalysisResult", "DoubletVerdict", "analyse", "fe_stage"]
+__all__ = ["ANALYSE_PLATE_THEORY", "AnalysisResult", "DoubletVerdict", "analyse", "fe_stage"]
+
+#: Plate theory of :func:`analyse` (and ``discsqueal analyse``) when none is given: Mindlin, since
+#: Kirchhoff overestimates the paper's 28 mm disc by 6-29 % for n = 0..8 (docs/thick_plates.md).
+ANALYSE_PLATE_THEORY = "mindlin"
 
 Progress = Callable[[str], None]
 
@@ -95,6 +99,7 @@ class AnalysisResult:
     dofs: int
     timings: dict = field(default_factory=dict)
     notes: tuple[str, ...] = ()
+    plate_theory: str = "kirchhoff"
 
     @property
     def statement(self) -> str:
@@ -109,6 +114,7 @@ class AnalysisResult:
             "verdict": None if self.verdict is None else self.verdict.to_dict(),
             "notes": list(self.notes),
             "disc": self.name,
+            "plate_theory": self.plate_theory,
             "dofs": self.dofs,
             "friction": self.system.contact.friction,
             "readings": self.settings.readings.name,
@@ -138,7 +144,7 @@ class AnalysisResult:
         ds["mode_m"] = ("mode", self.mode_m)
         c = self.system.contact
         attrs = {
-            "disc": self.name, "dofs": self.dofs, "readings": self.settings.readings.name,
+            "disc": self.name, "plate_theory": self.plate_theory, "dofs": self.dofs, "readings": self.settings.readings.name,
             "friction": c.friction, "contact_angle_deg": c.angle_deg, "contact_stiffness_N_m3": c.stiffness,
             "pre_stress_Pa": c.pre_stress, "contact_inner_radius_m": c.inner_radius, "contact_outer_radius_m": c.outer_radius,
             "contact_center_deg": math.degrees(c.center), "speed_rad_s": self.system.operation.speed,
@@ -163,7 +169,8 @@ def _max_order(n: int) -> int:
 
 
 def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, float] = (0.0, 15000.0),
-             element: str = "argyris", progress: Progress | None = None, top_hz: float | None = None) -> FEStage:
+             element: str = "argyris", progress: Progress | None = None, top_hz: float | None = None,
+             plate_theory: str = "kirchhoff") -> FEStage:
     """FE modes from 0 Hz to ``top_hz`` (default the top of the band +3 %), identified (:func:`~discsqueal.analysis.fe.solve_fe`).
 
     The solve always starts at 0 Hz, whatever the lower end of the analysis
@@ -177,7 +184,7 @@ def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, 
     top = hi * 1.03 if top_hz is None else float(top_hz)
     try:
         return solve_fe(geometry, mesh_settings=mesh_settings, band_hz=(0.0, top), element=element,
-                        progress=progress)
+                        progress=progress, plate_theory=plate_theory)
     except ParameterError as exc:
         if exc.name != "band_hz":
             raise
@@ -186,7 +193,7 @@ def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, 
 
 
 def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None, progress: Progress | None = None,
-            fe: FEStage | None = None) -> AnalysisResult:
+            fe: FEStage | None = None, plate_theory: str | None = None) -> AnalysisResult:
     """Run the pipeline for ``geometry`` under ``conditions``.
 
     Parameters
@@ -204,6 +211,11 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         A precomputed :class:`~discsqueal.analysis.fe.FEStage` of this geometry
         (e.g. from a cache keyed by :func:`~discsqueal.analysis.fe.geometry_key`):
         the FE solve is skipped.
+    plate_theory
+        ``"kirchhoff"`` or ``"mindlin"`` (FE modes and the analytic column's
+        Bessel modes); default: that of ``fe`` when given, else
+        :data:`ANALYSE_PLATE_THEORY` (Mindlin).  A Kirchhoff run on a disc whose
+        Mindlin correction in the band exceeds 2 % says so in :attr:`AnalysisResult.notes`.
     """
     say = progress or (lambda msg: None)
     st = conditions.analysis
@@ -214,9 +226,14 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
 
+    if plate_theory is None:
+        plate_theory = fe.plate_theory if fe is not None else ANALYSE_PLATE_THEORY
+    check_choice("plate_theory", plate_theory, PLATE_THEORIES)
+    if fe is not None and fe.plate_theory != plate_theory:
+        raise ParameterError("plate_theory", plate_theory, "", repr(fe.plate_theory), "the theory of the given FE stage")
     if fe is None:
         fe = fe_stage(geometry, mesh_settings=mesh_settings, band_hz=st.band_hz, element=st.element, progress=say,
-                      top_hz=st.solve_top_hz if st.n_mode else None)
+                      top_hz=st.solve_top_hz if st.n_mode else None, plate_theory=plate_theory)
     timings.update(fe.timings)
     fm, table = fe.fe_modes, fe.table
     lo, hi = st.band_hz
@@ -252,7 +269,7 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         if st.critical_friction:
             crit = crit_of(lambda v: periodic_system(model, friction=v, readings=rd, damping=dmp))
         # the paper's analytic model with the FE split imposed (one quadrature for both uses)
-        amodel = doublet_reduced_model(system, d.n, d.m)
+        amodel = doublet_reduced_model(system, d.n, d.m, plate_theory=plate_theory)
         om = split_omegas(amodel.omegas[0], d.split_percent, rd.split_on)
         ares = floquet_analysis(periodic_system(amodel, omegas=om, readings=rd, damping=dmp), fs)
         acrit = float("nan")
@@ -288,7 +305,10 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         name=geometry.name or "disc", system=system, settings=st, frequencies_hz=fm.frequency_hz[in_band],
         mode_n=np.array([md.n for md in table.modes])[in_band], mode_m=np.array([md.m for md in table.modes])[in_band],
         verdicts=tuple(verdicts), verdict=squeal, dofs=int(fm.ndofs),
-        timings={k: round(v, 3) for k, v in timings.items()}, notes=tuple(explain(verdicts, squeal)),
+        timings={k: round(v, 3) for k, v in timings.items()},
+        notes=tuple(([note] if (note := plate_theory_note(geometry.disc, st.band_hz, plate_theory)) else [])
+                    + explain(verdicts, squeal)),
+        plate_theory=plate_theory,
     )
 
 

@@ -8,7 +8,7 @@ from typing import Any
 
 from ..errors import FileFormatError, ParameterError
 from ..output import dumps_json
-from .common import say
+from .common import add_plate_theory_option, plate_theory_from, say
 
 __all__ = ["add_parser", "load_inputs"]
 
@@ -20,6 +20,7 @@ def add_parser(sub: Any) -> None:
     a.add_argument("--out", default="results", help="output folder (netCDF, JSON, PNG)")
     a.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     a.add_argument("--quiet", action="store_true", help="no progress output")
+    add_plate_theory_option(a, "mindlin", "")
     a.set_defaults(func=run)
 
 
@@ -45,13 +46,14 @@ def load_inputs(disc: str, conditions: str | None) -> tuple[Any, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..analysis.pipeline import analyse
+    from ..analysis.pipeline import ANALYSE_PLATE_THEORY, analyse
     from ..output import save_figure, write_json, write_netcdf
     from ..plotting import plot_verdicts
 
     df, cond = load_inputs(args.disc, args.conditions)
     quiet = args.quiet or args.json
-    res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=say("analyse", quiet))
+    theory = plate_theory_from(args, df.plate_theory, ANALYSE_PLATE_THEORY)
+    res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=say("analyse", quiet), plate_theory=theory)
     out = Path(args.out)
     stem = Path(args.disc).stem
     nc = write_netcdf(out / f"{stem}.nc", res.to_xarray())
@@ -76,8 +78,8 @@ def print_result(res: Any) -> None:
     c = res.system.contact
     print(f"VERDICT: {res.name}: {res.statement}")
     rd = res.settings.readings.name
-    print(f"  friction {c.friction}, readings {rd} ({'the physical default' if rd == 'derived' else 'the paper figures'}), "
-          f"{res.dofs} FE DOFs, doublets analysed: {len(res.verdicts)} in {res.settings.band_hz[0]:g}..{res.settings.band_hz[1]:g} Hz")
+    print(f"  {res.plate_theory.capitalize()} plate theory, friction {c.friction}, readings {rd} "
+          f"({'the physical default' if rd == 'derived' else 'the paper figures'}), {res.dofs} FE DOFs, doublets analysed: {len(res.verdicts)} in {res.settings.band_hz[0]:g}..{res.settings.band_hz[1]:g} Hz")
     v = res.verdict
     if v is not None:
         print("  mode-count ladder (N-mode model; rung 0 = each doublet's 2x2 model):")

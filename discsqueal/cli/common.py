@@ -149,3 +149,18 @@ def add_floquet_options(p: argparse.ArgumentParser) -> None:
 def floquet_settings(args: argparse.Namespace) -> FloquetSettings:
     # the checked error estimate may raise the steps (x32 at most) where they do not resolve the exponent
     return FloquetSettings(steps=args.steps, method=args.method, sample=args.sample, max_steps=32 * args.steps)
+
+
+# -- plate theory (issue 11) ---------------------------------------------------------------
+
+def add_plate_theory_option(p: Any, default: str, where: str) -> None:
+    """``--plate-theory kirchhoff|mindlin``; without it the disc file's ``[disc] plate_theory``, else ``default``."""
+    from ..parameters import PLATE_THEORIES
+
+    p.add_argument("--plate-theory", choices=PLATE_THEORIES, default=None,
+                   help=f"plate theory of the disc modes (default: [disc] plate_theory of the file, else {default}{where})")
+
+
+def plate_theory_from(args: argparse.Namespace, file_value: str | None, default: str) -> str:
+    """The flag, else the file's value, else the command's default."""
+    return args.plate_theory or file_value or default

@@ -8,7 +8,7 @@ from typing import Any
 
 from ..errors import check_choice, check_int
 from ..output import dumps_json
-from .common import say
+from .common import add_plate_theory_option, plate_theory_from, say
 
 __all__ = ["add_parser", "format_table"]
 
@@ -26,34 +26,43 @@ def add_parser(sub: Any) -> None:
     m.add_argument("--no-mesh-error", action="store_true", help="FE: skip the mesh-error estimate (one coarser solve)")
     m.add_argument("--json", action="store_true", help="print one JSON object")
     m.add_argument("--quiet", action="store_true", help="no progress output")
+    add_plate_theory_option(m, "mindlin", "; kirchhoff for the preset's analytic modes")
     m.set_defaults(func=run)
+
+
+#: ``modes DISC.toml`` without --plate-theory or [disc] plate_theory: the thick-plate model (as ``analyse``).
+FILE_DEFAULT = "mindlin"
+#: ``modes`` of the preset (no file): the paper's Kirchhoff Bessel modes.
+PRESET_DEFAULT = "kirchhoff"
 
 
 def run(args: argparse.Namespace) -> int:
     if args.disc is not None:
         return _fe(args)
     from ..fem.analytic import analytic_modes
+    from ..fem.mindlin_analytic import mindlin_modes
     from ..parameters import preset
 
     disc = preset(args.preset).disc
-    modes = analytic_modes(disc, n_max=args.n_max, m_max=args.m_max)
+    theory = plate_theory_from(args, None, PRESET_DEFAULT)
+    modes = (mindlin_modes if theory == "mindlin" else analytic_modes)(disc, n_max=args.n_max, m_max=args.m_max)
     rows = [{"n": md.n, "m": md.m, "frequency_hz": md.frequency_hz} for md in modes]
     if args.json:
-        print(dumps_json({"source": "analytic", "disc": args.preset, "modes": rows}))
+        print(dumps_json({"source": "analytic", "disc": args.preset, "plate_theory": theory, "modes": rows}))
     else:
-        print(f"Analytic modes of the {args.preset} disc (clamped inner edge, free outer edge)")
+        print(f"Analytic {theory.capitalize()} modes of the {args.preset} disc (clamped inner edge, free outer edge)")
         print(f"{'n':>3} {'m':>3} {'frequency [Hz]':>16}")
         for r in rows:
             print(f"{r['n']:>3} {r['m']:>3} {r['frequency_hz']:>16.2f}")
     return 0
 
 
-def _band(args: argparse.Namespace, disc: Any, n_max: int, m_max: int) -> tuple[float, float]:
+def _band(args: argparse.Namespace, disc: Any, n_max: int, m_max: int, theory: str = "kirchhoff") -> tuple[float, float]:
     from ..analysis.fe import default_band_hz
     from ..errors import ParameterError
 
     if args.band_hz is None:
-        return default_band_hz(disc, n_max, m_max)
+        return default_band_hz(disc, n_max, m_max, theory)
     lo, hi = (float(x) for x in args.band_hz)
     if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo < hi):
         raise ParameterError("--band-hz", [lo, hi], "Hz", "LOW HIGH with 0 <= LOW < HIGH")
@@ -72,10 +81,11 @@ def _fe(args: argparse.Namespace) -> int:
     element = check_choice("--element", args.element, ELEMENTS)
     emit = say("modes", bool(args.quiet or args.json))
     df = read_disc(args.disc)
-    band = _band(args, df.geometry.disc, n_max, m_max)
+    theory = plate_theory_from(args, df.plate_theory, FILE_DEFAULT)
+    band = _band(args, df.geometry.disc, n_max, m_max, theory)
     t0 = time.perf_counter()
     stage = solve_fe(df.geometry, mesh_settings=df.mesh, band_hz=band, element=element, m_max=max(3, m_max + 1),
-                     progress=emit)
+                     progress=emit, plate_theory=theory)
     errors = None
     if not args.no_mesh_error:
         if emit:
@@ -101,8 +111,9 @@ def _fe(args: argparse.Namespace) -> int:
 
 def format_table(report: dict[str, Any]) -> str:
     """Readable text of :func:`~discsqueal.analysis.modes.modes_report`."""
-    lines = [f"FE modes of {report.get('disc') or report.get('file')} ({report['element']}, {report['dofs']} DOFs, "
-             f"band {report['band_hz'][0]:.0f}-{report['band_hz'][1]:.0f} Hz)",
+    theory = report.get("plate_theory", "kirchhoff")
+    lines = [f"FE modes of {report.get('disc') or report.get('file')} ({theory.capitalize()} plate theory, "
+             f"{report['element']}, {report['dofs']} DOFs, band {report['band_hz'][0]:.0f}-{report['band_hz'][1]:.0f} Hz)",
              f"{'mode':>4} {'n':>3} {'m':>3} {'frequency [Hz]':>15} {'+- mesh error':>13} {'purity':>7} {'MAC':>7}"]
     for md in report["modes"]:
         fe_err = md.get("frequency_error_hz", float("nan"))
@@ -119,6 +130,7 @@ def format_table(report: dict[str, Any]) -> str:
 
         lines.append(f"mesh error: {SAFETY:g} |x_h - x_2h| / 3 from one solve with every boundary edge count halved "
                      f"(rate 2); unsplit doublets (< {SPLIT_FLOOR_PERCENT:g} % on both): the split itself")
+    lines += [f"note: {n}" for n in report.get("notes", [])]
     return "\n".join(lines)
 
 

@@ -10,7 +10,9 @@ mm (``*_mm``), angles in degrees (``*_deg``), point masses in grams
 Sections::
 
     [disc]                      inner_radius_mm, outer_radius_mm, thickness_mm,
-                                inner_edge, outer_edge ("clamped", "simply_supported", "free"), name
+                                inner_edge, outer_edge ("clamped", "simply_supported", "free"), name,
+                                plate_theory ("kirchhoff" or "mindlin"; optional: absent, each
+                                command's default applies)
     [material]                  youngs_modulus_Pa, density_kg_per_m3, poisson_ratio, name
     [[bolt_pattern]]            count, hole_radius_mm, pitch_radius_mm, offset_deg,
                                 position_deviations_mm_deg = [[dr_mm, dtheta_deg], ...],
@@ -41,10 +43,10 @@ from os import PathLike
 from pathlib import Path
 from typing import Any
 
-from ..errors import DiscsquealError, FileFormatError
+from ..errors import DiscsquealError, FileFormatError, check_choice
 from ..meshes.geometry import BoltHolePattern, DiscGeometry, Hole, PointMass, ThicknessHarmonic
 from ..meshes.gmsh_mesh import MeshSettings
-from ..parameters import EDGE_CONDITIONS, AnnularDisc, Material
+from ..parameters import EDGE_CONDITIONS, PLATE_THEORIES, AnnularDisc, Material
 from ..quantities import UNITS
 from .toml import TomlReader, decode, read_text
 
@@ -77,12 +79,19 @@ class DiscFile:
         Raw ``[contact]`` / ``[operation]`` / ``[analysis]`` tables (unchecked), by section name.
     source
         File name (or ``"<string>"``) for messages.
+    plate_theory
+        ``[disc] plate_theory``: ``"kirchhoff"``, ``"mindlin"`` or ``None`` (not in the file).
     """
 
     geometry: DiscGeometry
     mesh: MeshSettings | None = None
     extra: dict[str, Any] = field(default_factory=dict)
     source: str = "<string>"
+    plate_theory: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.plate_theory is not None:
+            check_choice("disc.plate_theory", self.plate_theory, PLATE_THEORIES)
 
 
 def parse_disc(doc: dict[str, Any], source: str = "<string>") -> DiscFile:
@@ -91,7 +100,11 @@ def parse_disc(doc: dict[str, Any], source: str = "<string>") -> DiscFile:
     rd.sections(doc, _SECTIONS + PASSTHROUGH_SECTIONS, "disc file")
     try:
         d = rd.table(doc, "disc", True)
-        rd.keys(d, "[disc]", ("name", "inner_radius_mm", "outer_radius_mm", "thickness_mm", "inner_edge", "outer_edge"))
+        rd.keys(d, "[disc]", ("name", "inner_radius_mm", "outer_radius_mm", "thickness_mm", "inner_edge", "outer_edge",
+                              "plate_theory"))
+        theory = rd.str(d, "[disc]", "plate_theory", None)
+        if theory is not None and theory not in PLATE_THEORIES:
+            raise rd.fail("[disc].plate_theory", f"{theory!r} is not one of " + ", ".join(repr(t) for t in PLATE_THEORIES))
         m = rd.table(doc, "material", True)
         rd.keys(m, "[material]", ("name", "youngs_modulus_Pa", "density_kg_per_m3", "poisson_ratio"))
         material = Material(
@@ -177,7 +190,7 @@ def parse_disc(doc: dict[str, Any], source: str = "<string>") -> DiscFile:
     except DiscsquealError as e:
         raise FileFormatError(f"{source}: {e}") from e
     extra = {k: doc[k] for k in PASSTHROUGH_SECTIONS if k in doc}
-    return DiscFile(geometry=geometry, mesh=mesh, extra=extra, source=source)
+    return DiscFile(geometry=geometry, mesh=mesh, extra=extra, source=source, plate_theory=theory)
 
 
 _MESH_KEYS: dict[str, tuple[str, str]] = {
@@ -296,10 +309,11 @@ def _table(lines: list[str], header: str, items: list[tuple[str, Any]]) -> None:
     lines.extend(f"{k} = {_val(v)}" for k, v in items)
 
 
-def dumps_disc(geometry: DiscGeometry, mesh: MeshSettings | None = None) -> str:
-    """Write a geometry (and optional mesh settings) as TOML disc-file text.
+def dumps_disc(geometry: DiscGeometry, mesh: MeshSettings | None = None, plate_theory: str | None = None) -> str:
+    """Write a geometry (and optional mesh settings and plate theory) as TOML disc-file text.
 
-    ``loads_disc(dumps_disc(g)) == g`` holds exactly.
+    ``loads_disc(dumps_disc(g)) == g`` holds exactly, and
+    ``reads_disc(dumps_disc(g, m, t))`` gives back ``m`` and ``t``.
 
     Parameters
     ----------
@@ -307,6 +321,8 @@ def dumps_disc(geometry: DiscGeometry, mesh: MeshSettings | None = None) -> str:
         The :class:`~discsqueal.meshes.geometry.DiscGeometry`.
     mesh
         Optional :class:`~discsqueal.meshes.gmsh_mesh.MeshSettings` for a ``[mesh]`` section.
+    plate_theory
+        Optional ``[disc] plate_theory`` (``"kirchhoff"`` or ``"mindlin"``).
 
     Returns
     -------
@@ -314,10 +330,13 @@ def dumps_disc(geometry: DiscGeometry, mesh: MeshSettings | None = None) -> str:
         TOML text (lengths in mm, angles in degrees, masses in g).
     """
     d, m = geometry.disc, geometry.disc.material
+    if plate_theory is not None:
+        check_choice("plate_theory", plate_theory, PLATE_THEORIES)
     lines = ["# discsqueal disc file: lengths in mm, angles in degrees, masses in g, material in SI"]
     _table(lines, "[disc]", [("name", geometry.name), ("inner_radius_mm", _len(d.inner_radius)),
                              ("outer_radius_mm", _len(d.outer_radius)), ("thickness_mm", _len(d.thickness)),
-                             ("inner_edge", d.inner_edge), ("outer_edge", d.outer_edge)])
+                             ("inner_edge", d.inner_edge), ("outer_edge", d.outer_edge)]
+           + ([("plate_theory", plate_theory)] if plate_theory is not None else []))
     _table(lines, "[material]", [("name", m.name), ("youngs_modulus_Pa", m.youngs_modulus),
                                  ("density_kg_per_m3", m.density), ("poisson_ratio", m.poisson_ratio)])
     for bp in geometry.bolt_patterns:
@@ -348,8 +367,9 @@ def dumps_disc(geometry: DiscGeometry, mesh: MeshSettings | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
-def dump_disc(geometry: DiscGeometry, path: str | PathLike[str], mesh: MeshSettings | None = None) -> None:
+def dump_disc(geometry: DiscGeometry, path: str | PathLike[str], mesh: MeshSettings | None = None,
+              plate_theory: str | None = None) -> None:
     """Write :func:`dumps_disc` text to ``path`` (atomically)."""
     from ..output import write_text
 
-    write_text(path, dumps_disc(geometry, mesh))
+    write_text(path, dumps_disc(geometry, mesh, plate_theory))
