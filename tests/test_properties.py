@@ -103,6 +103,15 @@ def test_disc_file_round_trip_with_mesh_settings(g, ms):
     assert df.geometry == g and df.mesh == ms
 
 
+@FAST
+@given(geometries(), st.sampled_from([None, "kirchhoff", "mindlin"]))
+def test_disc_file_round_trip_with_plate_theory(g, theory):
+    text = dumps_disc(g, None, theory)
+    df = reads_disc(text)
+    assert df.geometry == g and df.plate_theory == theory
+    assert dumps_disc(df.geometry, df.mesh, df.plate_theory) == text
+
+
 # ------------------------------------------------------------------- fuzzing
 TEMPLATE_DISC = dumps_disc(DiscGeometry(
     disc=seo_kang_disc(), bolt_patterns=(BoltHolePattern(5, 0.006, 0.045, 0.1, ((1e-4, 0.0),) * 5, (0.0,) * 5),),
