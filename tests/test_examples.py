@@ -39,3 +39,27 @@ def test_reproduction_checks():
     ns = run("reproduction_checks.py")
     assert ns["HEADLINE"] == 1  # of the paper's four "unstable" Fig. 3 cases only n = 4 is unstable at 8 bar
     assert [round(x, 2) for x in ns["LOG_RHO"]] == [1.87, -0.11, -3.41, -2.23]
+
+
+@pytest.mark.slow
+def test_thick_disc_verdicts():
+    """Kirchhoff and Mindlin side by side (coarse): frequencies, splits, the FE-vs-analytic check of each theory."""
+    ns = run("thick_disc_verdicts.py")
+    assert ns["HEADLINE"] == pytest.approx(4052.4 / 4628.7, abs=2e-3)  # n = 4: Bessel Mindlin / Kirchhoff
+    res = ns["RESULTS"]
+    for (name, theory), r in res.items():
+        assert r.plate_theory == theory and r.summary()["plate_theory"] == theory
+        # the one-line warning on Kirchhoff runs of the 28 mm disc only
+        assert any("Mindlin frequencies" in n for n in r.notes) == (theory == "kirchhoff")
+        v = {(d.n, d.m): d for d in r.verdicts}
+        # plain disc: FE-backed 2x2 = analytic 2x2 of the same theory (no split)
+        if name == "plain.toml":
+            assert v[(4, 0)].critical_friction == pytest.approx(v[(4, 0)].analytic_critical_friction, abs=3e-3)
+            assert all(d.split_percent < 1e-6 for d in r.verdicts)
+        else:  # the 5-fold pattern splits n = 5 only
+            assert v[(5, 0)].split_percent > 1e-3 and v[(4, 0)].split_percent < 1e-6
+    k = {(d.n, d.m): d for d in res[("plain.toml", "kirchhoff")].verdicts}
+    m = {(d.n, d.m): d for d in res[("plain.toml", "mindlin")].verdicts}
+    # lower frequencies, and the thick plate needs more friction to squeal at n = 4 (coarse: 0.314 vs 0.367)
+    assert m[(4, 0)].critical_friction > k[(4, 0)].critical_friction + 0.03
+    assert ns["markdown"](res).count("\n") > 10
