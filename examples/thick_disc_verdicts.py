@@ -13,7 +13,7 @@ no mesh-error estimate) that the test suite runs.  The full version (each
 theory's default mesh, the conditions file as it is) is what
 docs/thick_plates.md tabulates::
 
-    python examples/thick_disc_verdicts.py            # full: prints the markdown table, writes the figure
+    python examples/thick_disc_verdicts.py [--jobs 2] # full: prints the markdown table, writes the figure
     python examples/thick_disc_verdicts.py --coarse   # the module-level version, printed
 """
 
@@ -37,21 +37,36 @@ COARSE_MESH = {"kirchhoff": MeshSettings(size=0.03, boundary_size=0.006),
                "mindlin": MeshSettings(size=0.06, boundary_size=0.01, inner_boundary_size=0.003, grading=1.5)}
 
 
-def compute(coarse: bool = True, progress: Any = None) -> dict[tuple[str, str], Any]:
-    """``{(disc file, theory): AnalysisResult}`` of both discs under both theories."""
+def _one(name: str, theory: str, coarse: bool) -> Any:
+    """:func:`~discsqueal.analysis.pipeline.analyse` of one disc file under one theory."""
     cond = read_conditions(HERE / "conditions" / "paper_pad.toml")
     if coarse:
         cond = replace(cond, analysis=replace(cond.analysis, band_hz=(4000.0, 8000.0), n_mode=False, mesh_error=False))
-    out = {}
-    for name in DISCS:
-        geometry = read_disc(HERE / "discs" / name).geometry
-        for theory in THEORIES:
+    geometry = read_disc(HERE / "discs" / name).geometry
+    # full: each theory's default mesh (plain.toml's [mesh] is the Kirchhoff default; not used)
+    return analyse(geometry, cond, mesh_settings=COARSE_MESH[theory] if coarse else None, plate_theory=theory)
+
+
+def compute(coarse: bool = True, progress: Any = None, jobs: int = 1) -> dict[tuple[str, str], Any]:
+    """``{(disc file, theory): AnalysisResult}`` of both discs under both theories (``jobs`` processes)."""
+    keys = [(name, theory) for name in DISCS for theory in THEORIES]
+    if jobs <= 1:
+        out = {}
+        for k in keys:
             if progress:
-                progress(f"{name}, {theory}")
-            # full: each theory's default mesh (plain.toml's [mesh] is the Kirchhoff default; not used)
-            out[(name, theory)] = analyse(geometry, cond, mesh_settings=COARSE_MESH[theory] if coarse else None,
-                                          plate_theory=theory)
-    return out
+                progress(f"{k[0]}, {k[1]}")
+            out[k] = _one(*k, coarse)
+        return out
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = {k: pool.submit(_one, *k, coarse) for k in keys}
+        out = {}
+        for k in keys:
+            out[k] = futures[k].result()
+            if progress:
+                progress(f"{k[0]}, {k[1]}: done")
+        return out
 
 
 def _f(x: float, fmt: str) -> str:
@@ -129,7 +144,9 @@ HEADLINE = (next(v for v in RESULTS[("plain.toml", "mindlin")].verdicts if (v.n,
 if __name__ == "__main__":
     import time
 
-    res = RESULTS if COARSE else compute(coarse=False, progress=lambda m: print(f"... {m}", file=sys.stderr, flush=True))
+    jobs = int(sys.argv[sys.argv.index("--jobs") + 1]) if "--jobs" in sys.argv else 1
+    res = RESULTS if COARSE else compute(coarse=False, jobs=jobs,
+                                         progress=lambda m: print(f"... {m}", file=sys.stderr, flush=True))
     print(markdown(res))
     if not COARSE:
         print("\nfigure:", figure(res, HERE.parent / "docs" / "figures" / "thick_disc_verdicts.png"))
