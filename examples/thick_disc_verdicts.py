@@ -14,6 +14,7 @@ theory's default mesh, the conditions file as it is) is what
 docs/thick_plates.md tabulates::
 
     python examples/thick_disc_verdicts.py [--jobs 2] # full: prints the markdown table, writes the figure
+    python examples/thick_disc_verdicts.py --no-ladder  # full meshes and band, 2x2 columns only (no N-mode ladder)
     python examples/thick_disc_verdicts.py --coarse   # the module-level version, printed
 """
 
@@ -37,9 +38,11 @@ COARSE_MESH = {"kirchhoff": MeshSettings(size=0.03, boundary_size=0.006),
                "mindlin": MeshSettings(size=0.06, boundary_size=0.01, inner_boundary_size=0.003, grading=1.5)}
 
 
-def _one(name: str, theory: str, coarse: bool) -> Any:
+def _one(name: str, theory: str, coarse: bool, ladder: bool = True) -> Any:
     """:func:`~discsqueal.analysis.pipeline.analyse` of one disc file under one theory."""
     cond = read_conditions(HERE / "conditions" / "paper_pad.toml")
+    if not ladder:  # the 2x2 columns only: no N-mode ladder, no mesh-error estimate
+        cond = replace(cond, analysis=replace(cond.analysis, n_mode=False, mesh_error=False))
     if coarse:
         cond = replace(cond, analysis=replace(cond.analysis, band_hz=(4000.0, 8000.0), n_mode=False, mesh_error=False))
     geometry = read_disc(HERE / "discs" / name).geometry
@@ -47,20 +50,23 @@ def _one(name: str, theory: str, coarse: bool) -> Any:
     return analyse(geometry, cond, mesh_settings=COARSE_MESH[theory] if coarse else None, plate_theory=theory)
 
 
-def compute(coarse: bool = True, progress: Any = None, jobs: int = 1) -> dict[tuple[str, str], Any]:
-    """``{(disc file, theory): AnalysisResult}`` of both discs under both theories (``jobs`` processes)."""
+def compute(coarse: bool = True, progress: Any = None, jobs: int = 1, ladder: bool = True) -> dict[tuple[str, str], Any]:
+    """``{(disc file, theory): AnalysisResult}`` of both discs under both theories (``jobs`` processes).
+
+    ``ladder=False``: the conditions without the N-mode ladder and mesh-error estimate (2x2 columns only).
+    """
     keys = [(name, theory) for name in DISCS for theory in THEORIES]
     if jobs <= 1:
         out = {}
         for k in keys:
             if progress:
                 progress(f"{k[0]}, {k[1]}")
-            out[k] = _one(*k, coarse)
+            out[k] = _one(*k, coarse, ladder)
         return out
     from concurrent.futures import ProcessPoolExecutor
 
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = {k: pool.submit(_one, *k, coarse) for k in keys}
+        futures = {k: pool.submit(_one, *k, coarse, ladder) for k in keys}
         out = {}
         for k in keys:
             out[k] = futures[k].result()
@@ -145,9 +151,9 @@ if __name__ == "__main__":
     import time
 
     jobs = int(sys.argv[sys.argv.index("--jobs") + 1]) if "--jobs" in sys.argv else 1
-    res = RESULTS if COARSE else compute(coarse=False, jobs=jobs,
+    res = RESULTS if COARSE else compute(coarse=False, jobs=jobs, ladder="--no-ladder" not in sys.argv,
                                          progress=lambda m: print(f"... {m}", file=sys.stderr, flush=True))
     print(markdown(res))
-    if not COARSE:
+    if not COARSE and "--no-ladder" not in sys.argv:
         print("\nfigure:", figure(res, HERE.parent / "docs" / "figures" / "thick_disc_verdicts.png"))
     print(f"\n({'coarse' if COARSE else 'full'} run, {time.perf_counter() - _T0:.0f} s)")
