@@ -7,7 +7,9 @@ meshing, FE solve in the band, identification and the mesh-error estimate
 so that both run on their own defaults).  Two bands: each theory's default
 band (``default_band_hz``, as the command picks it) and the Kirchhoff band for
 both (the same modes-per-band work for Mindlin; its modes are denser there).
-The issue's target: Mindlin at most twice Kirchhoff.
+The issue's target: Mindlin at most twice Kirchhoff.  The ratio is taken of
+the CPU time of the process (one BLAS thread), which a shared, loaded machine
+distorts far less than the wall time (both printed).
 
 Run::
 
@@ -26,11 +28,12 @@ from discsqueal.analysis.fe import default_band_hz, solve_fe
 from discsqueal.files.disc import read_disc
 
 
-def run_once(geometry, band, theory) -> tuple[float, int, int]:
-    t = time.perf_counter()
+def run_once(geometry, band, theory) -> tuple[float, float, int, int]:
+    """(CPU seconds of this process, wall seconds, DOFs, modes) of one ``modes`` run."""
+    c, t = time.process_time(), time.perf_counter()
     stage = solve_fe(geometry, band_hz=band, m_max=3, plate_theory=theory)
     stage.mesh_errors()
-    return time.perf_counter() - t, stage.fe_modes.ndofs, stage.fe_modes.n_modes
+    return time.process_time() - c, time.perf_counter() - t, stage.fe_modes.ndofs, stage.fe_modes.n_modes
 
 
 def main() -> None:
@@ -46,15 +49,15 @@ def main() -> None:
             cases = [("kirchhoff", "kirchhoff"), ("mindlin", "mindlin"), ("mindlin", "kirchhoff")]
             res = {}
             for theory, band_of in cases:
-                best = math.inf
+                best, wall = math.inf, math.inf
                 for _ in range(args.repeats):
-                    dt, ndofs, nm = run_once(g, bands[band_of], theory)
-                    best = min(best, dt)
+                    dt, wt, ndofs, nm = run_once(g, bands[band_of], theory)
+                    best, wall = min(best, dt), min(wall, wt)
                 res[(theory, band_of)] = (best, ndofs, nm)
                 print(f"{path}: {theory:9s} band 0-{bands[band_of][1]:.0f} Hz ({band_of}'s default): {ndofs} DOFs, "
-                      f"{nm} modes, {best:.2f} s (min of {args.repeats})", flush=True)
+                      f"{nm} modes, CPU {best:.2f} s, wall {wall:.2f} s (min of {args.repeats})", flush=True)
             k = res[("kirchhoff", "kirchhoff")][0]
-            print(f"{path}: Mindlin/Kirchhoff time ratio: {res[('mindlin', 'mindlin')][0] / k:.2f} (each its default band), "
+            print(f"{path}: Mindlin/Kirchhoff CPU-time ratio: {res[('mindlin', 'mindlin')][0] / k:.2f} (each its default band), "
                   f"{res[('mindlin', 'kirchhoff')][0] / k:.2f} (Kirchhoff's band for both)", flush=True)
 
 
