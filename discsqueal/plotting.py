@@ -78,38 +78,97 @@ def plot_boundaries(boundaries: Sequence[Any], ax: Any = None) -> Any:
     return ax
 
 
-def plot_verdicts(result: Any, ax: Any = None) -> Any:
-    """Split and largest Floquet exponent of every analysed doublet (``discsqueal analyse``)."""
-    if ax is None:
+def _crit_value(x: float, top: float) -> float:
+    """A critical friction to draw: NaN (stable up to ``top``) is drawn at ``top``."""
+    return top if x is None or not np.isfinite(x) else float(x)
+
+
+def plot_verdicts(result: Any, axes: Any = None) -> Any:
+    """The verdict figure of ``discsqueal analyse``: split, exponents and critical friction per doublet.
+
+    Three panels, one group of bars per doublet (labelled "n = 4, m = 0" with its
+    frequency in Hz): the FE split and its first-order estimate on a log axis
+    with the numerical floor drawn; the largest Floquet exponent of the FE 2x2
+    model (coloured by verdict), of the paper's model with the FE split and of
+    the converged N-mode model; the critical friction of the same three models
+    beside the operating friction (a bar at the top with a hatch: stable up to
+    ``friction_max``).  Returns the array of the three axes.
+    """
+    from matplotlib.patches import Patch
+
+    from .analysis.mesh_errors import SPLIT_FLOOR_PERCENT
+
+    if axes is None:
         import matplotlib.pyplot as plt
 
-        fig, (ax0, ax) = plt.subplots(2, 1, figsize=(6, 5.5), layout="constrained", sharex=True)
-    else:
-        ax0 = None
+        _, axes = plt.subplots(3, 1, figsize=(7, 8.0), layout="constrained", sharex=True)
+    axes = np.asarray(axes).ravel()
+    ax0, ax1, ax2 = axes
     vs = result.verdicts
     labels = [f"{mode_title(v.n, v.m)}\n{v.f_low_hz:.0f} Hz" for v in vs]
     x = np.arange(len(vs))
-    if ax0 is not None:
-        ax0.bar(x - 0.2, [v.split_percent for v in vs], 0.4, label="FE")
-        ax0.bar(x + 0.2, [v.split_estimate_percent for v in vs], 0.4, label="first-order estimate")
-        ax0.set_ylabel("split [%]")
-        ax0.set_yscale("symlog", linthresh=1e-4)
-        ax0.legend(fontsize=8)
-        ax0.set_title(f"{result.name}: friction {result.system.contact.friction}")
-    colors = [VERDICT_COLOURS.get(v.verdict, "0.5") for v in vs]
-    ax.bar(x - 0.2, [v.floquet_exponent for v in vs], 0.4, color=colors)
-    ax.bar(x + 0.2, [v.analytic_floquet_exponent for v in vs], 0.4, color="0.75")
-    from matplotlib.patches import Patch
+    w = 0.27
+    floor = SPLIT_FLOOR_PERCENT
+    ax0.bar(x - w / 2, [max(v.split_percent, floor / 10) for v in vs], w, color="tab:purple", label="FE split")
+    ax0.bar(x + w / 2, [max(v.split_estimate_percent, floor / 10) for v in vs], w, color="plum",
+            label="first-order estimate")
+    ax0.errorbar(x - w / 2, [max(v.split_percent, floor / 10) for v in vs],
+                 yerr=[v.split_error_percent if np.isfinite(v.split_error_percent) else 0.0 for v in vs],
+                 fmt="none", ecolor="k", capsize=3, lw=0.8, label="mesh error")
+    ax0.axhline(floor, color="k", ls=":", lw=1, label=f"numerical floor {floor:g} % (splits below: none)")
+    ax0.set_yscale("log")
+    ax0.set_ylabel(label("split"))
+    ax0.legend(fontsize=7, loc="best")
+    ax0.grid(alpha=0.3, axis="y")
+    c = result.system.contact
+    ax0.set_title(f"{result.name}: operating friction {c.friction:g}")
 
+    colors = [VERDICT_COLOURS.get(v.verdict, "0.5") for v in vs]
+    ax1.bar(x - w, [v.floquet_exponent for v in vs], w, color=colors,
+            yerr=[v.exponent_error if np.isfinite(v.exponent_error) else 0.0 for v in vs], capsize=2)
+    ax1.bar(x, [v.analytic_floquet_exponent for v in vs], w, color="0.75")
+    nm = [v.n_mode_floquet_exponent for v in vs]
+    has_nm = any(np.isfinite(e) for e in nm)
+    if has_nm:
+        ax1.bar(x + w, nm, w, color="k")
+    ax1.axhline(0, color="k", lw=0.8)
     seen = [k for k in VERDICT_COLOURS if any(v.verdict == k for v in vs)]
     handles = [Patch(color=VERDICT_COLOURS[k], label=f"FE 2x2 model: {k}") for k in seen]
     handles.append(Patch(color="0.75", label="paper model, FE split"))
-    ax.axhline(0, color="k", lw=0.8)
-    ax.set_xticks(x, labels, fontsize=7)
-    ax.set_xlabel("doublet")
-    ax.set_ylabel("largest Floquet exponent [1/s]")
-    ax.legend(handles=handles, fontsize=7)
-    return ax
+    if has_nm:
+        handles.append(Patch(color="k", label="N-mode model (the verdict)"))
+    ax1.set_ylabel("largest Floquet exponent [1/s]\n(> 0: vibration grows)")
+    ax1.legend(handles=handles, fontsize=7, loc="best")
+    ax1.grid(alpha=0.3, axis="y")
+
+    top = float(result.settings.friction_max)
+    series = []
+    if result.settings.critical_friction:
+        series += [("FE 2x2 model", [v.critical_friction for v in vs], "tab:red"),
+                   ("paper model, FE split", [v.analytic_critical_friction for v in vs], "0.75")]
+    if result.verdict is not None:
+        series.append(("N-mode model", [v.n_mode_critical_friction for v in vs], "k"))
+    if not series:
+        ax2.text(0.5, 0.5, "critical friction not computed\n([analysis] critical_friction = false, n_mode = false)",
+                 ha="center", va="center", transform=ax2.transAxes, fontsize=8)
+    for j, (name, vals, col) in enumerate(series):
+        xs = x + (j - (len(series) - 1) / 2) * w
+        ys = [_crit_value(u, top) for u in vals]
+        hatch = ["//" if not np.isfinite(u) else "" for u in vals]
+        bars = ax2.bar(xs, ys, w, color=col, label=name)
+        for b, h in zip(bars, hatch):
+            if h:
+                b.set_hatch(h)
+                b.set_alpha(0.35)
+    ax2.axhline(c.friction, color="tab:red", ls="--", lw=1, label=f"operating friction {c.friction:g}")
+    ax2.bar([np.nan], [np.nan], color="w", edgecolor="k", hatch="//", label=f"hatched: stable up to {top:g}")
+    ax2.set_ylim(0, top * 1.08)
+    ax2.set_ylabel("critical friction coefficient\n(squeal above it)")
+    ax2.set_xticks(x, labels, fontsize=7)
+    ax2.set_xlabel("doublet (n nodal diameters, m nodal circles; lower frequency)")
+    ax2.legend(fontsize=7, loc="best")
+    ax2.grid(alpha=0.3, axis="y")
+    return axes
 
 
 def plot_convergence(steps: np.ndarray, values: dict[str, np.ndarray], ax: Any = None, ylabel: str = "spectral radius") -> Any:
@@ -148,14 +207,23 @@ def plot_mode_shape(fe_modes: Any, index: int, ax: Any = None, title: str | None
     return ax
 
 
-def plot_splits(table: Any, ax: Any = None, floor: float | None = None) -> Any:
+#: Brake squeal's frequency range (Hz): the doublets ``modes --figure`` draws by default.
+SQUEAL_BAND_HZ = (1000.0, 16000.0)
+
+
+def plot_splits(table: Any, ax: Any = None, floor: float | None = None, highlight: Sequence[tuple[int, int]] = ()) -> Any:
     """Bar chart of the doublet splits (percent, log scale) per nodal-diameter count n.
 
     ``table`` is a :class:`~discsqueal.fem.identify.ModeTable`; doublets with
-    m > 0 are drawn next to the m = 0 bars.  ``floor`` (percent) draws the
-    numerical floor.
+    m > 0 are drawn next to the m = 0 bars.  ``floor`` (percent, default the
+    identification floor :data:`~discsqueal.fem.identify.ORIENTATION_FLOOR_PERCENT`)
+    is drawn as a line: bars below it are numerical noise, not splits.
+    ``highlight`` ((n, m) pairs) outlines those bars.
     """
+    from .fem.identify import ORIENTATION_FLOOR_PERCENT
+
     ax = _axes(ax)
+    floor = ORIENTATION_FLOOR_PERCENT if floor is None else float(floor)
     ds = list(table.doublets)
     ms = sorted({d.m for d in ds}) or [0]
     width = 0.8 / len(ms)
@@ -163,42 +231,107 @@ def plot_splits(table: Any, ax: Any = None, floor: float | None = None) -> Any:
         sel = [d for d in ds if d.m == m]
         x = np.array([d.n for d in sel], dtype=float) + (j - (len(ms) - 1) / 2) * width
         y = np.array([max(d.split_percent, 1e-12) for d in sel])
-        ax.bar(x, y, width=width, label=f"m = {m}")
-    if floor is not None:
-        ax.axhline(floor, color="k", ls=":", lw=1, label="numerical floor")
+        bars = ax.bar(x, y, width=width, label=f"m = {m} (nodal circles)")
+        for b, d in zip(bars, sel):
+            if (d.n, d.m) in set(highlight):
+                b.set_edgecolor("k")
+                b.set_linewidth(1.5)
+    ax.axhline(floor, color="k", ls=":", lw=1, label=f"numerical floor {floor:g} %: below it, not split")
     ax.set_yscale("log")
     ax.set_xlabel("nodal diameters n")
     ax.set_ylabel(label("split"))
     if ds:
         ax.set_xticks(sorted({d.n for d in ds}))
-        ax.legend(fontsize=8)
+    ax.legend(fontsize=7)
     ax.grid(alpha=0.3, axis="y")
     return ax
 
 
-def plot_fe_doublets(fe_modes: Any, table: Any, axes: Any = None) -> Any:
-    """Both shapes of the most-split doublet and the bar chart of splits (three axes).
+def squeal_band_doublets(table: Any, band_hz: tuple[float, float] = SQUEAL_BAND_HZ) -> list[Any]:
+    """The doublets of ``table`` with both frequencies in ``band_hz`` (default :data:`SQUEAL_BAND_HZ`)."""
+    lo, hi = band_hz
+    return [d for d in table.doublets if lo <= d.f_low_hz and d.f_high_hz <= hi]
 
-    Returns the array of the three axes (created in one figure if ``axes`` is None).
+
+def plot_fe_doublets(fe_modes: Any, table: Any, axes: Any = None, doublets: Sequence[Any] | None = None) -> Any:
+    """Both shapes of each doublet in ``doublets`` (one row each) beside the bar chart of all splits.
+
+    ``doublets`` defaults to :func:`squeal_band_doublets` (the doublets in
+    brake squeal's 1-16 kHz).  Returns the flat array of axes: two per
+    doublet, then the split chart (created in one figure if ``axes`` is None).
     """
+    ds = list(squeal_band_doublets(table) if doublets is None else doublets)
+    rows = max(1, len(ds))
     if axes is None:
         import matplotlib.pyplot as plt
 
-        _, axes = plt.subplots(1, 3, figsize=(14.0, 4.2), layout="constrained")
-    axes = np.asarray(axes).ravel()
-    d = table.most_split()
-    if d is None:
+        fig = plt.figure(figsize=(12.5, 3.6 * rows), layout="constrained")
+        gs = fig.add_gridspec(rows, 3)
+        shape_axes = [fig.add_subplot(gs[i, j]) for i in range(rows) for j in range(2)]
+        axes = np.array(shape_axes + [fig.add_subplot(gs[:, 2])], dtype=object)
+    axes = np.asarray(axes, dtype=object).ravel()
+    if not ds:
         for ax in axes[:2]:
             ax.set_axis_off()
-            ax.text(0.5, 0.5, "no doublets", ha="center", va="center", transform=ax.transAxes)
-    else:
+            ax.text(0.5, 0.5, "no doublets in the chosen band", ha="center", va="center", transform=ax.transAxes)
+    for i, d in enumerate(ds):
         psi = "" if not np.isfinite(d.orientation_deg) else rf", $\psi$ = {d.orientation_deg:.1f}$^\circ$"
-        plot_mode_shape(fe_modes, d.low, axes[0], f"{mode_title(d.n, d.m)} low: {d.f_low_hz:.1f} Hz{psi}")
-        plot_mode_shape(fe_modes, d.high, axes[1],
-                        f"high: {d.f_high_hz:.1f} Hz (split {d.split_percent:.3g} %)")
-    plot_splits(table, axes[2])
-    axes[2].set_title("doublet splits")
+        plot_mode_shape(fe_modes, d.low, axes[2 * i], f"{mode_title(d.n, d.m)} lower: {d.f_low_hz:.1f} Hz{psi}")
+        plot_mode_shape(fe_modes, d.high, axes[2 * i + 1],
+                        f"{mode_title(d.n, d.m)} upper: {d.f_high_hz:.1f} Hz (split {d.split_percent:.3g} %)")
+    plot_splits(table, axes[-1], highlight=[(d.n, d.m) for d in ds])
+    axes[-1].set_title("doublet splits (outlined: shapes drawn)")
     return axes
+
+
+def plot_disc(geometry: Any, contact: Any = None, ax: Any = None) -> Any:
+    """Drawing of the disc (mm): hub, outer edge, holes (numbered), point masses (g) and the pad sector.
+
+    ``geometry`` is a :class:`~discsqueal.meshes.geometry.DiscGeometry`,
+    ``contact`` a :class:`~discsqueal.parameters.Contact` (optional).
+    """
+    from matplotlib.patches import Circle, Patch, Wedge
+
+    ax = _axes(ax, figsize=(4.8, 4.8))
+    a, b = geometry.inner_radius * 1e3, geometry.outer_radius * 1e3
+    handles = []
+    ax.add_patch(Circle((0, 0), b, facecolor="0.88", edgecolor="k", lw=1))
+    ax.add_patch(Circle((0, 0), a, facecolor="0.55", edgecolor="k", lw=1, hatch="xx"))
+    handles.append(Patch(facecolor="0.88", edgecolor="k", label=f"disc, {a:g}-{b:g} mm, h = {geometry.disc.thickness * 1e3:g} mm"))
+    handles.append(Patch(facecolor="0.55", edgecolor="k", hatch="xx", label=f"hub ({geometry.disc.inner_edge})"))
+    if contact is not None:
+        c0 = np.degrees(contact.center)
+        half = np.degrees(contact.angle) / 2
+        ax.add_patch(Wedge((0, 0), contact.outer_radius * 1e3, c0 - half, c0 + half,
+                           width=(contact.outer_radius - contact.inner_radius) * 1e3,
+                           facecolor="tab:orange", alpha=0.55, edgecolor="tab:orange"))
+        handles.append(Patch(facecolor="tab:orange", alpha=0.55,
+                             label=f"pad: {np.degrees(contact.angle):g} deg, {contact.inner_radius * 1e3:g}-"
+                                   f"{contact.outer_radius * 1e3:g} mm"))
+    holes = geometry.all_holes()
+    for i, h in enumerate(holes):
+        ax.add_patch(Circle((h.x * 1e3, h.y * 1e3), h.radius * 1e3, facecolor="w", edgecolor="k", lw=0.8))
+        if len(holes) <= 24:
+            ax.annotate(str(i), (h.x * 1e3, h.y * 1e3), ha="center", va="center", fontsize=6)
+    if holes:
+        handles.append(Patch(facecolor="w", edgecolor="k", label=f"{len(holes)} holes (numbered)"))
+    for pm in geometry.point_masses:
+        ax.plot(pm.x * 1e3, pm.y * 1e3, "D", color="tab:green", ms=6)
+        ax.annotate(f"{pm.mass * 1e3:.3g} g", (pm.x * 1e3, pm.y * 1e3), xytext=(4, 4), textcoords="offset points",
+                    fontsize=7, color="tab:green")
+    if geometry.point_masses:
+        handles.append(ax.plot([], [], "D", color="tab:green", label="point masses")[0])
+    if geometry.thickness_harmonics:
+        desc = ", ".join(f"k = {t.order}: {t.amplitude:+.2g}" for t in geometry.thickness_harmonics)
+        handles.append(Patch(facecolor="none", edgecolor="none", label=f"thickness harmonics {desc}"))
+    ax.set_xlim(-1.08 * b, 1.08 * b)
+    ax.set_ylim(-1.08 * b, 1.08 * b)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.legend(handles=handles, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
+    ax.set_title(geometry.name or "disc", fontsize=9)
+    return ax
 
 
 def plot_split_comparison(comparison: Any, ax: Any = None) -> Any:
@@ -318,7 +451,7 @@ def plot_study_histogram(report: Any, quantity: str = "floquet_exponent", ax: An
     for s in report.of(grid_point):
         vals = np.asarray(getattr(s, key))
         if vals.size:
-            ax.hist(vals, bins=max(5, min(30, vals.size // 2)), alpha=0.55, label=f"n = {s.n}, m = {s.m}")
+            ax.hist(vals, bins=max(5, min(30, vals.size // 2)), alpha=0.55, label=mode_title(s.n, s.m))
     if quantity != "split_percent":
         ax.axvline(0.0, color="k", lw=0.8, ls="--")
     ax.set_xlabel(label("split") if quantity == "split_percent" else "largest Floquet exponent [1/s]")
@@ -328,18 +461,129 @@ def plot_study_histogram(report: Any, quantity: str = "floquet_exponent", ax: An
     return ax
 
 
+def spearman_band(samples: int, confidence: float = 0.95) -> float:
+    """Half-width of the band in which Spearman's rho of ``samples`` independent pairs falls with ``confidence``.
+
+    Under no correlation rho is about normal with standard deviation
+    1 / sqrt(N - 1); a rho inside +-z / sqrt(N - 1) is not distinguishable from zero.
+    """
+    from scipy.stats import norm
+
+    if samples < 3:
+        return 1.0
+    return float(norm.ppf(0.5 + confidence / 2) / np.sqrt(samples - 1))
+
+
 def plot_study_sensitivity(report: Any, doublet: int = 0, ax: Any = None, grid_point: int = 0, top: int = 10) -> Any:
-    """Spearman rank correlation of the sampled tolerances with the Floquet exponent of one doublet (largest first)."""
+    """Spearman rank correlation of the sampled tolerances with the Floquet exponent of one doublet (largest first).
+
+    The grey band is :func:`spearman_band` at the report's confidence: bars
+    inside it are not distinguishable from zero with this many samples.
+    """
+    from matplotlib.patches import Patch
+
     ax = _axes(ax)
     s = report.of(grid_point)[doublet]
     items = [(v, r) for v, r in s.sensitivity if np.isfinite(r)][:top][::-1]
     y = np.arange(len(items))
+    band = spearman_band(s.valid, report.confidence)
+    ax.axvspan(-band, band, color="0.85", zorder=0)
     ax.barh(y, [r for _, r in items], color=["C3" if r > 0 else "C0" for _, r in items])
     ax.set_yticks(y, [v for v, _ in items], fontsize=7)
     ax.axvline(0.0, color="k", lw=0.8)
     ax.set_xlim(-1, 1)
     ax.set_xlabel(r"Spearman $\rho$ with the Floquet exponent")
-    ax.set_title(f"n = {s.n}, m = {s.m} ({s.valid} samples)", fontsize=9)
+    handles = [Patch(color="C3", label="raises the exponent"), Patch(color="C0", label="lowers it"),
+               Patch(color="0.85", label=f"|rho| < {band:.2f}: not significant ({report.confidence:.0%})")]
+    ax.legend(handles=handles, fontsize=6, loc="lower right")
+    ax.set_title(f"{mode_title(s.n, s.m)} ({s.valid} samples)", fontsize=9)
+    return ax
+
+
+def sweep_axes(report: Any) -> list[str]:
+    """Names of the swept parameters of a study report that take more than one value, in grid order."""
+    names: list[str] = []
+    for point in report.grid:
+        for k in point:
+            if k not in names:
+                names.append(k)
+    return [k for k in names if len({p.get(k) for p in report.grid}) > 1]
+
+
+def plot_study_heatmaps(report: Any, quantity: str = "probability", axes: Any = None) -> Any:
+    """One heatmap per doublet over a 2-D sweep: P(unstable) (or ``"exponent"``, the median exponent) on the grid.
+
+    Returns the array of axes (one figure, one panel per doublet).
+    """
+    xs_name, ys_name = sweep_axes(report)[:2]
+    xs = sorted({p[xs_name] for p in report.grid})
+    ys = sorted({p[ys_name] for p in report.grid})
+    nd = len(report.doublets)
+    if axes is None:
+        import matplotlib.pyplot as plt
+
+        _, axes = plt.subplots(1, nd, figsize=(4.4 * nd, 3.8), squeeze=False, layout="constrained")
+    axes = np.asarray(axes, dtype=object).ravel()
+    for j, (n, m) in enumerate(report.doublets):
+        Z = np.full((len(ys), len(xs)), np.nan)
+        for s in report.statistics:
+            if (s.n, s.m) != (n, m):
+                continue
+            pt = report.grid[s.grid_point]
+            val = s.probability if quantity == "probability" else s.exponent_quantiles[1]
+            Z[ys.index(pt[ys_name]), xs.index(pt[xs_name])] = val
+        ax = axes[j]
+        if quantity == "probability":
+            pc = ax.pcolormesh(xs, ys, Z, cmap="Reds", vmin=0, vmax=1, shading="nearest")
+            cl = "P(unstable)"
+        else:
+            v = float(np.nanmax(np.abs(Z))) if np.isfinite(Z).any() else 1.0
+            pc = ax.pcolormesh(xs, ys, Z, cmap="RdBu_r", vmin=-v, vmax=v, shading="nearest")
+            cl = "median Floquet exponent [1/s]"
+        ax.figure.colorbar(pc, ax=ax, label=cl)
+        for yi, yv in enumerate(ys):
+            for xi, xv in enumerate(xs):
+                if np.isfinite(Z[yi, xi]):
+                    ax.text(xv, yv, f"{Z[yi, xi]:.2g}", ha="center", va="center", fontsize=6)
+        ax.set_xlabel(label(xs_name))
+        ax.set_ylabel(label(ys_name))
+        ax.set_title(mode_title(n, m), fontsize=9)
+    return axes
+
+
+def plot_ladder(verdict: Any, ax: Any = None) -> Any:
+    """The mode-count ladder of a :class:`~discsqueal.analysis.verdict.SquealVerdict`: critical friction per doublet versus modes.
+
+    A doublet with no critical friction up to ``friction_max`` on a rung is
+    drawn as an open marker at the top ("stable up to").
+    """
+    ax = _axes(ax, figsize=(5.5, 3.6))
+    top = float(verdict.friction_max)
+    modes = [s.modes for s in verdict.ladder]
+    keys = []
+    for s in verdict.ladder:
+        for d in s.doublets:
+            if (d.n, d.m) not in keys:
+                keys.append((d.n, d.m))
+    for j, (n, m) in enumerate(keys):
+        ys = [s.of(n, m).critical_friction if s.of(n, m) is not None else np.nan for s in verdict.ladder]
+        col = f"C{j % 10}"
+        if any(np.isfinite(ys)):
+            ax.plot(modes, ys, "o-", color=col, label=mode_title(n, m))
+        else:
+            ax.plot([], [], "o", mfc="none", color=col, label=f"{mode_title(n, m)}: stable up to {top:g} on every rung")
+        miss = [mo for mo, y in zip(modes, ys) if not np.isfinite(y)]
+        if miss and any(np.isfinite(ys)):
+            ax.plot(miss, [top] * len(miss), "o", mfc="none", color=col)
+        elif miss:
+            ax.plot(miss, [top] * len(miss), "o", mfc="none", color=col)
+    ax.axhline(verdict.friction, color="tab:red", ls="--", lw=1, label=f"operating friction {verdict.friction:g}")
+    ax.set_xscale("log")
+    ax.set_xlabel("modes in the model (2 = each doublet's 2x2 model)")
+    ax.set_ylabel("critical friction coefficient")
+    ax.set_ylim(0, top * 1.08)
+    ax.legend(fontsize=7, title=f"open markers at {top:g}: stable up to {top:g}", title_fontsize=7)
+    ax.grid(alpha=0.3)
     return ax
 
 
@@ -370,5 +614,9 @@ def write_study_figures(report: Any, out: Any, which: tuple[str, ...]) -> dict[s
             plot_study_sensitivity(report, doublet=j, ax=axes[0, j])
         fig.tight_layout()
         files["sensitivity"] = str(save(out / "sensitivity.png", fig))
+        plt.close(fig)
+    if "heatmaps" in which and report.doublets and len(sweep_axes(report)) == 2:
+        fig = plot_study_heatmaps(report).flat[0].figure
+        files["heatmaps"] = str(save(out / "heatmaps.png", fig))
         plt.close(fig)
     return files

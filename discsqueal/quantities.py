@@ -322,3 +322,37 @@ def mode_label(n: int, m: int) -> str:
 def mode_title(n: int, m: int) -> str:
     """The same for a person to read (tables, figures): ``"n = 4, m = 0"``."""
     return f"n = {int(n)}, m = {int(m)}"
+
+
+#: Every printed quantity in words, once: the CLI prints the entries its output uses, the HTML report all of them.
+GLOSSARY: dict[str, str] = {
+    "Floquet exponent": "the largest growth rate of a vibration over one revolution, in 1/s (ln of the spectral "
+                        "radius divided by the period): > 0 grows (squeal), < 0 decays",
+    "spectral radius": "the largest modulus |Λ| of the Floquet multipliers (the growth of a vibration over one "
+                       "revolution, > 1 unstable); what is printed is its log per second, the Floquet exponent",
+    "damping ratio": "the Floquet exponent as the equivalent modal damping ratio -exponent / ω (negative: growing)",
+    "split": "the relative frequency gap of a doublet, (f_high - f_low) / f_low in %, from holes, masses and "
+             "thickness variation",
+    "numerical floor": "splits below 1e-5 % are mesh noise of a symmetric doublet, not real splits",
+    "verdict": "stable / marginal / unstable from the exponent against its error: marginal = within its "
+               "error estimate (or round-off) of zero, neither verdict can be trusted",
+    "critical friction": "the smallest friction coefficient at which a Floquet mode grows; 'none up to X' (or '-') "
+                         "= stable at every friction up to the search limit X",
+    "N-mode model": "the reduced model with all FE modes below a cutoff (the lowest modes included): the verdict; "
+                    "the 2x2 model of each doublet alone is the paper's model, shown as explanation",
+    "mode-count ladder": "the N-mode model with more and more modes (cutoffs 1, 1.5, 2, ... x the top of the band) "
+                         "until the critical friction changes by less than the tolerance over two rungs",
+    "CEA": "frozen complex eigenvalue analysis: the largest real part over 64 frozen rotor angles; it ignores "
+           "the rotation and can be wrong both ways",
+    "purity": "the fraction of a mode shape's energy in its identified nodal-diameter count n (1 = clean)",
+    "MAC": "modal assurance criterion of a mode against its analytic (Bessel) counterpart: 1 = the same shape",
+    "mesh error": "1.5 |x_h - x_2h| / 3 from one solve with every boundary edge count halved",
+    "P(unstable)": "the fraction of samples with a positive Floquet exponent, with its confidence interval",
+    "Spearman ρ": "rank correlation of a sampled input with the Floquet exponent; inside the grey band it is "
+                  "not distinguishable from zero at the stated confidence",
+}
+
+
+def glossary_line(*terms: str) -> str:
+    """``"where: term = meaning; ..."`` for the CLI (each term named once in words)."""
+    return "where: " + "; ".join(f"{t} = {GLOSSARY[t]}" for t in terms)

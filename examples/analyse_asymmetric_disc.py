@@ -36,4 +36,4 @@ if __name__ == "__main__":
     for v in result.verdicts:
         print(f"n = {v.n}, m = {v.m}: {v.f_low_hz:9.1f} Hz  split {v.split_percent:.4f} % (estimate {v.split_estimate_percent:.4f} %)"
               f"  2x2 exponent {v.floquet_exponent:8.3f} 1/s  {v.verdict}  critical friction {v.critical_friction:.3f}")
-    print("figure:", save_figure("ring_holes_verdicts.png", plot_verdicts(result).figure))
+    print("figure:", save_figure("ring_holes_verdicts.png", plot_verdicts(result)[0].figure))

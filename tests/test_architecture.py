@@ -3,7 +3,7 @@
 Layers, bottom to top (a module may import its own layer and the ones below)::
 
     errors, output, quantities < parameters < meshes < fem < reduced < floquet
-        < analysis < study < files < plotting < cli
+        < analysis < study < files < plotting < report < cli
 
 Also checked: no module imports another module's private name (``_x``); the
 numerics (every layer below ``files``) import neither plotting, the CLI,
@@ -31,7 +31,8 @@ LAYERS = {
     "study": 7,
     "files": 8,
     "plotting": 9,
-    "cli": 10,
+    "report": 10,
+    "cli": 11,
 }
 #: Package entry points that may import anything below them.
 EXEMPT = {"discsqueal", "discsqueal.__main__"}

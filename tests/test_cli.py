@@ -84,8 +84,11 @@ def test_map_writes_netcdf_and_png(capsys, tmp_path):
 
 @pytest.mark.slow
 def test_reproduce_quick(capsys, tmp_path):
-    code, out, err = run(capsys, "reproduce", "--quick", "--out", str(tmp_path), "--json", "--quiet")
+    code, out, err = run(capsys, "reproduce", "--quick", "--out", str(tmp_path), "--json", "--quiet",
+                         "--report", str(tmp_path / "reproduction.html"))
     assert code == 0, err
+    html = (tmp_path / "reproduction.html").read_text()
+    assert "Table 2" in html and html.count('src="data:image/png;base64,') >= 10 and "http" not in html.split("<body>")[1]
     s = json.loads(out)
     assert all(r["rounded_equal"] for r in s["table2"])
     for name in ("table2.csv", "fig3_convergence.png", "fig4_n4.png", "fig4_boundaries.png", "fig5_n7.png", "fig6_n6.png", "maps.nc", "summary.json"):

@@ -10,7 +10,7 @@ import sys
 from typing import Sequence
 
 from ..errors import DiscsquealError
-from . import analyse, modes, reproduce, stability, study
+from . import analyse, compare, modes, reproduce, stability, study
 from .common import Parser
 
 __all__ = ["build_parser", "main"]
@@ -25,6 +25,7 @@ def build_parser() -> Parser:
     modes.add_parser(sub)
     stability.add_parsers(sub)
     analyse.add_parser(sub)
+    compare.add_parser(sub)
     reproduce.add_parser(sub)
     study.add_parser(sub)
     return p
@@ -36,6 +37,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # usage errors (2) and --help (0), as return codes for main([...])
         return int(exc.code or 0)
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # the command line, for reports
     try:
         return int(args.func(args) or 0)
     except DiscsquealError as exc:

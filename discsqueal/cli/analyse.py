@@ -8,7 +8,7 @@ from typing import Any
 
 from ..errors import FileFormatError, ParameterError
 from ..output import dumps_json
-from .common import say
+from .common import add_report_option, command_line, report_path, say
 
 __all__ = ["add_parser", "load_inputs"]
 
@@ -20,6 +20,7 @@ def add_parser(sub: Any) -> None:
     a.add_argument("--out", default="results", help="output folder (netCDF, JSON, PNG)")
     a.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     a.add_argument("--quiet", action="store_true", help="no progress output")
+    add_report_option(a)
     a.set_defaults(func=run)
 
 
@@ -40,8 +41,22 @@ def load_inputs(disc: str, conditions: str | None) -> tuple[Any, Any]:
     try:
         BrakeSystem(disc=df.geometry.disc, contact=cond.contact, operation=cond.operation)
     except ParameterError as exc:
-        raise FileFormatError(f"{cond.source}: [contact]: {exc}") from None
+        raise FileFormatError(f"{cond.source}: [contact]: {_in_file_units(exc, df.geometry.disc)}") from None
     return df, cond
+
+
+def _in_file_units(exc: ParameterError, disc: Any) -> str:
+    """A contact-radius error in the unit and key of the file (mm), not in the SI the check uses."""
+    from ..quantities import QUANTITIES
+
+    names = {"contact.inner_radius": "contact_inner_radius", "contact.outer_radius": "contact_outer_radius"}
+    if exc.name not in names:
+        return str(exc)
+    q = QUANTITIES[names[exc.name]]
+    a, b = (q.from_si(x) for x in (disc.inner_radius, disc.outer_radius))
+    value = q.from_si(float(exc.value))
+    return (f"{q.key} = {value:.6g} {q.unit} is invalid: the pad must lie on the disc, between the inner radius "
+            f"{a:.6g} {q.unit} and the outer radius {b:.6g} {q.unit}")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -49,22 +64,50 @@ def run(args: argparse.Namespace) -> int:
     from ..output import save_figure, write_json, write_netcdf
     from ..plotting import plot_verdicts
 
+    report = report_path(args)
     df, cond = load_inputs(args.disc, args.conditions)
     quiet = args.quiet or args.json
-    res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=say("analyse", quiet))
+    fe = None
+    if report is not None:  # the report draws the mode shapes: keep the FE stage
+        from ..analysis.pipeline import fe_stage
+
+        st = cond.analysis
+        fe = fe_stage(df.geometry, mesh_settings=df.mesh, band_hz=st.band_hz, element=st.element,
+                      progress=say("analyse", quiet), top_hz=st.solve_top_hz if st.n_mode else None)
+    res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=say("analyse", quiet), fe=fe)
     out = Path(args.out)
     stem = Path(args.disc).stem
     nc = write_netcdf(out / f"{stem}.nc", res.to_xarray())
     summary = res.summary()
     summary["results_file"] = str(nc)
-    summary["figure"] = str(save_figure(out / f"{stem}_verdicts.png", plot_verdicts(res).figure))
+    summary["figure"] = str(save_figure(out / f"{stem}_verdicts.png", plot_verdicts(res)[0].figure))
+    if report is not None:
+        summary["report"] = str(write_analysis_report(report, res, df.geometry, fe, args))
     write_json(out / f"{stem}_summary.json", summary)
     if args.json:
         print(dumps_json(summary))
         return 0
     print_result(res)
+    if report is not None:
+        print(f"wrote report {summary['report']}")
     print(f"wrote {nc}, {summary['figure']}; total {res.timings.get('total', float('nan')):.1f} s")
     return 0
+
+
+def report_inputs(args: argparse.Namespace) -> list[Any]:
+    """The disc and conditions files as written, for a report."""
+    from ..report import input_rows
+
+    files = [input_rows("disc", args.disc)]
+    if getattr(args, "conditions", None):
+        files.append(input_rows("conditions", args.conditions))
+    return files
+
+
+def write_analysis_report(path: str, res: Any, geometry: Any, fe: Any, args: argparse.Namespace) -> Any:
+    from ..report import analysis_report, write_report
+
+    return write_report(path, analysis_report(res, geometry, fe=fe, inputs=report_inputs(args), command=command_line(args)))
 
 
 def _f(x: float, fmt: str) -> str:
@@ -101,4 +144,8 @@ def print_result(res: Any) -> None:
               f"{d.verdict:>9} {_f(d.critical_friction, '11.4f'):>11} {_f(d.analytic_critical_friction, '11.4f'):>11} "
               f"{d.cea_max_real:>10.4g} {_f(d.n_mode_floquet_exponent, '11.4g'):>11} {_f(d.n_mode_critical_friction, '14.4f'):>14}")
     print("  +- : estimated discretisation errors (exponent: step halving; frequency, split: one coarser mesh); "
-          "marginal = exponent within its error of zero; '-' = no critical friction up to friction_max (stable)")
+          f"'-' in a critical-friction column = none up to friction_max {res.settings.friction_max:g} (stable at every "
+          "friction up to it)")
+    from ..quantities import glossary_line
+
+    print("  " + glossary_line("Floquet exponent", "verdict", "critical friction", "CEA", "N-mode model"))

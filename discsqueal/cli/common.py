@@ -12,7 +12,7 @@ from ..parameters import BrakeSystem, ModalDamping, preset
 from ..quantities import QUANTITIES
 from ..reduced.readings import READINGS_PRESETS
 
-__all__ = ["Parser", "SYSTEM_QUANTITIES", "add_floquet_options", "add_system_options", "damping_from_args", "flag_of",
+__all__ = ["Parser", "SYSTEM_QUANTITIES", "add_floquet_options", "add_report_option", "command_line", "report_path", "add_system_options", "damping_from_args", "flag_of",
            "floquet_settings", "progress_bar", "say", "system_from_args"]
 
 
@@ -23,32 +23,95 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+def add_report_option(p: argparse.ArgumentParser) -> None:
+    """``--report FILE.html``: the self-contained HTML report (:mod:`discsqueal.report`)."""
+    p.add_argument("--report", metavar="FILE.html",
+                   help="also write a self-contained HTML report (verdict, inputs, figures, evidence) to this file")
+
+
+def report_path(args: argparse.Namespace) -> str | None:
+    """The ``--report`` file, checked before any computing (an ``.html`` or ``.htm`` name)."""
+    path = getattr(args, "report", None)
+    if path is None:
+        return None
+    if not str(path).lower().endswith((".html", ".htm")):
+        raise InputError(f"--report = {path!r} is invalid: give a file name ending in .html")
+    return str(path)
+
+
+def command_line(args: argparse.Namespace) -> str:
+    """The command line as typed, for reports."""
+    import shlex
+
+    return shlex.join(["discsqueal", *getattr(args, "argv", sys.argv[1:])])
+
+
 def say(command: str, quiet: bool) -> Callable[[str], None] | None:
     """A progress callback printing ``discsqueal COMMAND: message ...`` on stderr, or None."""
     if quiet:
         return None
 
+    import time
+
+    t0 = time.perf_counter()
+
     def emit(msg: str) -> None:
-        print(f"discsqueal {command}: {msg} ...", file=sys.stderr, flush=True)
+        print(f"discsqueal {command}: [{time.perf_counter() - t0:5.0f} s] {msg} ...", file=sys.stderr, flush=True)
 
     return emit
 
 
-def progress_bar(label: str, quiet: bool) -> Callable[[int, int], None] | None:
-    """A tqdm progress bar on stderr (``(done, total)`` callback), or nothing."""
+def progress_bar(label: str, quiet: bool, command: str = "study", stream: Any = None) -> Callable[[int, int], None] | None:
+    """A ``(done, total)`` progress callback on stderr, or nothing when ``quiet``.
+
+    On a terminal: a tqdm bar.  Otherwise (output to a log or a pipe): one line
+    per finished item, ``discsqueal study: samples 5/32 done, 12 s elapsed,
+    about 64 s left``, the time left extrapolated from the items finished in
+    this run.
+    """
     if quiet:
         return None
-    try:
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover
-        return None
+    out = sys.stderr if stream is None else stream
+    isatty = getattr(out, "isatty", None)
+    if isatty is not None and isatty():
+        try:
+            from tqdm import tqdm
+        except ImportError:  # pragma: no cover
+            tqdm = None
+        if tqdm is not None:
+            return _tqdm_callback(tqdm, label, out)
+    state: dict[str, Any] = {"t0": None, "first": 0, "last": -1}
+
+    def lines(done: int, total: int) -> None:
+        import time
+
+        if total <= 0 or done == state["last"]:
+            return
+        now = time.perf_counter()
+        if state["t0"] is None:  # first call: items already done (resumed) do not count for the rate
+            state.update(t0=now, first=done)
+            state["last"] = done
+            if done:
+                print(f"discsqueal {command}: {label} {done}/{total} already done (journal)", file=out, flush=True)
+            return
+        state["last"] = done
+        elapsed = now - state["t0"]
+        fresh = done - state["first"]
+        left = elapsed / fresh * (total - done) if fresh > 0 else float("nan")
+        tail = "finished" if done >= total else (f"about {left:.0f} s left" if left == left else "")
+        print(f"discsqueal {command}: {label} {done}/{total} done, {elapsed:.0f} s elapsed, {tail}", file=out, flush=True)
+
+    return lines
+
+
+def _tqdm_callback(tqdm: Any, label: str, out: Any) -> Callable[[int, int], None]:
     bar: dict[str, Any] = {"b": None}
 
     def cb(done: int, total: int) -> None:
         if total <= 0:
             return
         if bar["b"] is None:
-            bar["b"] = tqdm(total=total, desc=label, file=sys.stderr, leave=False, disable=None)
+            bar["b"] = tqdm(total=total, desc=label, file=out, leave=False)
         bar["b"].n = done
         bar["b"].refresh()
         if done >= total:

@@ -22,11 +22,24 @@ def add_parser(sub: Any) -> None:
     m.add_argument("--band-hz", type=float, nargs=2, metavar=("LOW", "HIGH"), help="FE: frequency band in Hz")
     m.add_argument("--element", default="argyris", help="FE element: argyris (default) or morley")
     m.add_argument("--vtu", help="FE: write the modes to this VTU file for ParaView")
-    m.add_argument("--figure", help="FE: write a figure of the split doublets to this PNG file")
+    m.add_argument("--figure", help="FE: write a figure of doublet shapes and all splits to this PNG file")
+    m.add_argument("--doublet", action="append", metavar="N,M", type=_doublet_arg,
+                   help="FE figure: draw this doublet (n nodal diameters, m nodal circles; repeatable); "
+                        "default: the doublets in brake squeal's 1-16 kHz")
     m.add_argument("--no-mesh-error", action="store_true", help="FE: skip the mesh-error estimate (one coarser solve)")
     m.add_argument("--json", action="store_true", help="print one JSON object")
     m.add_argument("--quiet", action="store_true", help="no progress output")
     m.set_defaults(func=run)
+
+
+def _doublet_arg(text: str) -> tuple[int, int]:
+    try:
+        n, m = (int(x) for x in text.replace(" ", "").split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give N,M (nodal diameters, nodal circles), e.g. 4,0") from None
+    if n < 1 or m < 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: a doublet has n >= 1 nodal diameters and m >= 0 nodal circles")
+    return n, m
 
 
 def run(args: argparse.Namespace) -> int:
@@ -70,6 +83,10 @@ def _fe(args: argparse.Namespace) -> int:
     n_max = check_int("--n-max", args.n_max, 0)
     m_max = check_int("--m-max", args.m_max, 0)
     element = check_choice("--element", args.element, ELEMENTS)
+    if args.doublet and not args.figure:
+        from ..errors import InputError
+
+        raise InputError("--doublet chooses what --figure draws: give --figure FILE.png too")
     emit = say("modes", bool(args.quiet or args.json))
     df = read_disc(args.disc)
     band = _band(args, df.geometry.disc, n_max, m_max)
@@ -87,7 +104,7 @@ def _fe(args: argparse.Namespace) -> int:
 
         files["vtu"] = str(write_modes(args.vtu, stage.fe_modes, stage.table))
     if args.figure:
-        files["figure"] = str(_write_figure(args.figure, stage))
+        files["figure"] = str(_write_figure(args.figure, stage, args.doublet))
     report = modes_report(stage, errors, source="fe", file=str(args.disc), elapsed_s=time.perf_counter() - t0)
     report["files"] = files
     if args.json:
@@ -114,6 +131,9 @@ def format_table(report: dict[str, Any]) -> str:
         psi = "-" if not math.isfinite(d["orientation_deg"]) else f"{d['orientation_deg']:.2f}"
         lines.append(f"{d['n']:>3} {d['m']:>3} {d['f_low_hz']:>12.2f} {d['f_high_hz']:>12.2f} "
                      f"{d['split_percent']:>11.3e} {d.get('split_error_percent', float('nan')):>13.1e} {psi:>10}")
+    from ..quantities import glossary_line
+
+    lines.append(glossary_line("purity", "MAC", "split", "numerical floor"))
     if any("frequency_error_hz" in md for md in report["modes"]):
         from ..analysis.mesh_errors import SAFETY, SPLIT_FLOOR_PERCENT
 
@@ -122,13 +142,23 @@ def format_table(report: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def _write_figure(path: Any, stage: Any) -> Any:
+def _write_figure(path: Any, stage: Any, chosen: Any = None) -> Any:
     import matplotlib.pyplot as plt
 
+    from ..errors import InputError
     from ..output import save_figure
     from ..plotting import plot_fe_doublets
 
-    axes = plot_fe_doublets(stage.fe_modes, stage.table)
+    doublets = None
+    if chosen:
+        have = {(d.n, d.m): d for d in stage.table.doublets}
+        missing = [nm for nm in chosen if nm not in have]
+        if missing:
+            n, m = missing[0]
+            raise InputError(f"--doublet {n},{m}: no such doublet in the solved band; solved: "
+                             + ", ".join(f"{a},{b}" for a, b in sorted(have)))
+        doublets = [have[nm] for nm in chosen]
+    axes = plot_fe_doublets(stage.fe_modes, stage.table, doublets=doublets)
     fig = axes[0].figure
     try:
         return save_figure(path, fig)

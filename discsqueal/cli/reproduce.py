@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..output import dumps_json, save_figure, write_json, write_netcdf, write_text
+from .common import add_report_option, command_line, report_path
 
 __all__ = ["add_parser", "write_reproduction"]
 
@@ -23,6 +24,7 @@ def add_parser(sub: Any) -> None:
     r.add_argument("--quick", action="store_true", help="coarse grids (seconds, for tests)")
     r.add_argument("--json", action="store_true")
     r.add_argument("--quiet", action="store_true")
+    add_report_option(r)
     r.set_defaults(func=run)
 
 
@@ -30,9 +32,16 @@ def run(args: argparse.Namespace) -> int:
     from ..analysis.reproduction import reproduce_paper
     from .common import say
 
+    report = report_path(args)
     quiet = args.quiet or args.json
     rep = reproduce_paper(quick=args.quick, progress=say("reproduce", quiet))
-    write_reproduction(rep, Path(args.out))
+    out = Path(args.out)
+    write_reproduction(rep, out)
+    if report is not None:
+        from ..report import reproduction_report, write_report
+
+        figures = {p.stem: p for p in sorted(out.glob("fig*.png"))}
+        write_report(report, reproduction_report(rep.lines, rep.table2, figures, command=command_line(args)))
     if args.json:
         print(dumps_json(rep.summary))
     else:

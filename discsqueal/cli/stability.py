@@ -80,7 +80,10 @@ def run_stability(args: argparse.Namespace) -> int:
         print(f"n = {args.n}, split = {split} %, friction = {sysm.contact.friction}, readings = {readings.name} ({words})")
         print(f"  Floquet exponent       {out['floquet_exponent']:.6g} +- {err:.2g} 1/s (growth rate of the least stable "
               "Floquet mode; +-: step-halving error estimate)")
-        print(f"  ln(spectral radius)    {res.log_spectral_radius:.6g} (natural log of the largest |multiplier| over one revolution)")
+        print(f"  spectral radius        {res.spectral_radius:.6g} (largest |Floquet multiplier|: growth of a vibration "
+              "over one revolution, > 1 grows)")
+        print(f"  ln(spectral radius)    {res.log_spectral_radius:.6g} (its natural log; divided by the period it is the "
+              "Floquet exponent)")
         print(f"  damping ratio          {out['damping_ratio']:.4g} (equivalent, of the least stable mode)")
         print(f"  verdict                {VERDICT_WORDS[str(res.verdict)]}")
     return 0
@@ -121,7 +124,7 @@ def run_map(args: argparse.Namespace) -> int:
         raise ParameterError("--y", y[0], "", f"an axis other than {x[0]!r}")
     out = Path(args.out)
     smap = stability_map(sysm, args.n, x, y, readings=readings, settings=st,
-                         progress=progress_bar(f"map n={args.n}", args.quiet or args.json), damping=damping_from_args(args))
+                         progress=progress_bar(f"map n={args.n}:", args.quiet or args.json, command="map"), damping=damping_from_args(args))
     stem = out / f"map_n{args.n}_{x[0]}_{y[0]}"
     nc = write_netcdf(stem.with_suffix(".nc"), smap.to_xarray())
     png = save_figure(stem.with_suffix(".png"), plot_stability_map(smap).figure)

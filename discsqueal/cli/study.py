@@ -6,7 +6,7 @@ import argparse
 from typing import Any
 
 from ..output import dumps_json
-from .common import progress_bar
+from .common import add_report_option, command_line, progress_bar, report_path
 
 __all__ = ["add_parser"]
 
@@ -23,6 +23,7 @@ def add_parser(sub: Any) -> None:
     st.add_argument("--check", action="store_true", help="validate the study file and stop")
     st.add_argument("--json", action="store_true", help="print the statistics as one JSON object")
     st.add_argument("--quiet", action="store_true", help="no progress output")
+    add_report_option(st)
     st.set_defaults(func=run)
 
 
@@ -31,6 +32,7 @@ def run(args: argparse.Namespace) -> int:
     from ..plotting import write_study_figures
     from ..study import make_executor, run_study
 
+    report = report_path(args)
     study = read_study(args.study)
     if args.check:
         print(f"{args.study}: valid: {study.n_samples} samples ({len(study.grid)} grid points x {study.samples}), seed {study.seed}")
@@ -39,6 +41,8 @@ def run(args: argparse.Namespace) -> int:
     with make_executor(workers=args.workers, scheduler=args.scheduler, scheduler_file=args.scheduler_file) as ex:
         res = run_study(study, ex, resume=args.resume, restart=args.restart, out=args.out, progress=bar,
                         figures=write_study_figures)
+    if report is not None:
+        res.files["report"] = str(write_study_report(report, res, args))
     if args.json:
         print(dumps_json({**res.report.to_dict(), "files": res.files, "fe_solves": res.fe_solves,
                           "computed": res.computed, "resumed": res.resumed, "seconds": res.seconds}))
@@ -56,3 +60,22 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {c} failed: {e}")
     print("wrote " + ", ".join(res.files.values()))
     return 0
+
+
+def write_study_report(path: str, res: Any, args: argparse.Namespace) -> Any:
+    """The study's HTML report: the study file and the nominal disc and conditions files as written."""
+    from ..report import input_rows, study_report, write_report
+
+    import tomllib
+    from pathlib import Path
+
+    files = [input_rows("study", args.study)]
+    try:
+        head = tomllib.loads(Path(args.study).read_text(encoding="utf-8")).get("study", {})
+    except (OSError, tomllib.TOMLDecodeError):  # already read once by read_study: cannot happen but for a race
+        head = {}
+    base = Path(args.study).parent
+    for label, key in (("nominal disc", "disc"), ("conditions", "conditions")):
+        if isinstance(head.get(key), str) and (base / head[key]).is_file():
+            files.append(input_rows(label, base / head[key]))
+    return write_report(path, study_report(res, inputs=files, command=command_line(args)))

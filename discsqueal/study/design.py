@@ -37,7 +37,7 @@ TOLERANCE_FIELDS: dict[str, tuple[str, ...]] = {
 }
 
 #: Figures a study can draw.
-FIGURES = ("histograms", "probability", "sensitivity")
+FIGURES = ("histograms", "probability", "sensitivity", "heatmaps")
 
 
 

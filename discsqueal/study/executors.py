@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 from typing import Any, Callable, Iterator, Sequence
 
-from ..errors import OptionalDependencyError, ParameterError
+from ..errors import InputError, OptionalDependencyError, ParameterError
 
 
 class SerialExecutor:
@@ -151,7 +151,9 @@ class DaskExecutor(SerialExecutor):
         if client is None and (address is None) == (scheduler_file is None):
             raise ParameterError("scheduler", (address, scheduler_file), "", "exactly one of a scheduler address or a scheduler file")
         self._own = client is None
-        self.client = client if client is not None else Client(address=address, scheduler_file=scheduler_file, timeout="30s")
+        if client is None:
+            client = _connect(Client, address, scheduler_file)
+        self.client = client
 
     @property
     def workers(self) -> int:  # type: ignore[override]
@@ -174,6 +176,35 @@ class DaskExecutor(SerialExecutor):
     def close(self) -> None:
         if self._own:
             self.client.close()
+
+
+#: Seconds to wait for a scheduler to answer and for a first worker to join it.
+CONNECT_TIMEOUT = 10.0
+
+
+def _connect(client_class: Any, address: str | None, scheduler_file: str | None) -> Any:
+    """A client of the scheduler, with a worker; else one sentence saying what to start first."""
+    where = f"--scheduler {address}" if address is not None else f"--scheduler-file {scheduler_file}"
+    start = ("start a scheduler and a worker first: `dask scheduler` (prints its address, default "
+             "tcp://127.0.0.1:8786), then `dask worker ADDRESS` in another shell or on another machine")
+    import logging
+
+    quiet = logging.getLogger("distributed")
+    level = quiet.level
+    quiet.setLevel(logging.CRITICAL)  # its connection retries are not the user's business
+    try:
+        client = client_class(address=address, scheduler_file=scheduler_file, timeout=f"{CONNECT_TIMEOUT:g}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InputError(f"{where}: no Dask scheduler answered within {CONNECT_TIMEOUT:g} s ({reason[:120]}): {start}") from None
+    finally:
+        quiet.setLevel(level)
+    try:
+        client.wait_for_workers(1, timeout=CONNECT_TIMEOUT)
+    except (TimeoutError, OSError):
+        client.close()
+        raise InputError(f"{where}: the scheduler has no worker after {CONNECT_TIMEOUT:g} s: {start}") from None
+    return client
 
 
 def make_executor(workers: int | None = None, scheduler: str | None = None, scheduler_file: str | None = None,
