@@ -156,7 +156,11 @@ def test_readme_dask_example(tmp_path, capsys):
             exe = str(Path(sys.executable).with_name("dask"))
             procs.append(subprocess.Popen([exe if Path(exe).exists() else "dask", *argv[1:]], cwd=tmp_path,
                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-            time.sleep(2)
+            time.sleep(1)
+        from distributed import Client
+
+        with Client(f"tcp://127.0.0.1:{port}", timeout="60s") as c:  # the README starts them first: wait as a user would
+            c.wait_for_workers(2, timeout=120)
         argv = _redirect([study_cmd[0], _small_study(study_cmd[1], tmp_path), *study_cmd[2:]], tmp_path)
         argv = [a.replace("8786", port) for a in argv]
         assert main(argv) == 0

@@ -59,7 +59,7 @@ def _diff(a: float, b: float, unit: str, fmt: str) -> str:
         return "–"
     d = b - a
     rel = f" ({100 * d / abs(a):+.0f} %)" if a != 0 and abs(a) > 1e-300 else ""
-    return f"{format(d, '+' + fmt)}{(' ' + unit) if unit else ''}{rel}"
+    return f"{format(d, '+' + fmt.lstrip('+'))}{(' ' + unit) if unit else ''}{rel}"
 
 
 def _row(quantity: str, a: float, b: float, fmt: str, unit: str = "", text: Sequence[str] | None = None) -> ComparisonRow:
@@ -84,10 +84,13 @@ def compare_analyses(a: Any, b: Any) -> Comparison:
     fric = [r.system.contact.friction for r in res]
     tops = [float(r.settings.friction_max) for r in res]
     rows.append(_row("operating friction", fric[0], fric[1], ".3g"))
-    rows.append(_row("disc critical friction (N-mode verdict)", crit[0], crit[1], ".3f",
-                     text=[_crit_text(c, t) for c, t in zip(crit, tops)]))
-    ms = [margin(c, f, t) for c, f, t in zip(crit, fric, tops)]
-    rows.append(_row("friction margin (critical - operating)", ms[0][0], ms[1][0], ".3f", text=[_margin_text(m) for m in ms]))
+    if any(r.verdict is not None for r in res):
+        rows.append(_row("disc critical friction (N-mode verdict)", crit[0], crit[1], ".3f",
+                         text=[_crit_text(c, t) if r.verdict is not None else "no N-mode verdict"
+                               for c, t, r in zip(crit, tops, res)]))
+        ms = [margin(c, f, t) if r.verdict is not None else (nan, False) for c, f, t, r in zip(crit, fric, tops, res)]
+        rows.append(_row("friction margin (critical - operating)", ms[0][0], ms[1][0], ".3f",
+                         text=[_margin_text(m) if math.isfinite(m[0]) else "no N-mode verdict" for m in ms]))
     keys: list[tuple[int, int]] = []
     for r in res:
         for v in r.verdicts:

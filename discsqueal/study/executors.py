@@ -178,8 +178,9 @@ class DaskExecutor(SerialExecutor):
             self.client.close()
 
 
-#: Seconds to wait for a scheduler to answer and for a first worker to join it.
+#: Seconds to wait for a scheduler to answer; for a first worker to join it.
 CONNECT_TIMEOUT = 10.0
+WORKER_TIMEOUT = 30.0
 
 
 def _connect(client_class: Any, address: str | None, scheduler_file: str | None) -> Any:
@@ -200,10 +201,10 @@ def _connect(client_class: Any, address: str | None, scheduler_file: str | None)
     finally:
         quiet.setLevel(level)
     try:
-        client.wait_for_workers(1, timeout=CONNECT_TIMEOUT)
+        client.wait_for_workers(1, timeout=WORKER_TIMEOUT)
     except (TimeoutError, OSError):
         client.close()
-        raise InputError(f"{where}: the scheduler has no worker after {CONNECT_TIMEOUT:g} s: {start}") from None
+        raise InputError(f"{where}: the scheduler has no worker after {WORKER_TIMEOUT:g} s: {start}") from None
     return client
 
 
