@@ -247,6 +247,10 @@ def plot_splits(table: Any, ax: Any = None, floor: float | None = None, highligh
     return ax
 
 
+#: Most doublets :func:`plot_fe_doublets` draws by default (the largest splits of the squeal band).
+MAX_DEFAULT_SHAPES = 6
+
+
 def squeal_band_doublets(table: Any, band_hz: tuple[float, float] = SQUEAL_BAND_HZ) -> list[Any]:
     """The doublets of ``table`` with both frequencies in ``band_hz`` (default :data:`SQUEAL_BAND_HZ`)."""
     lo, hi = band_hz
@@ -257,10 +261,14 @@ def plot_fe_doublets(fe_modes: Any, table: Any, axes: Any = None, doublets: Sequ
     """Both shapes of each doublet in ``doublets`` (one row each) beside the bar chart of all splits.
 
     ``doublets`` defaults to :func:`squeal_band_doublets` (the doublets in
-    brake squeal's 1-16 kHz).  Returns the flat array of axes: two per
+    brake squeal's 1-16 kHz; the :data:`MAX_DEFAULT_SHAPES` most split of them).  Returns the flat array of axes: two per
     doublet, then the split chart (created in one figure if ``axes`` is None).
     """
-    ds = list(squeal_band_doublets(table) if doublets is None else doublets)
+    if doublets is None:  # the squeal band; at most MAX_DEFAULT_SHAPES rows (the largest splits), in (n, m) order
+        band = squeal_band_doublets(table)
+        keep = sorted(band, key=lambda d: -d.split_percent)[:MAX_DEFAULT_SHAPES]
+        doublets = sorted(keep, key=lambda d: (d.n, d.m))
+    ds = list(doublets)
     rows = max(1, len(ds))
     if axes is None:
         import matplotlib.pyplot as plt

@@ -162,3 +162,29 @@ def test_export_formats(tmp_path, disc_file):
     m = meshio.read(tmp_path / "modes.vtu")
     np.testing.assert_array_equal(m.point_data["mode_002"], vertex_values(fm)[:, 2])  # exact round trip
     np.testing.assert_array_equal(m.points[:, :2], fm.basis.mesh.p.T)
+
+
+def test_figure_of_chosen_doublet(disc_file, json_run, tmp_path, capsys):
+    """``--doublet 4,0`` draws that doublet's two shapes (one row); the default draws the doublets of 1-16 kHz."""
+    import matplotlib.image as mpimg
+
+    fig = tmp_path / "n4.png"
+    code = main(["modes", str(disc_file), "--n-max", "5", "--no-mesh-error", "--quiet", "--figure", str(fig),
+                 "--doublet", "4,0"])
+    assert code == 0, capsys.readouterr().err
+    one_row = mpimg.imread(fig).shape[0]
+    default = mpimg.imread(json_run[-1]).shape[0]
+    assert default > 2.5 * one_row  # several doublets of the squeal band against one
+    assert main(["modes", str(disc_file), "--n-max", "5", "--no-mesh-error", "--quiet", "--figure", str(fig),
+                 "--doublet", "9,3"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--doublet 9,3" in err and "4,0" in err
+    assert main(["modes", str(disc_file), "--doublet", "4,0"]) == 2
+    assert "--figure" in capsys.readouterr().err
+    assert main(["modes", str(disc_file), "--figure", str(fig), "--doublet", "four"]) == 2
+
+
+def test_table_names_purity_and_mac_in_words(disc_file, capsys):
+    assert main(["modes", str(disc_file), "--n-max", "1", "--no-mesh-error", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "where: purity = " in out and "MAC = modal assurance criterion" in out

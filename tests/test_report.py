@@ -113,3 +113,17 @@ def test_report_option_refuses_other_names(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--report" in err and ".html" in err
     assert not (tmp_path / "r.pdf").exists()
+
+
+@pytest.mark.slow
+@needs_browser
+def test_screenshot_script_quick(tmp_path):
+    """examples/report_screenshots.py (which makes docs/figures/report_*.png), coarse and small."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("report_screenshots", ROOT / "examples" / "report_screenshots.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main(["--quick", "--samples", "2", "--out", str(tmp_path)]) == 0
+    for name in ("report_analyse.png", "report_study.png"):
+        assert blank_fraction((tmp_path / name).read_bytes()) < 0.9, name

@@ -143,9 +143,11 @@ def print_result(res: Any) -> None:
               f"{d.split_estimate_percent:>12.4f} {d.floquet_exponent:>11.4g}+-{d.exponent_error:<7.1g} "
               f"{d.verdict:>9} {_f(d.critical_friction, '11.4f'):>11} {_f(d.analytic_critical_friction, '11.4f'):>11} "
               f"{d.cea_max_real:>10.4g} {_f(d.n_mode_floquet_exponent, '11.4g'):>11} {_f(d.n_mode_critical_friction, '14.4f'):>14}")
-    print("  +- : estimated discretisation errors (exponent: step halving; frequency, split: one coarser mesh); "
-          f"'-' in a critical-friction column = none up to friction_max {res.settings.friction_max:g} (stable at every "
-          "friction up to it)")
+    crit_words = (f"'-' in a critical-friction column = none up to friction_max {res.settings.friction_max:g} (stable at "
+                  "every friction up to it)" if res.settings.critical_friction
+                  else "critical friction not computed ([analysis] critical_friction = false)")
+    print("  +- : estimated discretisation errors (exponent: step halving; frequency, split: one coarser mesh; "
+          f"nan: not estimated, inf: not resolved); {crit_words}")
     from ..quantities import glossary_line
 
     print("  " + glossary_line("Floquet exponent", "verdict", "critical friction", "CEA", "N-mode model"))

@@ -242,8 +242,10 @@ def study_report(result: Any, *, inputs: Sequence[dict[str, Any]] = (), command:
                      "exponent": f"{_f(s.exponent_quantiles[1], '+.3g')} ({_f(s.exponent_quantiles[0], '+.3g')} to {_f(s.exponent_quantiles[2], '+.3g')})",
                      "top": (f"{s.sensitivity[0][0]} (ρ = {s.sensitivity[0][1]:+.2f})" if s.sensitivity else "–")})
     figs: dict[str, str] = {}
+    two_d = len(sweep_axes(rep)) == 2
     if rep.doublets:
-        figs["probability"] = figure_uri(plot_instability_probability(rep).figure)
+        if not two_d:  # a 2-D sweep is drawn as heatmaps, not as one line per grid point
+            figs["probability"] = figure_uri(plot_instability_probability(rep).figure)
         fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), layout="constrained")
         plot_study_histogram(rep, "split_percent", ax=axes[0])
         plot_study_histogram(rep, "floquet_exponent", ax=axes[1])
@@ -254,7 +256,7 @@ def study_report(result: Any, *, inputs: Sequence[dict[str, Any]] = (), command:
             for j in range(nd):
                 plot_study_sensitivity(rep, doublet=j, ax=axes[0, j])
             figs["sensitivity"] = figure_uri(fig)
-        if len(sweep_axes(rep)) == 2:
+        if two_d:
             figs["heatmaps"] = figure_uri(plot_study_heatmaps(rep).flat[0].figure)
     study = result.study
     settings = {"samples per grid point": study.samples, "grid points": len(rep.grid), "seed": study.seed,
