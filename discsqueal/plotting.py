@@ -469,6 +469,33 @@ def plot_study_histogram(report: Any, quantity: str = "floquet_exponent", ax: An
     return ax
 
 
+_FIELD_WORDS = {"dr_mm": "radial position error [mm]", "dtheta_deg": "angular position error [deg]",
+                "dR_mm": "radius error [mm]", "mass_g": "mass [g]", "theta_deg": "angle [deg]", "r_mm": "radius [mm]",
+                "relative_amplitude": "relative amplitude", "phase_deg": "phase [deg]"}
+
+
+def input_words(name: str) -> str:
+    """A sampled study input in words: ``"pattern0.hole3.dr_mm"`` -> ``"bolt hole 3: radial position error [mm]"``."""
+    import re
+
+    m = re.fullmatch(r"pattern(\d+)\.hole(\d+)\.(\w+)", name)
+    if m:
+        pat = f" (pattern {m.group(1)})" if m.group(1) != "0" else ""
+        return f"bolt hole {m.group(2)}{pat}: {_FIELD_WORDS.get(m.group(3), m.group(3))}"
+    m = re.fullmatch(r"point_mass(\d+)\.(\w+)", name)
+    if m:
+        return f"added point mass: {_FIELD_WORDS.get(m.group(2), m.group(2))}"
+    m = re.fullmatch(r"thickness(\d+)\.(\w+)", name)
+    if m:
+        return f"thickness harmonic k = {m.group(1)}: {_FIELD_WORDS.get(m.group(2), m.group(2))}"
+    q = QUANTITIES.get(name)
+    if q is None:
+        from .quantities import by_key
+
+        q = by_key(name)
+    return q.label if q is not None else name
+
+
 def spearman_band(samples: int, confidence: float = 0.95) -> float:
     """Half-width of the band in which Spearman's rho of ``samples`` independent pairs falls with ``confidence``.
 
@@ -497,7 +524,7 @@ def plot_study_sensitivity(report: Any, doublet: int = 0, ax: Any = None, grid_p
     band = spearman_band(s.valid, report.confidence)
     ax.axvspan(-band, band, color="0.85", zorder=0)
     ax.barh(y, [r for _, r in items], color=["C3" if r > 0 else "C0" for _, r in items])
-    ax.set_yticks(y, [v for v, _ in items], fontsize=7)
+    ax.set_yticks(y, [input_words(v) for v, _ in items], fontsize=7)
     ax.axvline(0.0, color="k", lw=0.8)
     ax.set_xlim(-1, 1)
     ax.set_xlabel(r"Spearman $\rho$ with the Floquet exponent")

@@ -103,7 +103,7 @@ def _stat(g, n, p, rhos=()):
 
 def _report(grid, stats):
     return StudyReport(name="s", grid=tuple(grid), doublets=((4, 0), (5, 0)), statistics=tuple(stats), samples=32 * len(grid),
-                       failed=0, errors=(), confidence=0.95, interval="wilson", variables=("friction", "hole0.dr_mm"))
+                       failed=0, errors=(), confidence=0.95, interval="wilson", variables=("friction", "pattern0.hole0.dr_mm"))
 
 
 def test_heatmap_per_doublet_of_a_2d_sweep():
@@ -121,9 +121,11 @@ def test_heatmap_per_doublet_of_a_2d_sweep():
 
 def test_sensitivity_band_is_the_no_correlation_interval():
     assert spearman_band(32) == pytest.approx(1.959964 / math.sqrt(31), rel=1e-6)
-    rep = _report([{}], [_stat(0, 4, 0.5, [("friction", 0.8), ("hole0.dr_mm", 0.1)]), _stat(0, 5, 0.1)])
+    rep = _report([{}], [_stat(0, 4, 0.5, [("friction", 0.8), ("pattern0.hole0.dr_mm", 0.1)]), _stat(0, 5, 0.1)])
     ax = plot_study_sensitivity(rep, 0)
     band = ax.patches[0]
     assert band.get_x() == pytest.approx(-spearman_band(32)) and band.get_width() == pytest.approx(2 * spearman_band(32))
     assert "not significant" in _legend_texts(ax)[2]
+    names = [t.get_text() for t in ax.get_yticklabels()]
+    assert names == ["bolt hole 0: radial position error [mm]", r"friction coefficient $\mu$"]  # in words, not by index
     plt.close(ax.figure)

@@ -67,14 +67,15 @@ def run(args: argparse.Namespace) -> int:
     report = report_path(args)
     df, cond = load_inputs(args.disc, args.conditions)
     quiet = args.quiet or args.json
+    emit = say("analyse", quiet)  # one clock for every stage
     fe = None
     if report is not None:  # the report draws the mode shapes: keep the FE stage
         from ..analysis.pipeline import fe_stage
 
         st = cond.analysis
         fe = fe_stage(df.geometry, mesh_settings=df.mesh, band_hz=st.band_hz, element=st.element,
-                      progress=say("analyse", quiet), top_hz=st.solve_top_hz if st.n_mode else None)
-    res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=say("analyse", quiet), fe=fe)
+                      progress=emit, top_hz=st.solve_top_hz if st.n_mode else None)
+    res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=emit, fe=fe)
     out = Path(args.out)
     stem = Path(args.disc).stem
     nc = write_netcdf(out / f"{stem}.nc", res.to_xarray())

@@ -240,7 +240,7 @@ def study_report(result: Any, *, inputs: Sequence[dict[str, Any]] = (), command:
                      "ci": f"[{_f(s.ci_low, '.3f')}, {_f(s.ci_high, '.3f')}]", "count": f"{s.unstable}/{s.valid}",
                      "split": f"{_f(s.split_quantiles[1], '.4f')} ({_f(s.split_quantiles[0], '.4f')}–{_f(s.split_quantiles[2], '.4f')})",
                      "exponent": f"{_f(s.exponent_quantiles[1], '+.3g')} ({_f(s.exponent_quantiles[0], '+.3g')} to {_f(s.exponent_quantiles[2], '+.3g')})",
-                     "top": (f"{s.sensitivity[0][0]} (ρ = {s.sensitivity[0][1]:+.2f})" if s.sensitivity else "–")})
+                     "top": (f"{_words(s.sensitivity[0][0])} (ρ = {s.sensitivity[0][1]:+.2f})" if s.sensitivity else "–")})
     figs: dict[str, str] = {}
     two_d = len(sweep_axes(rep)) == 2
     if rep.doublets:
@@ -275,6 +275,15 @@ def study_report(result: Any, *, inputs: Sequence[dict[str, Any]] = (), command:
                    rows=rows, figures=figs, settings=settings, variables=list(rep.variables),
                    errors=[{"error": e, "count": c} for e, c in rep.errors], files=dict(result.files),
                    inputs=list(inputs), command=command)
+
+
+def _words(name: str) -> str:
+    """A sampled input in words, without matplotlib's mathtext (``$\\mu$``)."""
+    import re
+
+    from ..plotting import input_words
+
+    return re.sub(r"\s*\$[^$]*\$", "", input_words(name)) + f" ({name})"
 
 
 # -- reproduce -------------------------------------------------------------------------------------------
