@@ -7,7 +7,7 @@ Runs ``discsqueal analyse examples/discs/five_bolt.toml examples/conditions/pape
 ``discsqueal study examples/studies/five_bolt_tolerance.toml --report ...`` (with ``--samples`` samples, default
 8: the study file's 32 take long), opens each report in headless Chromium
 (:func:`discsqueal.report.browser.render`), checks it (no console error, no request leaving the file) and
-saves the top of the page as PNG.  ``--quick`` uses a coarse mesh, a short band and no critical friction.
+saves the top of the page as PNG.  ``--quick`` uses a coarse mesh, the band of n = 4 and 5 and no N-mode ladder (the full run takes tens of minutes).
 """
 
 from __future__ import annotations
@@ -22,8 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 QUICK_ANALYSIS = """
 [analysis]
 band_hz = [4000, 7130]
-steps = 180
-critical_friction = false
+critical_friction = true
 n_mode = false
 mesh_error = false
 """
