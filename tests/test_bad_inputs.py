@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -90,6 +91,7 @@ confidence = 0.95
 """
 
 DIRECTORY = object()  #: marker: create a directory instead of a file
+FIFO = object()  #: marker: create a named pipe instead of a file
 
 
 def sub(text: str, old: str, new: str) -> str:
@@ -306,6 +308,36 @@ CASES: list[Case] = [
     cli_case("modes-band-inverted", "out of range", ("modes", "{d}/disc.toml", "--band-hz", "5000", "100", "--json"),
              "--band-hz", {"disc.toml": DISC}),
     cli_case("analyse-no-disc", "usage", ("analyse",), "disc"),
+    # ---- issue 14, class 1: every key of every file read or refused
+    cond_case("cond-misspelt-section", "unknown section", sub(COND, "[analysis]", "[anaylsis]"),
+              "anaylsis: unknown section in a conditions file"),
+    cond_case("cond-mesh-section", "unknown section", COND + "\n[mesh]\nsize_mm = 10\n",
+              "mesh: unknown section in a conditions file"),
+    cond_case("cond-top-level-key", "unknown section", "friction = 0.1\n" + COND,
+              "friction: unknown top-level key in a conditions file"),
+    cli_case("disc-contact-conflicts-cond", "conflicting files",
+             ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/out", "--quiet"),
+             "disc.toml: [contact].friction = 0.05 conflicts with",
+             {"disc.toml": DISC + "\n" + sub(COND, "friction = 0.5", "friction = 0.05"), "cond.toml": COND}),
+    cli_case("disc-stiffness-conflicts-cond", "conflicting files",
+             ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/out", "--quiet"),
+             "[contact].pad_stiffness_N_per_m = 1E+8 conflicts with",
+             {"disc.toml": DISC + "\n[contact]\npad_stiffness_N_per_m = 1e8\n", "cond.toml": COND}),
+    cli_case("disc-contact-bad-with-cond", "out of range",
+             ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/out", "--quiet"),
+             "disc.toml: [contact].friction: -1 is invalid",
+             {"disc.toml": DISC + "\n[contact]\nfriction = -1\n", "cond.toml": drop(COND, "friction = 0.5")}),
+    disc_case("modes-disc-contact-misspelt", "unknown key", DISC + "\n[contact]\nfrictio = 0.5\n",
+              "[contact].frictio: unknown key"),
+    disc_case("modes-disc-contact-invalid", "out of range", DISC + "\n[contact]\nfriction = -1\n",
+              "[contact].friction: -1 is invalid"),
+    disc_case("modes-disc-analysis-invalid", "unknown choice", DISC + '\n[analysis]\nmethod = "rk45"\n', "method"),
+    disc_case("modes-disc-operation-zero", "out of range", DISC + "\n[operation]\nspeed_rad_s = 0\n",
+              "[operation].speed_rad_s: 0 rad/s is invalid"),
+    disc_case("disc-top-level-key", "unknown section", "friction = 0.1\n" + DISC, "friction: unknown top-level key"),
+    disc_case("disc-fifo", "not a regular file", FIFO, "not a regular file"),
+    cli_case("disc-dev-zero", "not a regular file", ("modes", "/dev/zero", "--json"), "/dev/zero: cannot read disc file"),
+    disc_case("disc-too-large", "file too large", DISC + "#" * 1_000_001 + "\n", "more than the limit"),
 ]
 
 _STUDY_CASES: list[Case] = [
@@ -336,6 +368,9 @@ _STUDY_CASES: list[Case] = [
     study_case("study-run-bad-samples", "out of range", sub(STUDY, "samples = 4", "samples = -1"), "[study].samples",
                check=False),
     cli_case("study-nonexistent", "nonexistent file", ("study", "{d}/nope.toml", "--check"), "nope.toml"),
+    study_case("study-disc-contact-conflicts-cond", "conflicting files", STUDY, "[contact].friction = 0.05 conflicts with",
+               disc=DISC + "\n[contact]\nfriction = 0.05\n"),
+    study_case("study-top-level-key", "unknown section", "workers = 4\n" + STUDY, "workers: unknown top-level key"),
 ]
 
 try:  # the study file format belongs to the study subpackage; test it when it is there
@@ -365,6 +400,8 @@ def _write_files(d: Path, files: dict) -> None:
         p = d / name
         if content is DIRECTORY:
             p.mkdir()
+        elif content is FIFO:
+            os.mkfifo(p)
         elif isinstance(content, bytes):
             p.write_bytes(content)
         else:
@@ -410,6 +447,28 @@ def test_bad_input(case: Case, tmp_path, monkeypatch, no_meshing):
         assert lines[0].count(f"{name}: ") <= 1, lines[0]
     # nothing written: no output folder, no temporary dot-file, no stray file anywhere under tmp_path
     assert _tree(tmp_path) == before, _tree(tmp_path) - before
+
+
+def test_valid_inputs_accepted(tmp_path):
+    """Issue 14: valid files that were refused, and the merge of a disc file's conditions with a conditions file."""
+    from discsqueal.cli.analyse import load_inputs
+    from discsqueal.files.disc import read_disc
+
+    (tmp_path / "bom.toml").write_bytes(b"\xef\xbb\xbf" + DISC.encode())
+    assert read_disc(tmp_path / "bom.toml").geometry.name == "corpus"  # a UTF-8 byte-order mark
+    (tmp_path / "disc.toml").write_text(DISC + "\n[analysis]\nband_hz = [4000, 8000]\n\n[damping]\nratio = 1e-3\n")
+    (tmp_path / "cond.toml").write_text(COND.split("[analysis]")[0])  # no [analysis]: documented as optional
+    df, cond = load_inputs(str(tmp_path / "disc.toml"), str(tmp_path / "cond.toml"))
+    assert cond.analysis.band_hz == (4000.0, 8000.0)  # from the disc file: the conditions file does not set it
+    assert cond.damping.ratio == 1e-3
+    assert cond.contact.friction == 0.5
+    assert "disc.toml" in cond.source and "cond.toml" in cond.source
+    (tmp_path / "disc.toml").write_text(DISC + "\n" + COND)  # the same values in both files: no conflict
+    (tmp_path / "cond.toml").write_text(COND)
+    df, cond = load_inputs(str(tmp_path / "disc.toml"), str(tmp_path / "cond.toml"))
+    assert cond.contact.friction == 0.5 and cond.analysis.band_hz == (4000.0, 15000.0)
+    df, cond = load_inputs(str(tmp_path / "disc.toml"), None)
+    assert cond.operation.speed == 3.0
 
 
 def test_garbage_mesh_file(tmp_path):

@@ -25,13 +25,19 @@ def add_parser(sub: Any) -> None:
 
 def load_inputs(disc: str, conditions: str | None) -> tuple[Any, Any]:
     """(disc file, conditions) checked against each other before any meshing."""
-    from ..files.conditions import parse_conditions, read_conditions
+    from ..files.conditions import CONDITION_SECTIONS, merge_conditions, parse_conditions
     from ..files.disc import read_disc
+    from ..files.toml import TomlReader, decode, read_text
     from ..parameters import BrakeSystem
 
     df = read_disc(disc)
     if conditions is not None:
-        cond = read_conditions(conditions)
+        # the disc file's own condition sections and the conditions file, merged key by key; a quantity
+        # set in both with different values is refused (files.conditions.merge_conditions)
+        cdoc = decode(read_text(conditions, "conditions file"), str(conditions))
+        TomlReader(str(conditions)).sections(cdoc, CONDITION_SECTIONS, "conditions file")
+        merged, source = merge_conditions(df.extra, str(disc), cdoc, str(conditions))
+        cond = parse_conditions(merged, source, strict=False)
     else:
         if "contact" not in df.extra:
             raise FileFormatError(f"{disc}: no [contact] section: add [contact] and [operation] to the disc file "

@@ -49,15 +49,15 @@ from typing import Any
 
 from ..analysis.conditions import AnalysisSettings, Conditions
 from ..analysis.fe import ELEMENTS
-from ..errors import DiscsquealError
+from ..errors import DiscsquealError, FileFormatError
 from ..floquet.settings import METHODS, FloquetSettings
 from ..parameters import DEFAULT_DAMPING, Contact, ModalDamping, Operation, contact_area
 from ..quantities import QUANTITIES
 from ..reduced.readings import READINGS_PRESETS
-from .toml import TomlReader, decode, read_text
+from .toml import TomlReader, decode, read_text, show
 
-__all__ = ["ANALYSIS_KEYS", "CONDITION_SECTIONS", "CONTACT_QUANTITIES", "DAMPING_QUANTITIES", "parse_conditions",
-           "read_conditions"]
+__all__ = ["ANALYSIS_KEYS", "CONDITION_SECTIONS", "CONTACT_QUANTITIES", "DAMPING_QUANTITIES", "check_condition_sections",
+           "merge_conditions", "parse_conditions", "read_conditions"]
 
 #: The sections a conditions file holds.
 CONDITION_SECTIONS = ("contact", "operation", "analysis", "damping")
@@ -162,3 +162,100 @@ def read_conditions(path: str | PathLike[str]) -> Conditions:
     """Read and check a conditions file."""
     p = Path(path)
     return parse_conditions(decode(read_text(p, "conditions file"), str(p)), str(p))
+
+
+def _section_keys() -> dict[str, tuple[str, ...]]:
+    Q = QUANTITIES
+    return {"contact": tuple(Q[name].key for name in CONTACT_QUANTITIES),
+            "operation": (Q["speed"].key, Q["speed_rpm"].key),
+            "damping": tuple(Q[name].key for name in DAMPING_QUANTITIES),
+            "analysis": ANALYSIS_KEYS}
+
+
+#: Keys that set the same quantity (a file giving one and the other file the other is a conflict).
+_SAME_QUANTITY = (("stiffness_N_per_m3", "pad_stiffness_N_per_m"), ("pre_stress_Pa", "braking_pressure_Pa"),
+                  ("speed_rad_s", "speed_rpm"))
+
+#: A complete, valid set of conditions used to check a partial set key by key (Table 1 of the paper).
+_TEMPLATE = {"contact": {"inner_radius_mm": 90, "outer_radius_mm": 150, "angle_deg": 40, "stiffness_N_per_m3": 0.35e11,
+                         "pre_stress_Pa": 8e5, "friction": 0.5},
+             "operation": {"speed_rad_s": 3}}
+
+
+def check_condition_sections(doc: dict[str, Any], source: str) -> None:
+    """Check the condition sections a disc file carries, key by key, even where no command uses them.
+
+    Every key must be known and every value valid in its unit; a partial
+    ``[contact]`` (completed by a conditions file) is checked against the paper's
+    values for the keys it lacks, so only its own keys can fail.
+    """
+    rd = TomlReader(source)
+    allowed = _section_keys()
+    present = [s for s in CONDITION_SECTIONS if s in doc]
+    if not present:
+        return
+    for s in present:
+        t = rd.table(doc, s, required=False)
+        rd.keys(t, f"[{s}]", allowed[s])
+    filled: dict[str, Any] = {}
+    for s in CONDITION_SECTIONS:
+        given = dict(doc.get(s) or {})
+        base = dict(_TEMPLATE.get(s, {}))
+        for a, b in _SAME_QUANTITY:
+            if a in given or b in given:
+                base.pop(a, None)
+                base.pop(b, None)
+        if "piston_area_ratio" in given and "braking_pressure_Pa" not in given and "pre_stress_Pa" not in given:
+            base.pop("pre_stress_Pa", None)
+            base["braking_pressure_Pa"] = 8e5
+        if s in _TEMPLATE or s in doc:
+            filled[s] = {**base, **given}
+    from decimal import Decimal
+
+    def dec(x: Any) -> Any:
+        return Decimal(repr(x)) if isinstance(x, float) else x
+
+    filled = {s: {k: dec(v) for k, v in t.items()} for s, t in filled.items()}
+    parse_conditions(filled, source, strict=False)
+
+
+def merge_conditions(disc_doc: dict[str, Any], disc_source: str, cond_doc: dict[str, Any],
+                     cond_source: str) -> tuple[dict[str, Any], str]:
+    """The condition sections of a disc file and of a conditions file, merged key by key.
+
+    Precedence: there is none to remember.  A key given in only one of the two
+    files is taken from it; a quantity given in both must have the same value in
+    both (the same key, or two keys of one quantity such as ``stiffness_N_per_m3``
+    and ``pad_stiffness_N_per_m``), otherwise the conflict is refused in one line
+    naming both files.  Returns the merged document and the source to name in
+    messages (the conditions file, or both files when the disc file contributes keys).
+    """
+    check_condition_sections(disc_doc, disc_source)
+    merged: dict[str, Any] = {}
+    contributes = False
+    for s in CONDITION_SECTIONS:
+        d = disc_doc.get(s)
+        c = cond_doc.get(s)
+        if d is None:
+            if c is not None:
+                merged[s] = c
+            continue
+        if c is None:
+            merged[s] = d
+            contributes = True
+            continue
+        if not isinstance(c, dict):
+            merged[s] = c  # parse_conditions reports the type
+            continue
+        for k, v in d.items():
+            other = next((b if a == k else a for a, b in _SAME_QUANTITY if k in (a, b)), None)
+            if k in c and c[k] != v:
+                raise FileFormatError(f"{disc_source}: [{s}].{k} = {show(v)} conflicts with {cond_source}: [{s}].{k} = "
+                                      f"{show(c[k])} (a quantity set in both files must have one value; remove it from one)")
+            if other is not None and other in c:
+                raise FileFormatError(f"{disc_source}: [{s}].{k} = {show(v)} conflicts with {cond_source}: [{s}].{other} = "
+                                      f"{show(c[other])} (both set one quantity; remove it from one file)")
+            if k not in c:
+                contributes = True
+        merged[s] = {**d, **c}
+    return merged, (f"{cond_source} (with {disc_source})" if contributes else cond_source)

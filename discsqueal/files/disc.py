@@ -22,8 +22,10 @@ Sections::
                                 outer_boundary_size_mm, hole_boundary_size_mm, grading,
                                 sector_symmetric, axisymmetric_sectors, order   (all optional)
 
-``[contact]``, ``[operation]`` and ``[analysis]`` belong to the analysis; this module keeps them
-as raw tables (:attr:`DiscFile.extra`) without checking them.  Any other
+``[contact]``, ``[operation]``, ``[damping]`` and ``[analysis]`` belong to the analysis; this module keeps
+them as raw tables (:attr:`DiscFile.extra`), after checking every key and value in them
+(:func:`~discsqueal.files.conditions.check_condition_sections`), so that a command that does not
+use them (``modes``) still refuses a misspelt or invalid one.  Any other
 section or key, a missing key, a wrong type or malformed TOML raises
 :class:`~discsqueal.errors.FileFormatError` naming the file and the key.
 
@@ -49,7 +51,7 @@ from ..quantities import UNITS
 from .toml import TomlReader, decode, read_text
 
 #: Sections owned by the analysis layer: accepted and passed through unchecked.
-PASSTHROUGH_SECTIONS = ("contact", "operation", "analysis")
+PASSTHROUGH_SECTIONS = ("contact", "operation", "analysis", "damping")
 
 _SECTIONS = ("disc", "material", "bolt_pattern", "hole", "point_mass", "thickness_harmonic", "mesh")
 _ARRAY_SECTIONS = ("bolt_pattern", "hole", "point_mass", "thickness_harmonic")
@@ -74,7 +76,7 @@ class DiscFile:
         :class:`~discsqueal.meshes.gmsh_mesh.MeshSettings` from ``[mesh]``, or
         ``None`` if the file has no ``[mesh]`` section.
     extra
-        Raw ``[contact]`` / ``[operation]`` / ``[analysis]`` tables (unchecked), by section name.
+        Raw ``[contact]`` / ``[operation]`` / ``[damping]`` / ``[analysis]`` tables (checked key by key), by section name.
     source
         File name (or ``"<string>"``) for messages.
     """
@@ -177,6 +179,9 @@ def parse_disc(doc: dict[str, Any], source: str = "<string>") -> DiscFile:
     except DiscsquealError as e:
         raise FileFormatError(f"{source}: {e}") from e
     extra = {k: doc[k] for k in PASSTHROUGH_SECTIONS if k in doc}
+    from .conditions import check_condition_sections
+
+    check_condition_sections(extra, source)
     return DiscFile(geometry=geometry, mesh=mesh, extra=extra, source=source)
 
 

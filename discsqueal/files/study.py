@@ -19,7 +19,7 @@ from ..errors import DiscsquealError
 from ..meshes.geometry import DiscGeometry
 from ..study.design import (CONDITION_PARAMETERS, DISTRIBUTIONS, FIGURES, TOLERANCE_FIELDS, Distribution, Outputs,
                             Study, Sweep, Tolerance, nominal_condition)
-from .conditions import parse_conditions
+from .conditions import CONDITION_SECTIONS, merge_conditions, parse_conditions
 from .disc import parse_disc
 from .toml import TomlReader, decode, read_text
 
@@ -156,11 +156,13 @@ def parse_study(doc: dict[str, Any], source: str = "<string>", base: str | PathL
     if "conditions" in s:
         cpath = base / rd.str(s, "[study]", "conditions")
         cdoc, csource = decode(read_text(cpath, "conditions file"), str(cpath)), str(cpath)
+        TomlReader(csource).sections(cdoc, CONDITION_SECTIONS, "conditions file")
+        # the disc file's condition sections and the conditions file, merged key by key (conflicts refused)
+        cdoc, csource = merge_conditions(disc_file.extra, str(disc_path), cdoc, csource)
     else:
         cdoc, csource = disc_file.extra, str(disc_path)
-    strict = "conditions" in s
     if "contact" in cdoc or "contact" not in doc:
-        parse_conditions(cdoc, csource, strict=strict)  # base conditions alone: their errors name their file
+        parse_conditions(cdoc, csource, strict=False)  # base conditions alone: their errors name their file
     merged = _merge(cdoc, doc, ("contact", "operation", "analysis"))
     conditions = parse_conditions(merged, source if any(k in doc for k in ("contact", "operation", "analysis")) else csource,
                                   strict=False)
