@@ -371,6 +371,17 @@ _STUDY_CASES: list[Case] = [
     study_case("study-disc-contact-conflicts-cond", "conflicting files", STUDY, "[contact].friction = 0.05 conflicts with",
                disc=DISC + "\n[contact]\nfriction = 0.05\n"),
     study_case("study-top-level-key", "unknown section", "workers = 4\n" + STUDY, "workers: unknown top-level key"),
+    # ---- issue 14, class 2: every sample's complete input checked before any work
+    study_case("study-contact-off-disc", "no sample can succeed", sub(STUDY, "[outputs]", "[contact]\nouter_radius_mm = 200\n\n[outputs]"),
+               "no sample can succeed: 8 of 8 samples invalid (8 x ParameterError: contact.outer_radius = 0.2 m"),
+    study_case("study-contact-off-disc-run", "no sample can succeed",
+               sub(STUDY, "[outputs]", "[contact]\nouter_radius_mm = 200\n\n[outputs]"), "no sample can succeed", check=False),
+    study_case("study-mass-zero", "no sample can succeed",
+               STUDY + '\n[[tolerance]]\nkind = "point_mass"\nmass_g = 0\nr_mm = 100\ntheta_deg = 0\n', "point_mass.mass = 0 kg"),
+    study_case("study-mass-off-disc", "no sample can succeed",
+               STUDY + '\n[[tolerance]]\nkind = "point_mass"\nmass_g = 10\nr_mm = 300\ntheta_deg = 0\n', "off the disc material"),
+    study_case("study-fixed-condition-invalid", "no sample can succeed",
+               STUDY + '\n[[tolerance]]\nkind = "conditions"\nstiffness_N_per_m3 = -1\n', "no sample can succeed"),
 ]
 
 try:  # the study file format belongs to the study subpackage; test it when it is there
@@ -393,6 +404,9 @@ def no_meshing(monkeypatch):
         raise MeshingReached("validation came too late: this input reached meshing")
 
     monkeypatch.setattr(gm, "mesh_disc", tripwire)
+    import discsqueal.analysis.fe as fe  # it binds mesh_disc at import: the tripwire must be there too
+
+    monkeypatch.setattr(fe, "mesh_disc", tripwire)
 
 
 def _write_files(d: Path, files: dict) -> None:
@@ -469,6 +483,41 @@ def test_valid_inputs_accepted(tmp_path):
     assert cond.contact.friction == 0.5 and cond.analysis.band_hz == (4000.0, 15000.0)
     df, cond = load_inputs(str(tmp_path / "disc.toml"), None)
     assert cond.operation.speed == 3.0
+
+
+def test_study_all_samples_failed_exits_nonzero(tmp_path, monkeypatch):
+    """Issue 14: a study whose samples all fail (here: meshing raises in every sample) exits 1, with one error line."""
+    import discsqueal.meshes.gmsh_mesh as gm
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("meshing failed")
+
+    import discsqueal.analysis.fe as fe
+
+    monkeypatch.setattr(gm, "mesh_disc", broken)
+    monkeypatch.setattr(fe, "mesh_disc", broken)
+    monkeypatch.chdir(tmp_path)
+    _write_files(tmp_path, {"study.toml": sub(STUDY, '["histograms"]', "[]"), "disc.toml": DISC, "cond.toml": COND})
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["study", str(tmp_path / "study.toml"), "--workers", "0", "--quiet"])
+    assert code == 1
+    lines = [x for x in err.getvalue().splitlines() if "error" in x]
+    assert lines == ["discsqueal study: error: all 8 samples failed (first: RuntimeError: meshing failed); no statistics"]
+    assert "Traceback" not in err.getvalue()
+
+
+def test_study_check_counts_invalid_samples(tmp_path):
+    """--check reports how many samples are valid when only some are (a point mass off the disc in some draws)."""
+    from discsqueal.files.study import read_study
+    from discsqueal.study import check_samples
+
+    _write_files(tmp_path, {"study.toml": STUDY + '\n[[tolerance]]\nkind = "point_mass"\nmass_g = 10\ntheta_deg = 0\n'
+                            'r_mm = {distribution = "uniform", low = 100, high = 200}\n', "disc.toml": DISC, "cond.toml": COND})
+    chk = check_samples(read_study(tmp_path / "study.toml"))
+    # r uniform in [100, 200] mm on a 150 mm disc: about half the replicates are off the disc, at both grid points
+    assert chk.n_samples == 8 and 0 < chk.n_valid < 8 and chk.n_invalid % 2 == 0
+    assert "off the disc material" in chk.describe()
 
 
 def test_garbage_mesh_file(tmp_path):

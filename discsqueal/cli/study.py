@@ -29,21 +29,27 @@ def add_parser(sub: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..files.study import read_study
     from ..plotting import write_study_figures
-    from ..study import make_executor, run_study
+    from ..study import make_executor, require_feasible, run_study
 
     study = read_study(args.study)
+    chk = require_feasible(study)  # every sample's complete input, no FE work; refused if none can succeed
     if args.check:
-        print(f"{args.study}: valid: {study.n_samples} samples ({len(study.grid)} grid points x {study.samples}), seed {study.seed}")
+        bad = f"; {chk.describe()}" if chk.n_invalid else ""
+        print(f"{args.study}: valid: {chk.n_valid} of {study.n_samples} samples ({len(study.grid)} grid points x "
+              f"{study.samples}), seed {study.seed}{bad}")
         return 0
     bar = progress_bar("samples", args.quiet or args.json)
     with make_executor(workers=args.workers, scheduler=args.scheduler, scheduler_file=args.scheduler_file) as ex:
         res = run_study(study, ex, resume=args.resume, restart=args.restart, out=args.out, progress=bar,
                         figures=write_study_figures)
+    rep = res.report
+    all_failed = rep.samples > 0 and rep.failed == rep.samples
     if args.json:
         print(dumps_json({**res.report.to_dict(), "files": res.files, "fe_solves": res.fe_solves,
                           "computed": res.computed, "resumed": res.resumed, "seconds": res.seconds}))
-        return 0
-    rep = res.report
+        if all_failed:
+            _all_failed(rep)
+        return 1 if all_failed else 0
     print(f"{rep.name}: {rep.samples} samples ({res.resumed} from the journal, {res.computed} computed, "
           f"{rep.failed} failed), {res.fe_solves} FE solves, {res.seconds:.1f} s on {res.executor} x {res.workers}")
     for s in rep.statistics:
@@ -55,4 +61,18 @@ def run(args: argparse.Namespace) -> int:
     for e, c in rep.errors:
         print(f"  {c} failed: {e}")
     print("wrote " + ", ".join(res.files.values()))
+    if all_failed:
+        _all_failed(rep)
+        return 1
     return 0
+
+
+#: Exit status of a study that ran but in which every sample failed (2 is for input refused before any work).
+ALL_FAILED_STATUS = 1
+
+
+def _all_failed(rep: Any) -> None:
+    import sys
+
+    first = rep.errors[0][0] if rep.errors else "?"
+    print(f"discsqueal study: error: all {rep.samples} samples failed (first: {first}); no statistics", file=sys.stderr)

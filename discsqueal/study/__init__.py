@@ -12,9 +12,9 @@ writes the statistics, the netCDF results file and the figures
 from .design import Study
 from .executors import DaskExecutor, LocalExecutor, SerialExecutor, make_executor
 from .report import StudyReport, clopper_pearson_interval, wilson_interval
-from .runner import StudyIncompleteError, StudyResult, run_study
+from .runner import SampleCheck, StudyIncompleteError, StudyInputError, StudyResult, check_samples, require_feasible, run_study
 
-__all__ = [
+__all__ = ["SampleCheck", "StudyInputError", "check_samples", "require_feasible",
     "DaskExecutor",
     "LocalExecutor",
     "SerialExecutor",

@@ -28,6 +28,7 @@ from ..analysis.conditions import Conditions
 from ..errors import DiscsquealError
 from ..meshes.geometry import DiscGeometry
 from ..meshes.gmsh_mesh import MeshSettings
+from ..parameters import BrakeSystem
 from .journal import open_journal
 from .sampling import apply_geometry, draw, sample_conditions
 from .design import Study
@@ -43,6 +44,50 @@ _FE_LOCK = threading.Lock()  # gmsh is not thread-safe: one FE stage at a time p
 
 class StudyIncompleteError(DiscsquealError):
     """Some tasks were lost (a worker died); the journal keeps the rest for ``--resume``."""
+
+
+class StudyInputError(DiscsquealError):
+    """A study in which no sample can succeed: every sample's input is invalid before any FE work."""
+
+
+@dataclass(frozen=True)
+class SampleCheck:
+    """Every sample's complete input checked without FE work (:func:`check_samples`).
+
+    ``invalid`` maps each distinct error message to the number of samples that give it.
+    """
+
+    n_samples: int
+    n_valid: int
+    invalid: tuple[tuple[str, int], ...]
+
+    @property
+    def n_invalid(self) -> int:
+        return self.n_samples - self.n_valid
+
+    def describe(self) -> str:
+        """One line: how many samples are invalid and why (the most frequent reasons first)."""
+        why = "; ".join(f"{n} x {e}" for e, n in self.invalid[:2])
+        more = f"; and {len(self.invalid) - 2} other reasons" if len(self.invalid) > 2 else ""
+        return f"{self.n_invalid} of {self.n_samples} samples invalid ({why}{more})"
+
+
+def check_samples(study: Study) -> SampleCheck:
+    """Draw every sample and check its complete input (geometry, conditions, contact on the disc), no FE work."""
+    _, early, _ = plan(study)
+    counts: dict[str, int] = {}
+    for rec in early.values():
+        counts[rec["error"]] = counts.get(rec["error"], 0) + 1
+    invalid = tuple(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
+    return SampleCheck(n_samples=study.n_samples, n_valid=study.n_samples - len(early), invalid=invalid)
+
+
+def require_feasible(study: Study) -> SampleCheck:
+    """:func:`check_samples`, refusing (:class:`StudyInputError`) a study in which no sample can succeed."""
+    chk = check_samples(study)
+    if chk.n_valid == 0:
+        raise StudyInputError(f"{study.source}: no sample can succeed: {chk.describe()}")
+    return chk
 
 
 @dataclass(frozen=True)
@@ -177,6 +222,8 @@ def plan(study: Study) -> tuple[list[dict[str, float]], dict[int, dict[str, Any]
                 continue
             try:
                 cond = sample_conditions(study, draws[r], point)
+                # the complete input of the sample, as analyse() checks it first (pad on the disc, ...)
+                BrakeSystem(disc=geom.disc, contact=cond.contact, operation=cond.operation, name=geom.name)
             except DiscsquealError as exc:
                 early[i] = {"i": i, "key": None, "ok": False, "error": _error(exc), "verdicts": []}
                 continue
@@ -222,6 +269,7 @@ def run_study(study: Study, executor: Any = None, *, resume: bool = False, resta
     from .report import summarize, write_outputs
 
     t0 = time.perf_counter()
+    require_feasible(study)  # before the journal or any folder is created
     folder = Path(out) if out is not None else default_out(study)
     journal, done = open_journal(folder / "journal.jsonl", study.fingerprint(), study.n_samples, resume=resume, restart=restart)
     resumed = len(done)
