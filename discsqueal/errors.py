@@ -47,6 +47,10 @@ class InputError(DiscsquealError, ValueError):
     """Inputs that are valid one by one but not together (two flags that set the same quantity, ...)."""
 
 
+class ResourceError(DiscsquealError):
+    """An input whose estimated cost (memory, DOFs, modes, samples, ...) exceeds a documented limit of this machine."""
+
+
 class FileFormatError(DiscsquealError, ValueError):
     """A disc, study or mesh file that cannot be read or has wrong content."""
 

@@ -338,6 +338,23 @@ CASES: list[Case] = [
     disc_case("disc-fifo", "not a regular file", FIFO, "not a regular file"),
     cli_case("disc-dev-zero", "not a regular file", ("modes", "/dev/zero", "--json"), "/dev/zero: cannot read disc file"),
     disc_case("disc-too-large", "file too large", DISC + "#" * 1_000_001 + "\n", "more than the limit"),
+    # ---- issue 14, class 3: resource guards before any work (estimates in the message; --allow-large lifts them)
+    disc_case("mesh-size-tiny", "resource limit", DISC + "\n[mesh]\nsize_mm = 1e-5\nboundary_size_mm = 1e-5\n",
+              "the FE solve would need about"),
+    disc_case("mesh-size-0.2mm", "resource limit", DISC + "\n[mesh]\nsize_mm = 0.2\nboundary_size_mm = 0.2\n",
+              "GB of memory, more than the limit of"),
+    cond_case("cond-band-huge", "resource limit", sub(COND, "band_hz = [4000, 15000]", "band_hz = [4000, 1e7]"),
+              "modes below 3.09e+07 Hz"),
+    disc_case("holes-10000", "resource limit",
+              DISC + "".join(f"\n[[hole]]\nr_mm = {60 + i % 80}\ntheta_deg = {i * 0.036:.3f}\nradius_mm = 0.01\n"
+                             for i in range(10000)), "10005 holes (bolt holes and [[hole]] entries) exceeds the limit"),
+    cli_case("modes-n-max-large", "resource limit", ("modes", "--n-max", "80", "--json"),
+             "--n-max = 80 nodal diameters exceeds the limit of 60"),
+    cli_case("modes-n-max-huge", "out of range", ("modes", "--n-max", "1000000", "--json"),
+             "--n-max = 1000000 is invalid: valid range is integers [0, 100]"),
+    cli_case("map-grid-huge", "resource limit",
+             ("map", "--n", "4", "--x", "split:0:1:2001", "--y", "friction:0:1:2001", "--out", "{d}/out"),
+             "grid points (one Floquet analysis each) exceeds the limit"),
 ]
 
 _STUDY_CASES: list[Case] = [
@@ -371,6 +388,17 @@ _STUDY_CASES: list[Case] = [
     study_case("study-disc-contact-conflicts-cond", "conflicting files", STUDY, "[contact].friction = 0.05 conflicts with",
                disc=DISC + "\n[contact]\nfriction = 0.05\n"),
     study_case("study-top-level-key", "unknown section", "workers = 4\n" + STUDY, "workers: unknown top-level key"),
+    study_case("study-sweep-count-huge", "resource limit", sub(STUDY, "values = [0.3, 0.5]", "start = 0.1\nstop = 0.5\ncount = 1000000000"),
+               "[[sweep]][0].count: 1000000000 values exceeds the limit"),
+    study_case("study-samples-huge", "resource limit", sub(STUDY, "samples = 4", "samples = 100000000"),
+               "[study].samples: 100000000 samples exceeds the limit"),
+    study_case("study-grid-huge", "resource limit",
+               sub(STUDY, "[[tolerance]]", "[[sweep]]\nparameter = \"angle_deg\"\nstart = 30\nstop = 50\ncount = 900\n\n"
+                   "[[sweep]]\nparameter = \"center_deg\"\nstart = 0\nstop = 10\ncount = 900\n\n[[tolerance]]"),
+               "grid points (the product of the sweeps' counts) exceeds the limit"),
+    cli_case("study-workers-above-cores", "resource limit",
+             ("study", "{d}/study.toml", "--workers", str(4 * (os.cpu_count() or 1)), "--quiet"),
+             "cores of this machine", {"study.toml": STUDY, "disc.toml": DISC, "cond.toml": COND}),
     # ---- issue 14, class 2: every sample's complete input checked before any work
     study_case("study-contact-off-disc", "no sample can succeed", sub(STUDY, "[outputs]", "[contact]\nouter_radius_mm = 200\n\n[outputs]"),
                "no sample can succeed: 8 of 8 samples invalid (8 x ParameterError: contact.outer_radius = 0.2 m"),
@@ -483,6 +511,33 @@ def test_valid_inputs_accepted(tmp_path):
     assert cond.contact.friction == 0.5 and cond.analysis.band_hz == (4000.0, 15000.0)
     df, cond = load_inputs(str(tmp_path / "disc.toml"), None)
     assert cond.operation.speed == 3.0
+
+
+def test_allow_large_lifts_the_limits(tmp_path, monkeypatch, no_meshing):
+    """--allow-large lets a run beyond the limits through to the work (here: the meshing tripwire)."""
+    _write_files(tmp_path, {"disc.toml": DISC + "\n[mesh]\nsize_mm = 0.2\nboundary_size_mm = 0.2\n"})
+    with pytest.raises(MeshingReached):
+        run_case(Case("x", "x", ("modes", "{d}/disc.toml", "--json", "--allow-large", "--no-mesh-error"), ""), tmp_path)
+    files = {"study.toml": sub(STUDY, "values = [0.3, 0.5]", "start = 0.1\nstop = 0.5\ncount = 1001"), "disc.toml": DISC,
+             "cond.toml": COND}
+    code, out, err = run_case(Case("x", "x", ("study", "{d}/study.toml", "--check"), "", files), tmp_path)
+    assert code == 2 and "1001 values exceeds the limit of 1000" in err
+    code, out, err = run_case(Case("x", "x", ("study", "{d}/study.toml", "--check", "--allow-large"), "", files), tmp_path)
+    assert code == 0 and "valid: 4004 of 4004 samples" in out, err
+
+
+def test_fe_estimate_against_meshes():
+    """The triangle estimate of files.limits against gmsh's counts of the example discs (within 25 %)."""
+    from discsqueal.files.disc import read_disc
+    from discsqueal.files.limits import estimate_fe
+
+    examples = Path(__file__).resolve().parents[1] / "examples" / "discs"
+    # counts from mesh_disc (gmsh 4, default MeshSettings where the file has no [mesh])
+    for name, triangles in (("five_bolt.toml", 6100), ("ring_holes.toml", 7920)):
+        df = read_disc(examples / name)
+        est = estimate_fe(df.geometry, df.mesh, 15000.0)
+        assert 0.75 < est.triangles / triangles < 1.25, (name, est.triangles)
+        assert 4 < est.dofs / est.triangles < 6
 
 
 def test_study_all_samples_failed_exits_nonzero(tmp_path, monkeypatch):

@@ -36,8 +36,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # usage errors (2) and --help (0), as return codes for main([...])
         return int(exc.code or 0)
+    from ..files.limits import allowing_large
+
     try:
-        return int(args.func(args) or 0)
+        with allowing_large(bool(getattr(args, "allow_large", False))):
+            return int(args.func(args) or 0)
     except DiscsquealError as exc:
         msg = str(exc).replace("\n", " ")
         print(f"discsqueal {args.command}: error: {msg}", file=sys.stderr)

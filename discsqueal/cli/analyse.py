@@ -8,7 +8,7 @@ from typing import Any
 
 from ..errors import FileFormatError, ParameterError
 from ..output import dumps_json
-from .common import say
+from .common import add_allow_large, say
 
 __all__ = ["add_parser", "load_inputs"]
 
@@ -20,6 +20,7 @@ def add_parser(sub: Any) -> None:
     a.add_argument("--out", default="results", help="output folder (netCDF, JSON, PNG)")
     a.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     a.add_argument("--quiet", action="store_true", help="no progress output")
+    add_allow_large(a)
     a.set_defaults(func=run)
 
 
@@ -47,7 +48,16 @@ def load_inputs(disc: str, conditions: str | None) -> tuple[Any, Any]:
         BrakeSystem(disc=df.geometry.disc, contact=cond.contact, operation=cond.operation)
     except ParameterError as exc:
         raise FileFormatError(f"{cond.source}: [contact]: {exc}") from None
+    from ..files.limits import check_fe
+
+    st = cond.analysis
+    check_fe(df.geometry, df.mesh, fe_top_hz(st), st.element, source=str(disc))
     return df, cond
+
+
+def fe_top_hz(st: Any) -> float:
+    """Top of the FE solve of an analysis (the N-mode ladder's largest cutoff, else the band's top)."""
+    return st.solve_top_hz if st.n_mode else 1.03 * st.band_hz[1]
 
 
 def run(args: argparse.Namespace) -> int:

@@ -12,7 +12,7 @@ from ..parameters import BrakeSystem, ModalDamping, preset
 from ..quantities import QUANTITIES
 from ..reduced.readings import READINGS_PRESETS
 
-__all__ = ["Parser", "SYSTEM_QUANTITIES", "add_floquet_options", "add_system_options", "damping_from_args", "flag_of",
+__all__ = ["Parser", "add_allow_large", "SYSTEM_QUANTITIES", "add_floquet_options", "add_system_options", "damping_from_args", "flag_of",
            "floquet_settings", "progress_bar", "say", "system_from_args"]
 
 
@@ -21,6 +21,12 @@ class Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def add_allow_large(p: argparse.ArgumentParser) -> None:
+    """``--allow-large``: lift the resource limits of :mod:`discsqueal.files.limits`."""
+    p.add_argument("--allow-large", action="store_true",
+                   help="run even beyond the resource limits (memory, DOFs, modes, samples, workers; see docs/validation.md)")
 
 
 def say(command: str, quiet: bool) -> Callable[[str], None] | None:

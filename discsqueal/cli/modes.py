@@ -8,7 +8,7 @@ from typing import Any
 
 from ..errors import check_choice, check_int
 from ..output import dumps_json
-from .common import say
+from .common import add_allow_large, say
 
 __all__ = ["add_parser", "format_table"]
 
@@ -26,10 +26,16 @@ def add_parser(sub: Any) -> None:
     m.add_argument("--no-mesh-error", action="store_true", help="FE: skip the mesh-error estimate (one coarser solve)")
     m.add_argument("--json", action="store_true", help="print one JSON object")
     m.add_argument("--quiet", action="store_true", help="no progress output")
+    add_allow_large(m)
     m.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..files.limits import MAX_M, MAX_N, check_count
+
+    # soft limits (time), and hard ones: the analytic root finder loses accuracy beyond n = 100
+    check_count("--n-max", check_int("--n-max", args.n_max, 0, 100), MAX_N, "nodal diameters ")
+    check_count("--m-max", check_int("--m-max", args.m_max, 0, 50), MAX_M, "nodal circles ")
     if args.disc is not None:
         return _fe(args)
     from ..fem.analytic import analytic_modes
@@ -73,6 +79,9 @@ def _fe(args: argparse.Namespace) -> int:
     emit = say("modes", bool(args.quiet or args.json))
     df = read_disc(args.disc)
     band = _band(args, df.geometry.disc, n_max, m_max)
+    from ..files.limits import check_fe
+
+    check_fe(df.geometry, df.mesh, band[1], element, source=str(args.disc))
     t0 = time.perf_counter()
     stage = solve_fe(df.geometry, mesh_settings=df.mesh, band_hz=band, element=element, m_max=max(3, m_max + 1),
                      progress=emit)

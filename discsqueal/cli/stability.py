@@ -11,7 +11,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..output import dumps_json
 from ..quantities import QUANTITIES, VARIABLE
-from .common import (add_floquet_options, add_system_options, damping_from_args, floquet_settings, progress_bar,
+from .common import (add_allow_large, add_floquet_options, add_system_options, damping_from_args, floquet_settings, progress_bar,
                      system_from_args)
 
 __all__ = ["add_parsers", "parse_axis"]
@@ -44,6 +44,7 @@ def add_parsers(sub: Any) -> None:
     add_floquet_options(mp)
     mp.add_argument("--json", action="store_true")
     mp.add_argument("--quiet", action="store_true")
+    add_allow_large(mp)
     mp.set_defaults(func=run_map)
 
 
@@ -119,6 +120,9 @@ def run_map(args: argparse.Namespace) -> int:
     y = parse_axis(args.y, "--y")
     if x[0] == y[0]:
         raise ParameterError("--y", y[0], "", f"an axis other than {x[0]!r}")
+    from ..files.limits import MAX_MAP_POINTS, check_count
+
+    check_count("--x count x --y count", len(x[1]) * len(y[1]), MAX_MAP_POINTS, "grid points (one Floquet analysis each) ")
     out = Path(args.out)
     smap = stability_map(sysm, args.n, x, y, readings=readings, settings=st,
                          progress=progress_bar(f"map n={args.n}", args.quiet or args.json), damping=damping_from_args(args))

@@ -6,7 +6,7 @@ import argparse
 from typing import Any
 
 from ..output import dumps_json
-from .common import progress_bar
+from .common import add_allow_large, progress_bar
 
 __all__ = ["add_parser"]
 
@@ -23,16 +23,24 @@ def add_parser(sub: Any) -> None:
     st.add_argument("--check", action="store_true", help="validate the study file and stop")
     st.add_argument("--json", action="store_true", help="print the statistics as one JSON object")
     st.add_argument("--quiet", action="store_true", help="no progress output")
+    add_allow_large(st)
     st.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ..files.study import read_study
     from ..plotting import write_study_figures
+    from ..files.limits import check_fe, check_workers
     from ..study import make_executor, require_feasible, run_study
 
     study = read_study(args.study)
     chk = require_feasible(study)  # every sample's complete input, no FE work; refused if none can succeed
+    local = args.scheduler is None and args.scheduler_file is None
+    workers = check_workers(args.workers) if local and args.workers != 0 else 1
+    st = study.conditions.analysis
+    # the nominal geometry's FE solve, once per worker at a time (the runner solves the band's top +3 %)
+    check_fe(study.geometry, study.mesh, 1.03 * st.band_hz[1], st.element, copies=workers if local else 1,
+             source=str(args.study))
     if args.check:
         bad = f"; {chk.describe()}" if chk.n_invalid else ""
         print(f"{args.study}: valid: {chk.n_valid} of {study.n_samples} samples ({len(study.grid)} grid points x "

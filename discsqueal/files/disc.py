@@ -44,7 +44,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DiscsquealError, FileFormatError
-from ..meshes.geometry import BoltHolePattern, DiscGeometry, Hole, PointMass, ThicknessHarmonic
+from ..meshes.geometry import MAX_BOLT_COUNT, BoltHolePattern, DiscGeometry, Hole, PointMass, ThicknessHarmonic
 from ..meshes.gmsh_mesh import MeshSettings
 from ..parameters import EDGE_CONDITIONS, AnnularDisc, Material
 from ..quantities import UNITS
@@ -114,6 +114,7 @@ def parse_disc(doc: dict[str, Any], source: str = "<string>") -> DiscFile:
             inner_edge=rd.str(d, "[disc]", "inner_edge", "clamped"),
             outer_edge=rd.str(d, "[disc]", "outer_edge", "free"),
         )
+        _check_hole_count(rd, doc)
         patterns = []
         for i, t in enumerate(rd.array(doc, "bolt_pattern")):
             w = f"[[bolt_pattern]][{i}]"
@@ -183,6 +184,21 @@ def parse_disc(doc: dict[str, Any], source: str = "<string>") -> DiscFile:
 
     check_condition_sections(extra, source)
     return DiscFile(geometry=geometry, mesh=mesh, extra=extra, source=source)
+
+
+def _check_hole_count(rd: TomlReader, doc: dict[str, Any]) -> None:
+    """Refuse more holes than :data:`~discsqueal.files.limits.MAX_HOLES` before the O(n^2) overlap checks."""
+    from .limits import MAX_HOLES, check_count
+
+    n = len(rd.array(doc, "hole"))
+    for t in rd.array(doc, "bolt_pattern"):
+        c = t.get("count")
+        if isinstance(c, int) and not isinstance(c, bool) and 0 < c <= MAX_BOLT_COUNT:  # larger: refused by the pattern
+            n += c
+    try:
+        check_count("", n, MAX_HOLES, "holes (bolt holes and [[hole]] entries) ")
+    except DiscsquealError as e:
+        raise rd.fail("[[hole]]", str(e)) from None
 
 
 _MESH_KEYS: dict[str, tuple[str, str]] = {

@@ -21,6 +21,7 @@ from ..study.design import (CONDITION_PARAMETERS, DISTRIBUTIONS, FIGURES, TOLERA
                             Study, Sweep, Tolerance, nominal_condition)
 from .conditions import CONDITION_SECTIONS, merge_conditions, parse_conditions
 from .disc import parse_disc
+from .limits import MAX_GRID_POINTS, MAX_SAMPLES, MAX_SWEEP_COUNT
 from .toml import TomlReader, decode, read_text
 
 __all__ = ["loads_study", "parse_study", "read_study"]
@@ -100,11 +101,13 @@ def _sweep(rd: TomlReader, where: str, t: dict[str, Any]) -> Sweep:
     if "values" in t:
         if any(k in t for k in ("start", "stop", "count")):
             raise rd.fail(where, "give either values or start, stop, count, not both")
+        _limit(rd, f"{where}.values", len(t["values"]) if isinstance(t["values"], list) else 0, MAX_SWEEP_COUNT, "values ")
         vals = rd.nums(t, where, "values", float)
     else:
         a, b, n = rd.num(t, where, "start"), rd.num(t, where, "stop"), rd.int(t, where, "count")
         if n < 1:
             raise rd.fail(f"{where}.count", f"must be >= 1, got {n}")
+        _limit(rd, f"{where}.count", n, MAX_SWEEP_COUNT, "values ")
         vals = tuple(float(a + (b - a) * k / (n - 1)) if n > 1 else float(a) for k in range(n))
     if not vals:
         raise rd.fail(f"{where}.values", "must not be empty")
@@ -169,6 +172,7 @@ def parse_study(doc: dict[str, Any], source: str = "<string>", base: str | PathL
     samples = rd.int(s, "[study]", "samples", default=1)
     if samples < 1:
         raise rd.fail("[study].samples", f"must be an integer >= 1, got {samples}")
+    _limit(rd, "[study].samples", samples, MAX_SAMPLES, "samples ")
     seed = rd.int(s, "[study]", "seed")
     if seed < 0:
         raise rd.fail("[study].seed", f"must be an integer >= 0, got {seed}")
@@ -176,12 +180,24 @@ def parse_study(doc: dict[str, Any], source: str = "<string>", base: str | PathL
     sweeps = tuple(_sweep(rd, f"[[sweep]][{i}]", t) for i, t in enumerate(rd.array(doc, "sweep")))
     tols = tuple(_tolerance(rd, f"[[tolerance]][{i}]", t, geometry, conditions) for i, t in enumerate(rd.array(doc, "tolerance")))
     _check_overlaps(rd, sweeps, tols)
+    points = math.prod(len(sw.values) for sw in sweeps)
+    _limit(rd, "[[sweep]]", points, MAX_GRID_POINTS, "grid points (the product of the sweeps' counts) ")
+    _limit(rd, "[study].samples", points * samples, MAX_SAMPLES, f"samples ({samples} per grid point x {points} grid points) ")
     out = rd.str(s, "[study]", "out", default=None)
     study = Study(name=rd.str(s, "[study]", "name", default=Path(source).stem), source=source, geometry=geometry, mesh=mesh,
                   conditions=conditions, sweeps=sweeps, tolerances=tols, samples=samples, seed=seed,
                   outputs=_outputs(rd, rd.table(doc, "outputs", required=False)), out=out)
     _check_grid(rd, study)
     return study
+
+
+def _limit(rd: TomlReader, where: str, n: int, limit: int, what: str = "") -> None:
+    from .limits import check_count
+
+    try:
+        check_count("", n, limit, what)
+    except DiscsquealError as e:
+        raise rd.fail(where, str(e)) from None
 
 
 def _check_overlaps(rd: TomlReader, sweeps: tuple[Sweep, ...], tols: tuple[Tolerance, ...]) -> None:

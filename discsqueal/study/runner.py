@@ -212,6 +212,7 @@ def plan(study: Study) -> tuple[list[dict[str, float]], dict[int, dict[str, Any]
             geoms.append((None, _error(exc)))
     groups: "OrderedDict[str, list[tuple[int, Conditions]]]" = OrderedDict()
     geo_of: dict[str, DiscGeometry] = {}
+    key_of: dict[int, str] = {}
     st = study.conditions.analysis
     for g, point in enumerate(study.grid):
         for r in range(R):
@@ -227,7 +228,9 @@ def plan(study: Study) -> tuple[list[dict[str, float]], dict[int, dict[str, Any]
             except DiscsquealError as exc:
                 early[i] = {"i": i, "key": None, "ok": False, "error": _error(exc), "verdicts": []}
                 continue
-            key = geometry_key(geom, study.mesh, st.band_hz, st.element)
+            if r not in key_of:  # the geometry depends on the replicate only
+                key_of[r] = geometry_key(geom, study.mesh, st.band_hz, st.element)
+            key = key_of[r]
             geo_of[key] = geom
             groups.setdefault(key, []).append((i, cond))
     tasks = [Task(key=k, geometry=geo_of[k], mesh=study.mesh, variants=tuple(v)) for k, v in groups.items()]
