@@ -352,6 +352,22 @@ CASES: list[Case] = [
              "--n-max = 80 nodal diameters exceeds the limit of 60"),
     cli_case("modes-n-max-huge", "out of range", ("modes", "--n-max", "1000000", "--json"),
              "--n-max = 1000000 is invalid: valid range is integers [0, 100]"),
+    cli_case("analyse-out-is-file", "output not writable",
+             ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/afile", "--quiet"), "afile: is a file, not a folder",
+             {"disc.toml": DISC, "cond.toml": COND, "afile": "x"}),
+    cli_case("analyse-out-under-file", "output not writable",
+             ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/afile/sub", "--quiet"), "cannot be created",
+             {"disc.toml": DISC, "cond.toml": COND, "afile": "x"}),
+    cli_case("map-out-is-file", "output not writable", ("map", "--n", "4", "--out", "{d}/afile"), "is a file, not a folder",
+             {"afile": "x"}),
+    cli_case("reproduce-out-is-file", "output not writable", ("reproduce", "--quick", "--out", "{d}/afile"),
+             "is a file, not a folder", {"afile": "x"}),
+    cli_case("modes-figure-suffix", "output not writable", ("modes", "{d}/disc.toml", "--figure", "{d}/x.xyz", "--json"),
+             "x.xyz: unknown file type '.xyz'", {"disc.toml": DISC}),
+    cli_case("modes-vtu-suffix", "output not writable", ("modes", "{d}/disc.toml", "--vtu", "{d}/x.txt", "--json"),
+             "unknown file type '.txt'", {"disc.toml": DISC}),
+    cli_case("modes-figure-folder", "output not writable", ("modes", "{d}/disc.toml", "--figure", "{d}/afile/x.png", "--json"),
+             "afile: is a file, not a folder", {"disc.toml": DISC, "afile": "x"}),
     cli_case("map-grid-huge", "resource limit",
              ("map", "--n", "4", "--x", "split:0:1:2001", "--y", "friction:0:1:2001", "--out", "{d}/out"),
              "grid points (one Floquet analysis each) exceeds the limit"),
@@ -399,6 +415,11 @@ _STUDY_CASES: list[Case] = [
     cli_case("study-workers-above-cores", "resource limit",
              ("study", "{d}/study.toml", "--workers", str(4 * (os.cpu_count() or 1)), "--quiet"),
              "cores of this machine", {"study.toml": STUDY, "disc.toml": DISC, "cond.toml": COND}),
+    # ---- issue 14, class 4: outputs checked before the work starts
+    Case("study-out-is-file", "output not writable", ("study", "{d}/study.toml", "--workers", "0", "--quiet", "--out", "{d}/afile"),
+         "is a file, not a folder", {"study.toml": STUDY, "disc.toml": DISC, "cond.toml": COND, "afile": "x"}),
+    Case("study-check-out-is-file", "output not writable", ("study", "{d}/study.toml", "--check", "--out", "{d}/afile"),
+         "is a file, not a folder", {"study.toml": STUDY, "disc.toml": DISC, "cond.toml": COND, "afile": "x"}),
     # ---- issue 14, class 2: every sample's complete input checked before any work
     study_case("study-contact-off-disc", "no sample can succeed", sub(STUDY, "[outputs]", "[contact]\nouter_radius_mm = 200\n\n[outputs]"),
                "no sample can succeed: 8 of 8 samples invalid (8 x ParameterError: contact.outer_radius = 0.2 m"),
@@ -538,6 +559,64 @@ def test_fe_estimate_against_meshes():
         est = estimate_fe(df.geometry, df.mesh, 15000.0)
         assert 0.75 < est.triangles / triangles < 1.25, (name, est.triangles)
         assert 4 < est.dofs / est.triangles < 6
+
+
+def test_result_files_follow_the_umask(tmp_path):
+    """Atomic writes give the umask's mode (mkstemp's 0600 was kept before issue 14)."""
+    from discsqueal.output import write_json
+
+    old = os.umask(0o022)
+    try:
+        mode = write_json(tmp_path / "a.json", {"x": 1}).stat().st_mode & 0o777
+        os.umask(0o027)
+        mode2 = write_json(tmp_path / "b.json", {"x": 1}).stat().st_mode & 0o777
+    finally:
+        os.umask(old)
+    assert (mode, mode2) == (0o644, 0o640)
+
+
+def _study_run(tmp_path, monkeypatch, *extra, study=STUDY):
+    import discsqueal.analysis.fe as fe
+    import discsqueal.meshes.gmsh_mesh as gm
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("meshing failed")
+
+    monkeypatch.setattr(gm, "mesh_disc", broken)
+    monkeypatch.setattr(fe, "mesh_disc", broken)
+    _write_files(tmp_path, {"study.toml": study, "disc.toml": DISC, "cond.toml": COND})
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["study", str(tmp_path / "study.toml"), "--workers", "0", "--quiet", "--out", str(tmp_path / "out"),
+                     *extra])
+    return code, out.getvalue(), err.getvalue()
+
+
+def test_study_folder_lock(tmp_path, monkeypatch):
+    """A second run on one --out is refused while the first holds it; the lock file goes with a clean exit."""
+    from discsqueal.output import FolderLock
+
+    with FolderLock(tmp_path / "out"):
+        code, out, err = _study_run(tmp_path, monkeypatch)
+    assert code == 2 and "in use by another run (pid" in err and len(err.splitlines()) == 1, err
+    assert not (tmp_path / "out" / "journal.jsonl").exists()
+    code, out, err = _study_run(tmp_path, monkeypatch)
+    assert code == 1  # every sample fails (meshing is broken here), but the run went through
+    assert not (tmp_path / "out" / FolderLock.NAME).exists()
+
+
+def test_resume_and_restart_clean_up(tmp_path, monkeypatch):
+    """--resume removes the temporary files of a killed write; --restart also the results it replaces."""
+    code, _, _ = _study_run(tmp_path, monkeypatch)
+    assert code == 1 and (tmp_path / "out" / "histograms.png").exists()
+    tmp = tmp_path / "out" / ".samples.nc.k9x2ab7q.nc"  # as atomic_path names them
+    tmp.write_bytes(b"half a netCDF file")
+    code, _, err = _study_run(tmp_path, monkeypatch, "--resume")
+    assert code == 1 and not tmp.exists(), err
+    code, _, err = _study_run(tmp_path, monkeypatch, "--restart", study=sub(STUDY, '["histograms"]', "[]"))
+    assert code == 1, err
+    assert not (tmp_path / "out" / "histograms.png").exists()  # the earlier run's figure is not left beside new results
+    assert (tmp_path / "out" / "summary.json").exists()
 
 
 def test_study_all_samples_failed_exits_nonzero(tmp_path, monkeypatch):

@@ -65,7 +65,10 @@ def run(args: argparse.Namespace) -> int:
     from ..output import save_figure, write_json, write_netcdf
     from ..plotting import plot_verdicts
 
+    from ..output import check_output_folder
+
     df, cond = load_inputs(args.disc, args.conditions)
+    check_output_folder(args.out)  # before the FE solve, not after it
     quiet = args.quiet or args.json
     res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=say("analyse", quiet))
     out = Path(args.out)

@@ -77,7 +77,13 @@ def _fe(args: argparse.Namespace) -> int:
     m_max = check_int("--m-max", args.m_max, 0)
     element = check_choice("--element", args.element, ELEMENTS)
     emit = say("modes", bool(args.quiet or args.json))
+    from ..output import FIGURE_SUFFIXES, check_output_file
+
     df = read_disc(args.disc)
+    if args.vtu:  # the output files checked before the FE solve, not after it
+        check_output_file(args.vtu, "--vtu", (".vtu", ".xdmf"))
+    if args.figure:
+        check_output_file(args.figure, "--figure", FIGURE_SUFFIXES)
     band = _band(args, df.geometry.disc, n_max, m_max)
     from ..files.limits import check_fe
 

@@ -30,6 +30,9 @@ def run(args: argparse.Namespace) -> int:
     from ..analysis.reproduction import reproduce_paper
     from .common import say
 
+    from ..output import check_output_folder
+
+    check_output_folder(args.out)  # before the computing, not after it
     quiet = args.quiet or args.json
     rep = reproduce_paper(quick=args.quick, progress=say("reproduce", quiet))
     write_reproduction(rep, Path(args.out))

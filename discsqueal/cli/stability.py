@@ -123,7 +123,9 @@ def run_map(args: argparse.Namespace) -> int:
     from ..files.limits import MAX_MAP_POINTS, check_count
 
     check_count("--x count x --y count", len(x[1]) * len(y[1]), MAX_MAP_POINTS, "grid points (one Floquet analysis each) ")
-    out = Path(args.out)
+    from ..output import check_output_folder
+
+    out = check_output_folder(args.out)  # before the map is computed
     smap = stability_map(sysm, args.n, x, y, readings=readings, settings=st,
                          progress=progress_bar(f"map n={args.n}", args.quiet or args.json), damping=damping_from_args(args))
     stem = out / f"map_n{args.n}_{x[0]}_{y[0]}"

@@ -41,6 +41,10 @@ def run(args: argparse.Namespace) -> int:
     # the nominal geometry's FE solve, once per worker at a time (the runner solves the band's top +3 %)
     check_fe(study.geometry, study.mesh, 1.03 * st.band_hz[1], st.element, copies=workers if local else 1,
              source=str(args.study))
+    from ..output import check_output_folder
+    from ..study.runner import default_out
+
+    check_output_folder(args.out if args.out else default_out(study))
     if args.check:
         bad = f"; {chk.describe()}" if chk.n_invalid else ""
         print(f"{args.study}: valid: {chk.n_valid} of {study.n_samples} samples ({len(study.grid)} grid points x "

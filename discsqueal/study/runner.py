@@ -28,10 +28,11 @@ from ..analysis.conditions import Conditions
 from ..errors import DiscsquealError
 from ..meshes.geometry import DiscGeometry
 from ..meshes.gmsh_mesh import MeshSettings
+from ..output import FolderLock, check_output_folder, remove_temporaries
 from ..parameters import BrakeSystem
 from .journal import open_journal
 from .sampling import apply_geometry, draw, sample_conditions
-from .design import Study
+from .design import FIGURES, Study
 
 Progress = Callable[[int, int], None]
 
@@ -268,13 +269,30 @@ def run_study(study: Study, executor: Any = None, *, resume: bool = False, resta
     StudyIncompleteError
         Tasks were lost; the finished samples are journaled, rerun with ``resume=True``.
     """
+    t0 = time.perf_counter()
+    require_feasible(study)  # before the journal or any folder is created
+    folder = check_output_folder(Path(out) if out is not None else default_out(study))
+    with FolderLock(folder):  # two runs on one folder would interleave their journals
+        return _run_locked(study, executor, folder, resume=resume, restart=restart, progress=progress, write=write,
+                           figures=figures, t0=t0)
+
+
+#: The files a study writes into its folder besides the journal.
+RESULT_FILES = ("samples.nc", "summary.json") + tuple(f"{f}.png" for f in FIGURES)
+
+
+def _run_locked(study: Study, executor: Any, folder: Path, *, resume: bool, restart: bool, progress: Progress | None,
+                write: bool, figures: Any, t0: float) -> StudyResult:
     from .executors import LocalExecutor
     from .report import summarize, write_outputs
 
-    t0 = time.perf_counter()
-    require_feasible(study)  # before the journal or any folder is created
-    folder = Path(out) if out is not None else default_out(study)
-    journal, done = open_journal(folder / "journal.jsonl", study.fingerprint(), study.n_samples, resume=resume, restart=restart)
+    journal_path = folder / "journal.jsonl"
+    journal, done = open_journal(journal_path, study.fingerprint(), study.n_samples, resume=resume, restart=restart)
+    # what a killed run left: the atomic writers' temporary files; and on restart the results the new run replaces
+    remove_temporaries(folder, RESULT_FILES + ("journal.jsonl",))
+    if restart:
+        for name in RESULT_FILES:
+            (folder / name).unlink(missing_ok=True)
     resumed = len(done)
     fe_solves = computed = 0
     own = executor is None
