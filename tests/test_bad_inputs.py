@@ -433,6 +433,28 @@ _STUDY_CASES: list[Case] = [
                STUDY + '\n[[tolerance]]\nkind = "conditions"\nstiffness_N_per_m3 = -1\n', "no sample can succeed"),
 ]
 
+_STUDY_FILES = {"study.toml": STUDY, "disc.toml": DISC, "cond.toml": COND}
+_DASK_CASES: list[Case] = [  # issue 14, class 5: Dask connection errors in one line, nothing written
+    Case("dask-bad-address", "dask connection", ("study", "{d}/study.toml", "--quiet", "--scheduler", "notanaddress"),
+         "--scheduler notanaddress: cannot connect to the Dask scheduler: missing port number", _STUDY_FILES),
+    Case("dask-unreachable", "dask connection",
+         ("study", "{d}/study.toml", "--quiet", "--scheduler", "tcp://127.0.0.1:1", "--connect-timeout", "1"),
+         "cannot connect to the Dask scheduler: Timed out", _STUDY_FILES),
+    Case("dask-no-scheduler-file", "dask connection",
+         ("study", "{d}/study.toml", "--quiet", "--scheduler-file", "{d}/nope.json", "--connect-timeout", "0.5"),
+         "nope.json: no such file after waiting 0.5 s", _STUDY_FILES),
+    Case("dask-bad-scheduler-file", "dask connection",
+         ("study", "{d}/study.toml", "--quiet", "--scheduler-file", "{d}/sched.json", "--connect-timeout", "0.5"),
+         "sched.json: not a Dask scheduler file", {**_STUDY_FILES, "sched.json": "{}"}),
+]
+
+try:
+    import distributed  # noqa: F401
+
+    _STUDY_CASES += _DASK_CASES
+except ImportError:  # pragma: no cover
+    pass
+
 try:  # the study file format belongs to the study subpackage; test it when it is there
     import discsqueal.files.study  # noqa: F401
 
@@ -617,6 +639,58 @@ def test_resume_and_restart_clean_up(tmp_path, monkeypatch):
     assert code == 1, err
     assert not (tmp_path / "out" / "histograms.png").exists()  # the earlier run's figure is not left beside new results
     assert (tmp_path / "out" / "summary.json").exists()
+
+
+_DRIVER = """
+import sys, time
+from discsqueal.study.executors import LocalExecutor
+ex = LocalExecutor(workers=1)
+print(*ex._pool._processes, flush=True)
+it = ex.run(time.sleep, [120])
+next(it)
+"""
+
+
+def test_workers_end_when_the_driver_is_killed(tmp_path):
+    """kill -9 of a study driver: its local workers (here busy in a 120 s task) end within seconds."""
+    import signal
+    import subprocess
+    import time
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    drv = subprocess.Popen([sys.executable, "-c", _DRIVER], stdout=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
+    try:
+        pids = [int(x) for x in drv.stdout.readline().split()]
+        assert pids
+        time.sleep(1.0)  # the task is running
+        for pid in pids:
+            os.kill(pid, 0)  # alive
+        os.kill(drv.pid, signal.SIGKILL)
+        drv.wait(10)
+        deadline = time.monotonic() + 10
+        alive = list(pids)
+        while alive and time.monotonic() < deadline:
+            time.sleep(0.2)
+            alive = [p for p in alive if _alive(p)]
+        assert not alive, f"workers {alive} outlived their driver"
+    finally:
+        if drv.poll() is None:
+            drv.kill()
+        for pid in locals().get("pids", []):  # do not leave this test's own workers behind when it fails
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:  # a zombie (exited, not yet reaped by init) counts as gone
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
 
 
 def test_study_all_samples_failed_exits_nonzero(tmp_path, monkeypatch):

@@ -20,6 +20,8 @@ def add_parser(sub: Any) -> None:
     st.add_argument("--workers", type=int, help="local worker processes (default: all CPUs; 0: in this process)")
     st.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster at this scheduler address")
     st.add_argument("--scheduler-file", metavar="PATH", help="run on the Dask cluster of this scheduler file")
+    st.add_argument("--connect-timeout", type=float, default=30.0, metavar="S",
+                    help="seconds to wait for the Dask scheduler or its scheduler file (default 30)")
     st.add_argument("--check", action="store_true", help="validate the study file and stop")
     st.add_argument("--json", action="store_true", help="print the statistics as one JSON object")
     st.add_argument("--quiet", action="store_true", help="no progress output")
@@ -51,7 +53,11 @@ def run(args: argparse.Namespace) -> int:
               f"{study.samples}), seed {study.seed}{bad}")
         return 0
     bar = progress_bar("samples", args.quiet or args.json)
-    with make_executor(workers=args.workers, scheduler=args.scheduler, scheduler_file=args.scheduler_file) as ex:
+    from ..errors import check_range
+
+    timeout = check_range("--connect-timeout", args.connect_timeout, 0.0, 3600.0, "s", lo_open=True)
+    with make_executor(workers=args.workers, scheduler=args.scheduler, scheduler_file=args.scheduler_file,
+                       timeout=timeout) as ex:
         res = run_study(study, ex, resume=args.resume, restart=args.restart, out=args.out, progress=bar,
                         figures=write_study_figures)
     rep = res.report

@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 from typing import Any, Callable, Iterator, Sequence
 
-from ..errors import OptionalDependencyError, ParameterError
+from ..errors import InputError, OptionalDependencyError, ParameterError
 
 
 class SerialExecutor:
@@ -47,8 +47,38 @@ def _noop(i: int) -> int:
     return i
 
 
-def _ignore_sigint() -> None:
-    """Workers leave Ctrl-C to the driver, which journals, stops them and exits."""
+#: How often (s) a local worker checks that its driver is still alive.
+PARENT_POLL_S = 0.5
+
+
+def _watch_parent(driver: int, every: float = PARENT_POLL_S) -> None:
+    """End this process as soon as the driver ``driver`` is gone (killed by any signal, kill -9 included).
+
+    A worker busy in an FE solve never reads its task queue, so it would not
+    notice the pipe's EOF; a daemon thread polls the parent pid instead (when
+    the driver dies the worker is re-parented and ``getppid`` changes).
+    """
+    import threading
+    import time
+
+    def watch() -> None:
+        while True:
+            if os.getppid() != driver:
+                os._exit(70)
+            time.sleep(every)
+
+    threading.Thread(target=watch, name="discsqueal-parent-watch", daemon=True).start()
+
+
+def _worker_init(driver: int) -> None:
+    """Workers leave Ctrl-C to the driver, which journals, stops them and exits; and die with the driver."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _watch_parent(driver)
+
+
+def _ignore_sigint() -> None:  # kept for callers of the old initializer
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -91,7 +121,7 @@ class LocalExecutor(SerialExecutor):
         try:  # the children inherit the environment when they start: start them all now
             os.environ.update({k: threads for k in names})
             self._pool = ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context(context),
-                                             initializer=_ignore_sigint)
+                                             initializer=_worker_init, initargs=(os.getpid(),))
             list(self._pool.map(_noop, range(n)))
         finally:
             for k in names:
@@ -123,6 +153,38 @@ class LocalExecutor(SerialExecutor):
         self.close()
 
 
+#: Seconds to wait for a Dask scheduler (and for its scheduler file to appear).
+CONNECT_TIMEOUT_S = 30.0
+
+
+def _connect(Client: Any, address: str | None, scheduler_file: str | None, timeout: float) -> Any:
+    """A :class:`distributed.Client`, or one line saying why not (bad address, unreachable, no scheduler file)."""
+    import json
+    import time
+
+    if scheduler_file is not None:
+        flag = f"--scheduler-file {scheduler_file}"
+        end = time.monotonic() + timeout
+        while not os.path.isfile(scheduler_file):  # dask would wait for ever
+            if time.monotonic() >= end:
+                raise InputError(f"{flag}: no such file after waiting {timeout:g} s (start the scheduler with "
+                                 f"'dask scheduler --scheduler-file {scheduler_file}')")
+            time.sleep(0.2)
+        try:
+            with open(scheduler_file, encoding="utf-8") as fh:
+                info = json.load(fh)
+            target = info["address"]
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            raise InputError(f"{flag}: not a Dask scheduler file ({type(e).__name__}: {e})") from None
+    else:
+        flag, target = f"--scheduler {address}", address
+    try:
+        return Client(address=target, timeout=f"{timeout:g}s")
+    except (OSError, ValueError, TypeError, TimeoutError) as e:
+        msg = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise InputError(f"{flag}: cannot connect to the Dask scheduler: {msg}") from None
+
+
 class DaskExecutor(SerialExecutor):
     """Tasks on a Dask distributed cluster.
 
@@ -143,7 +205,8 @@ class DaskExecutor(SerialExecutor):
 
     name = "dask"
 
-    def __init__(self, address: str | None = None, scheduler_file: str | None = None, client: Any = None) -> None:
+    def __init__(self, address: str | None = None, scheduler_file: str | None = None, client: Any = None,
+                 timeout: float = CONNECT_TIMEOUT_S) -> None:
         try:
             from distributed import Client
         except ImportError:
@@ -151,7 +214,7 @@ class DaskExecutor(SerialExecutor):
         if client is None and (address is None) == (scheduler_file is None):
             raise ParameterError("scheduler", (address, scheduler_file), "", "exactly one of a scheduler address or a scheduler file")
         self._own = client is None
-        self.client = client if client is not None else Client(address=address, scheduler_file=scheduler_file, timeout="30s")
+        self.client = client if client is not None else _connect(Client, address, scheduler_file, timeout)
 
     @property
     def workers(self) -> int:  # type: ignore[override]
@@ -177,10 +240,10 @@ class DaskExecutor(SerialExecutor):
 
 
 def make_executor(workers: int | None = None, scheduler: str | None = None, scheduler_file: str | None = None,
-                  context: str = "spawn") -> SerialExecutor:
+                  context: str = "spawn", timeout: float = CONNECT_TIMEOUT_S) -> SerialExecutor:
     """Dask when a scheduler address or file is given, else local processes (``workers=0``: this process)."""
     if scheduler is not None or scheduler_file is not None:
-        return DaskExecutor(address=scheduler, scheduler_file=scheduler_file)
+        return DaskExecutor(address=scheduler, scheduler_file=scheduler_file, timeout=timeout)
     if workers == 0:
         return SerialExecutor()
     return LocalExecutor(workers=workers, context=context)
