@@ -247,7 +247,7 @@ CASES: list[Case] = [
     cond_case("cond-contact-inverted", "inconsistent sizes", sub(COND, "inner_radius_mm = 90", "inner_radius_mm = 160"),
               "contact.inner_radius"),
     cond_case("cond-stiffness-negative", "negative size", sub(COND, "stiffness_N_per_m3 = 0.35e11", "stiffness_N_per_m3 = -1e9"),
-              "[contact].stiffness_N_per_m3: -1E+9 N/m^3 is invalid: valid range is >= 0 N/m^3"),
+              "[contact].stiffness_N_per_m3: -1E+9 N/m^3 is invalid: valid range is [0, 1e+14] N/m^3"),
     cond_case("cond-speed-zero", "out of range", sub(COND, "speed_rad_s = 3", "speed_rad_s = 0"), "[operation].speed_rad_s: 0 rad/s is invalid"),
     cond_case("cond-steps-zero", "too few time steps", sub(COND, "steps = 720", "steps = 0"), "steps"),
     cond_case("cond-steps-float", "wrong type", sub(COND, "steps = 720", "steps = 7.5"), "[analysis].steps: must be an integer"),
@@ -368,6 +368,24 @@ CASES: list[Case] = [
              "unknown file type '.txt'", {"disc.toml": DISC}),
     cli_case("modes-figure-folder", "output not writable", ("modes", "{d}/disc.toml", "--figure", "{d}/afile/x.png", "--json"),
              "afile: is a file, not a folder", {"disc.toml": DISC, "afile": "x"}),
+    # ---- issue 14, class 6: physical plausibility
+    cli_case("stability-speed-tiny", "outside the model", ("stability", "--n", "4", "--speed", "1e-300", "--json"),
+             "--speed = 1e-300 rad/s is invalid: valid range is >= 0.1 rad/s"),
+    cli_case("stability-speed-0.01", "outside the model", ("stability", "--n", "4", "--speed", "0.01", "--json"),
+             "its Floquet exponent is not resolved"),
+    cond_case("cond-speed-rpm-tiny", "outside the model", sub(COND, "speed_rad_s = 3", "speed_rpm = 0.05"),
+              "[operation].speed_rpm: 0.05 rpm is invalid: valid range is >= 1 rpm"),
+    cli_case("stability-kc-huge", "outside the model", ("stability", "--n", "4", "--kc", "1e20", "--json"),
+             "--kc = 1e+20 N/m^3 is invalid: valid range is [0, 1e+14] N/m^3"),
+    cond_case("cond-stiffness-huge", "outside the model", sub(COND, "stiffness_N_per_m3 = 0.35e11", "stiffness_N_per_m3 = 1e20"),
+              "[contact].stiffness_N_per_m3: 1E+20 N/m^3 is invalid"),
+    disc_case("disc-radius-huge", "outside the model",
+              sub(DISC, "outer_radius_mm = 150", "outer_radius_mm = 1e308"), "[disc].outer_radius_mm = 1e+308 mm is invalid"),
+    disc_case("harmonic-order-unresolved", "outside the model",
+              DISC + "\n[[thickness_harmonic]]\norder = 1000000\nrelative_amplitude = 0.01\n",
+              "[[thickness_harmonic]][0].order = 1000000 is not resolved by the mesh: valid range is [1, 117]"),
+    disc_case("point-mass-heavier-than-disc", "outside the model",
+              DISC + "\n[[point_mass]]\nr_mm = 100\ntheta_deg = 0\nmass_g = 1e9\n", "times the disc's"),
     cli_case("map-grid-huge", "resource limit",
              ("map", "--n", "4", "--x", "split:0:1:2001", "--y", "friction:0:1:2001", "--out", "{d}/out"),
              "grid points (one Floquet analysis each) exceeds the limit"),
@@ -420,6 +438,9 @@ _STUDY_CASES: list[Case] = [
          "is a file, not a folder", {"study.toml": STUDY, "disc.toml": DISC, "cond.toml": COND, "afile": "x"}),
     Case("study-check-out-is-file", "output not writable", ("study", "{d}/study.toml", "--check", "--out", "{d}/afile"),
          "is a file, not a folder", {"study.toml": STUDY, "disc.toml": DISC, "cond.toml": COND, "afile": "x"}),
+    study_case("study-harmonic-order-unresolved", "outside the model",
+               STUDY + '\n[[tolerance]]\nkind = "thickness_harmonic"\norder = 5000\nrelative_amplitude = 0.01\n',
+               "[[tolerance]][1].order = 5000 is not resolved by the mesh"),
     # ---- issue 14, class 2: every sample's complete input checked before any work
     study_case("study-contact-off-disc", "no sample can succeed", sub(STUDY, "[outputs]", "[contact]\nouter_radius_mm = 200\n\n[outputs]"),
                "no sample can succeed: 8 of 8 samples invalid (8 x ParameterError: contact.outer_radius = 0.2 m"),
@@ -691,6 +712,36 @@ def _alive(pid: int) -> bool:
             return fh.read().split(")")[-1].split()[0] != "Z"
     except OSError:
         return False
+
+
+def test_heavy_point_mass_warned(tmp_path):
+    """A point mass of 7 % of the disc's mass is read, with one PlausibilityWarning naming the ratio."""
+    from discsqueal.files.disc import read_disc
+    from discsqueal.files.plausibility import PlausibilityWarning
+
+    (tmp_path / "disc.toml").write_text(DISC + "\n[[point_mass]]\nr_mm = 100\ntheta_deg = 0\nmass_g = 1000\n")
+    with pytest.warns(PlausibilityWarning, match=r"1000 g in total is 0.07\d* times the disc's"):
+        df = read_disc(tmp_path / "disc.toml")
+    assert df.geometry.point_masses[0].mass == 1.0
+
+
+def test_harmonic_resolution_follows_the_mesh(tmp_path):
+    """The highest resolved order doubles when the outer boundary size halves (4 edges per wavelength)."""
+    from discsqueal.files.disc import read_disc
+    from discsqueal.files.plausibility import max_resolved_order
+
+    (tmp_path / "a.toml").write_text(DISC + "\n[mesh]\nboundary_size_mm = 2\n")
+    (tmp_path / "b.toml").write_text(DISC + "\n[mesh]\nboundary_size_mm = 1\n")
+    a, b = read_disc(tmp_path / "a.toml"), read_disc(tmp_path / "b.toml")
+    ka, kb = max_resolved_order(a.geometry, a.mesh), max_resolved_order(b.geometry, b.mesh)
+    assert ka == int(2 * 3.141592653589793 * 150 / 2 // 4) == 117 and kb == 235
+
+
+def test_non_finite_exponent_is_never_a_verdict():
+    from discsqueal.floquet.result import verdict
+
+    for x in (float("-inf"), float("inf"), float("nan")):
+        assert verdict(x, 0.1, 1e-9) == "unresolved"
 
 
 def test_study_all_samples_failed_exits_nonzero(tmp_path, monkeypatch):

@@ -36,10 +36,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # usage errors (2) and --help (0), as return codes for main([...])
         return int(exc.code or 0)
-    from ..files.limits import allowing_large
+    import warnings
 
+    from ..files.limits import allowing_large
+    from ..files.plausibility import PlausibilityWarning
+
+    def one_line(message, category, *rest, **kw):  # noqa: ANN001 - warnings.showwarning's signature
+        if issubclass(category, PlausibilityWarning):
+            print(f"discsqueal {args.command}: warning: {message}", file=sys.stderr, flush=True)
+        else:
+            previous(message, category, *rest, **kw)
+
+    previous = warnings.showwarning
     try:
-        with allowing_large(bool(getattr(args, "allow_large", False))):
+        with allowing_large(bool(getattr(args, "allow_large", False))), warnings.catch_warnings():
+            warnings.showwarning = one_line
+            warnings.simplefilter("always", PlausibilityWarning)
             return int(args.func(args) or 0)
     except DiscsquealError as exc:
         msg = str(exc).replace("\n", " ")

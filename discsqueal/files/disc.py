@@ -175,6 +175,9 @@ def parse_disc(doc: dict[str, Any], source: str = "<string>") -> DiscFile:
                 else:
                     kw[attr] = rd.bool(mt, w, key)
             mesh = MeshSettings(**kw)
+        from .plausibility import check_disc
+
+        check_disc(geometry, mesh, source)  # sizes, harmonics the mesh resolves, point masses against the disc
     except FileFormatError:
         raise
     except DiscsquealError as e:

@@ -62,7 +62,8 @@ def _distribution(rd: TomlReader, where: str, v: Any, mean: float | None) -> Dis
     return Distribution("uniform", lo, hi)
 
 
-def _tolerance(rd: TomlReader, where: str, t: dict[str, Any], geometry: DiscGeometry, conditions: Conditions) -> Tolerance:
+def _tolerance(rd: TomlReader, where: str, t: dict[str, Any], geometry: DiscGeometry, conditions: Conditions,
+               mesh: Any = None) -> Tolerance:
     kind = rd.str(t, where, "kind")
     if kind not in TOLERANCE_FIELDS:
         raise rd.fail(f"{where}.kind", f"must be one of {', '.join(TOLERANCE_FIELDS)}, got {kind!r}")
@@ -78,6 +79,9 @@ def _tolerance(rd: TomlReader, where: str, t: dict[str, Any], geometry: DiscGeom
         order = rd.int(t, where, "order")
         if order < 1:
             raise rd.fail(f"{where}.order", f"must be an integer >= 1, got {order}")
+        from .plausibility import check_harmonic_order
+
+        check_harmonic_order(geometry, mesh, order, where, rd.source)
     required = {"point_mass": ("mass_g", "r_mm", "theta_deg"), "thickness_harmonic": ("relative_amplitude",)}.get(kind, ())
     fields = []
     for name in names:
@@ -178,7 +182,8 @@ def parse_study(doc: dict[str, Any], source: str = "<string>", base: str | PathL
         raise rd.fail("[study].seed", f"must be an integer >= 0, got {seed}")
     geometry = disc_file.geometry
     sweeps = tuple(_sweep(rd, f"[[sweep]][{i}]", t) for i, t in enumerate(rd.array(doc, "sweep")))
-    tols = tuple(_tolerance(rd, f"[[tolerance]][{i}]", t, geometry, conditions) for i, t in enumerate(rd.array(doc, "tolerance")))
+    tols = tuple(_tolerance(rd, f"[[tolerance]][{i}]", t, geometry, conditions, mesh)
+                 for i, t in enumerate(rd.array(doc, "tolerance")))
     _check_overlaps(rd, sweeps, tols)
     points = math.prod(len(sw.values) for sw in sweeps)
     _limit(rd, "[[sweep]]", points, MAX_GRID_POINTS, "grid points (the product of the sweeps' counts) ")
