@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -90,6 +91,7 @@ confidence = 0.95
 """
 
 DIRECTORY = object()  #: marker: create a directory instead of a file
+FIFO = object()  #: marker: create a named pipe instead of a file
 
 
 def sub(text: str, old: str, new: str) -> str:
@@ -239,13 +241,13 @@ CASES: list[Case] = [
     cond_case("cond-angle-400", "out of range", sub(COND, "angle_deg = 40", "angle_deg = 400"), "[contact].angle_deg"),
     cond_case("cond-center-720", "out of range", sub(COND, "center_deg = 0", "center_deg = 720"), "[contact].center_deg: 720 deg is invalid: valid range is [-360, 360] deg"),
     cond_case("cond-contact-outside-disc", "contact off the disc", sub(COND, "outer_radius_mm = 150", "outer_radius_mm = 200"),
-              "contact.outer_radius"),
+              "outer_radius_mm = 200 mm is invalid: the pad must lie on the disc"),
     cond_case("cond-contact-on-hub", "contact off the disc", sub(COND, "inner_radius_mm = 90", "inner_radius_mm = 10"),
-              "contact.inner_radius"),
+              "inner_radius_mm = 10 mm is invalid: the pad must lie on the disc"),
     cond_case("cond-contact-inverted", "inconsistent sizes", sub(COND, "inner_radius_mm = 90", "inner_radius_mm = 160"),
               "contact.inner_radius"),
     cond_case("cond-stiffness-negative", "negative size", sub(COND, "stiffness_N_per_m3 = 0.35e11", "stiffness_N_per_m3 = -1e9"),
-              "[contact].stiffness_N_per_m3: -1E+9 N/m^3 is invalid: valid range is >= 0 N/m^3"),
+              "[contact].stiffness_N_per_m3: -1E+9 N/m^3 is invalid: valid range is [0, 1e+14] N/m^3"),
     cond_case("cond-speed-zero", "out of range", sub(COND, "speed_rad_s = 3", "speed_rad_s = 0"), "[operation].speed_rad_s: 0 rad/s is invalid"),
     cond_case("cond-steps-zero", "too few time steps", sub(COND, "steps = 720", "steps = 0"), "steps"),
     cond_case("cond-steps-float", "wrong type", sub(COND, "steps = 720", "steps = 7.5"), "[analysis].steps: must be an integer"),
@@ -306,6 +308,87 @@ CASES: list[Case] = [
     cli_case("modes-band-inverted", "out of range", ("modes", "{d}/disc.toml", "--band-hz", "5000", "100", "--json"),
              "--band-hz", {"disc.toml": DISC}),
     cli_case("analyse-no-disc", "usage", ("analyse",), "disc"),
+    # ---- issue 14, class 1: every key of every file read or refused
+    cond_case("cond-misspelt-section", "unknown section", sub(COND, "[analysis]", "[anaylsis]"),
+              "anaylsis: unknown section in a conditions file"),
+    cond_case("cond-mesh-section", "unknown section", COND + "\n[mesh]\nsize_mm = 10\n",
+              "mesh: unknown section in a conditions file"),
+    cond_case("cond-top-level-key", "unknown section", "friction = 0.1\n" + COND,
+              "friction: unknown top-level key in a conditions file"),
+    cli_case("disc-contact-conflicts-cond", "conflicting files",
+             ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/out", "--quiet"),
+             "disc.toml: [contact].friction = 0.05 conflicts with",
+             {"disc.toml": DISC + "\n" + sub(COND, "friction = 0.5", "friction = 0.05"), "cond.toml": COND}),
+    cli_case("disc-stiffness-conflicts-cond", "conflicting files",
+             ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/out", "--quiet"),
+             "[contact].pad_stiffness_N_per_m = 1E+8 conflicts with",
+             {"disc.toml": DISC + "\n[contact]\npad_stiffness_N_per_m = 1e8\n", "cond.toml": COND}),
+    cli_case("disc-contact-bad-with-cond", "out of range",
+             ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/out", "--quiet"),
+             "disc.toml: [contact].friction: -1 is invalid",
+             {"disc.toml": DISC + "\n[contact]\nfriction = -1\n", "cond.toml": drop(COND, "friction = 0.5")}),
+    disc_case("modes-disc-contact-misspelt", "unknown key", DISC + "\n[contact]\nfrictio = 0.5\n",
+              "[contact].frictio: unknown key"),
+    disc_case("modes-disc-contact-invalid", "out of range", DISC + "\n[contact]\nfriction = -1\n",
+              "[contact].friction: -1 is invalid"),
+    disc_case("modes-disc-analysis-invalid", "unknown choice", DISC + '\n[analysis]\nmethod = "rk45"\n', "method"),
+    disc_case("modes-disc-operation-zero", "out of range", DISC + "\n[operation]\nspeed_rad_s = 0\n",
+              "[operation].speed_rad_s: 0 rad/s is invalid"),
+    disc_case("disc-top-level-key", "unknown section", "friction = 0.1\n" + DISC, "friction: unknown top-level key"),
+    disc_case("disc-fifo", "not a regular file", FIFO, "not a regular file"),
+    cli_case("disc-dev-zero", "not a regular file", ("modes", "/dev/zero", "--json"), "/dev/zero: cannot read disc file"),
+    disc_case("disc-too-large", "file too large", DISC + "#" * 1_000_001 + "\n", "more than the limit"),
+    # ---- issue 14, class 3: resource guards before any work (estimates in the message; --allow-large lifts them)
+    disc_case("mesh-size-tiny", "resource limit", DISC + "\n[mesh]\nsize_mm = 1e-5\nboundary_size_mm = 1e-5\n",
+              "the FE solve would need about"),
+    disc_case("mesh-size-0.2mm", "resource limit", DISC + "\n[mesh]\nsize_mm = 0.2\nboundary_size_mm = 0.2\n",
+              "GB of memory, more than the limit of"),
+    cond_case("cond-band-huge", "resource limit", sub(COND, "band_hz = [4000, 15000]", "band_hz = [4000, 1e7]"),
+              "modes below 3.09e+07 Hz"),
+    disc_case("holes-10000", "resource limit",
+              DISC + "".join(f"\n[[hole]]\nr_mm = {60 + i % 80}\ntheta_deg = {i * 0.036:.3f}\nradius_mm = 0.01\n"
+                             for i in range(10000)), "10005 holes (bolt holes and [[hole]] entries) exceeds the limit"),
+    cli_case("modes-n-max-large", "resource limit", ("modes", "--n-max", "80", "--json"),
+             "--n-max = 80 nodal diameters exceeds the limit of 60"),
+    cli_case("modes-n-max-huge", "out of range", ("modes", "--n-max", "1000000", "--json"),
+             "--n-max = 1000000 is invalid: valid range is integers [0, 100]"),
+    cli_case("analyse-out-is-file", "output not writable",
+             ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/afile", "--quiet"), "afile: is a file, not a folder",
+             {"disc.toml": DISC, "cond.toml": COND, "afile": "x"}),
+    cli_case("analyse-out-under-file", "output not writable",
+             ("analyse", "{d}/disc.toml", "{d}/cond.toml", "--out", "{d}/afile/sub", "--quiet"), "cannot be created",
+             {"disc.toml": DISC, "cond.toml": COND, "afile": "x"}),
+    cli_case("map-out-is-file", "output not writable", ("map", "--n", "4", "--out", "{d}/afile"), "is a file, not a folder",
+             {"afile": "x"}),
+    cli_case("reproduce-out-is-file", "output not writable", ("reproduce", "--quick", "--out", "{d}/afile"),
+             "is a file, not a folder", {"afile": "x"}),
+    cli_case("modes-figure-suffix", "output not writable", ("modes", "{d}/disc.toml", "--figure", "{d}/x.xyz", "--json"),
+             "x.xyz: unknown file type '.xyz'", {"disc.toml": DISC}),
+    cli_case("modes-vtu-suffix", "output not writable", ("modes", "{d}/disc.toml", "--vtu", "{d}/x.txt", "--json"),
+             "unknown file type '.txt'", {"disc.toml": DISC}),
+    cli_case("modes-figure-folder", "output not writable", ("modes", "{d}/disc.toml", "--figure", "{d}/afile/x.png", "--json"),
+             "afile: is a file, not a folder", {"disc.toml": DISC, "afile": "x"}),
+    # ---- issue 14, class 6: physical plausibility
+    cli_case("stability-speed-tiny", "outside the model", ("stability", "--n", "4", "--speed", "1e-300", "--json"),
+             "--speed = 1e-300 rad/s is invalid: valid range is >= 0.1 rad/s"),
+    cli_case("stability-speed-0.01", "outside the model", ("stability", "--n", "4", "--speed", "0.01", "--json"),
+             "its Floquet exponent is not resolved"),
+    cond_case("cond-speed-rpm-tiny", "outside the model", sub(COND, "speed_rad_s = 3", "speed_rpm = 0.05"),
+              "[operation].speed_rpm: 0.05 rpm is invalid: valid range is >= 1 rpm"),
+    cli_case("stability-kc-huge", "outside the model", ("stability", "--n", "4", "--kc", "1e20", "--json"),
+             "--kc = 1e+20 N/m^3 is invalid: valid range is [0, 1e+14] N/m^3"),
+    cond_case("cond-stiffness-huge", "outside the model", sub(COND, "stiffness_N_per_m3 = 0.35e11", "stiffness_N_per_m3 = 1e20"),
+              "[contact].stiffness_N_per_m3: 1E+20 N/m^3 is invalid"),
+    disc_case("disc-radius-huge", "outside the model",
+              sub(DISC, "outer_radius_mm = 150", "outer_radius_mm = 1e308"), "[disc].outer_radius_mm = 1e+308 mm is invalid"),
+    disc_case("harmonic-order-unresolved", "outside the model",
+              DISC + "\n[[thickness_harmonic]]\norder = 1000000\nrelative_amplitude = 0.01\n",
+              "[[thickness_harmonic]][0].order = 1000000 is not resolved by the mesh: valid range is [1, 117]"),
+    disc_case("point-mass-heavier-than-disc", "outside the model",
+              DISC + "\n[[point_mass]]\nr_mm = 100\ntheta_deg = 0\nmass_g = 1e9\n", "times the disc's"),
+    cli_case("map-grid-huge", "resource limit",
+             ("map", "--n", "4", "--x", "split:0:1:2001", "--y", "friction:0:1:2001", "--out", "{d}/out"),
+             "grid points (one Floquet analysis each) exceeds the limit"),
 ]
 
 _STUDY_CASES: list[Case] = [
@@ -336,7 +419,62 @@ _STUDY_CASES: list[Case] = [
     study_case("study-run-bad-samples", "out of range", sub(STUDY, "samples = 4", "samples = -1"), "[study].samples",
                check=False),
     cli_case("study-nonexistent", "nonexistent file", ("study", "{d}/nope.toml", "--check"), "nope.toml"),
+    study_case("study-disc-contact-conflicts-cond", "conflicting files", STUDY, "[contact].friction = 0.05 conflicts with",
+               disc=DISC + "\n[contact]\nfriction = 0.05\n"),
+    study_case("study-top-level-key", "unknown section", "workers = 4\n" + STUDY, "workers: unknown top-level key"),
+    study_case("study-sweep-count-huge", "resource limit", sub(STUDY, "values = [0.3, 0.5]", "start = 0.1\nstop = 0.5\ncount = 1000000000"),
+               "[[sweep]][0].count: 1000000000 values exceeds the limit"),
+    study_case("study-samples-huge", "resource limit", sub(STUDY, "samples = 4", "samples = 100000000"),
+               "[study].samples: 100000000 samples exceeds the limit"),
+    study_case("study-grid-huge", "resource limit",
+               sub(STUDY, "[[tolerance]]", "[[sweep]]\nparameter = \"angle_deg\"\nstart = 30\nstop = 50\ncount = 900\n\n"
+                   "[[sweep]]\nparameter = \"center_deg\"\nstart = 0\nstop = 10\ncount = 900\n\n[[tolerance]]"),
+               "grid points (the product of the sweeps' counts) exceeds the limit"),
+    cli_case("study-workers-above-cores", "resource limit",
+             ("study", "{d}/study.toml", "--workers", str(4 * (os.cpu_count() or 1)), "--quiet"),
+             "cores of this machine", {"study.toml": STUDY, "disc.toml": DISC, "cond.toml": COND}),
+    # ---- issue 14, class 4: outputs checked before the work starts
+    Case("study-out-is-file", "output not writable", ("study", "{d}/study.toml", "--workers", "0", "--quiet", "--out", "{d}/afile"),
+         "is a file, not a folder", {"study.toml": STUDY, "disc.toml": DISC, "cond.toml": COND, "afile": "x"}),
+    Case("study-check-out-is-file", "output not writable", ("study", "{d}/study.toml", "--check", "--out", "{d}/afile"),
+         "is a file, not a folder", {"study.toml": STUDY, "disc.toml": DISC, "cond.toml": COND, "afile": "x"}),
+    study_case("study-harmonic-order-unresolved", "outside the model",
+               STUDY + '\n[[tolerance]]\nkind = "thickness_harmonic"\norder = 5000\nrelative_amplitude = 0.01\n',
+               "[[tolerance]][1].order = 5000 is not resolved by the mesh"),
+    # ---- issue 14, class 2: every sample's complete input checked before any work
+    study_case("study-contact-off-disc", "no sample can succeed", sub(STUDY, "[outputs]", "[contact]\nouter_radius_mm = 200\n\n[outputs]"),
+               "no sample can succeed: 8 of 8 samples invalid (8 x ParameterError: contact.outer_radius = 0.2 m"),
+    study_case("study-contact-off-disc-run", "no sample can succeed",
+               sub(STUDY, "[outputs]", "[contact]\nouter_radius_mm = 200\n\n[outputs]"), "no sample can succeed", check=False),
+    study_case("study-mass-zero", "no sample can succeed",
+               STUDY + '\n[[tolerance]]\nkind = "point_mass"\nmass_g = 0\nr_mm = 100\ntheta_deg = 0\n', "point_mass.mass = 0 kg"),
+    study_case("study-mass-off-disc", "no sample can succeed",
+               STUDY + '\n[[tolerance]]\nkind = "point_mass"\nmass_g = 10\nr_mm = 300\ntheta_deg = 0\n', "off the disc material"),
+    study_case("study-fixed-condition-invalid", "no sample can succeed",
+               STUDY + '\n[[tolerance]]\nkind = "conditions"\nstiffness_N_per_m3 = -1\n', "no sample can succeed"),
 ]
+
+_STUDY_FILES = {"study.toml": STUDY, "disc.toml": DISC, "cond.toml": COND}
+_DASK_CASES: list[Case] = [  # issue 14, class 5: Dask connection errors in one line, nothing written
+    Case("dask-bad-address", "dask connection", ("study", "{d}/study.toml", "--quiet", "--scheduler", "notanaddress"),
+         "--scheduler notanaddress: cannot connect to the Dask scheduler: missing port number", _STUDY_FILES),
+    Case("dask-unreachable", "dask connection",
+         ("study", "{d}/study.toml", "--quiet", "--scheduler", "tcp://127.0.0.1:1", "--connect-timeout", "1"),
+         "cannot connect to the Dask scheduler: Timed out", _STUDY_FILES),
+    Case("dask-no-scheduler-file", "dask connection",
+         ("study", "{d}/study.toml", "--quiet", "--scheduler-file", "{d}/nope.json", "--connect-timeout", "0.5"),
+         "nope.json: no such file after waiting 0.5 s", _STUDY_FILES),
+    Case("dask-bad-scheduler-file", "dask connection",
+         ("study", "{d}/study.toml", "--quiet", "--scheduler-file", "{d}/sched.json", "--connect-timeout", "0.5"),
+         "sched.json: not a Dask scheduler file", {**_STUDY_FILES, "sched.json": "{}"}),
+]
+
+try:
+    import distributed  # noqa: F401
+
+    _STUDY_CASES += _DASK_CASES
+except ImportError:  # pragma: no cover
+    pass
 
 try:  # the study file format belongs to the study subpackage; test it when it is there
     import discsqueal.files.study  # noqa: F401
@@ -358,6 +496,9 @@ def no_meshing(monkeypatch):
         raise MeshingReached("validation came too late: this input reached meshing")
 
     monkeypatch.setattr(gm, "mesh_disc", tripwire)
+    import discsqueal.analysis.fe as fe  # it binds mesh_disc at import: the tripwire must be there too
+
+    monkeypatch.setattr(fe, "mesh_disc", tripwire)
 
 
 def _write_files(d: Path, files: dict) -> None:
@@ -365,6 +506,8 @@ def _write_files(d: Path, files: dict) -> None:
         p = d / name
         if content is DIRECTORY:
             p.mkdir()
+        elif content is FIFO:
+            os.mkfifo(p)
         elif isinstance(content, bytes):
             p.write_bytes(content)
         else:
@@ -410,6 +553,230 @@ def test_bad_input(case: Case, tmp_path, monkeypatch, no_meshing):
         assert lines[0].count(f"{name}: ") <= 1, lines[0]
     # nothing written: no output folder, no temporary dot-file, no stray file anywhere under tmp_path
     assert _tree(tmp_path) == before, _tree(tmp_path) - before
+
+
+def test_valid_inputs_accepted(tmp_path):
+    """Issue 14: valid files that were refused, and the merge of a disc file's conditions with a conditions file."""
+    from discsqueal.cli.analyse import load_inputs
+    from discsqueal.files.disc import read_disc
+
+    (tmp_path / "bom.toml").write_bytes(b"\xef\xbb\xbf" + DISC.encode())
+    assert read_disc(tmp_path / "bom.toml").geometry.name == "corpus"  # a UTF-8 byte-order mark
+    (tmp_path / "disc.toml").write_text(DISC + "\n[analysis]\nband_hz = [4000, 8000]\n\n[damping]\nratio = 1e-3\n")
+    (tmp_path / "cond.toml").write_text(COND.split("[analysis]")[0])  # no [analysis]: documented as optional
+    df, cond = load_inputs(str(tmp_path / "disc.toml"), str(tmp_path / "cond.toml"))
+    assert cond.analysis.band_hz == (4000.0, 8000.0)  # from the disc file: the conditions file does not set it
+    assert cond.damping.ratio == 1e-3
+    assert cond.contact.friction == 0.5
+    assert "disc.toml" in cond.source and "cond.toml" in cond.source
+    (tmp_path / "disc.toml").write_text(DISC + "\n" + COND)  # the same values in both files: no conflict
+    (tmp_path / "cond.toml").write_text(COND)
+    df, cond = load_inputs(str(tmp_path / "disc.toml"), str(tmp_path / "cond.toml"))
+    assert cond.contact.friction == 0.5 and cond.analysis.band_hz == (4000.0, 15000.0)
+    df, cond = load_inputs(str(tmp_path / "disc.toml"), None)
+    assert cond.operation.speed == 3.0
+
+
+def test_allow_large_lifts_the_limits(tmp_path, monkeypatch, no_meshing):
+    """--allow-large lets a run beyond the limits through to the work (here: the meshing tripwire)."""
+    _write_files(tmp_path, {"disc.toml": DISC + "\n[mesh]\nsize_mm = 0.2\nboundary_size_mm = 0.2\n"})
+    with pytest.raises(MeshingReached):
+        run_case(Case("x", "x", ("modes", "{d}/disc.toml", "--json", "--allow-large", "--no-mesh-error"), ""), tmp_path)
+    files = {"study.toml": sub(STUDY, "values = [0.3, 0.5]", "start = 0.1\nstop = 0.5\ncount = 1001"), "disc.toml": DISC,
+             "cond.toml": COND}
+    code, out, err = run_case(Case("x", "x", ("study", "{d}/study.toml", "--check"), "", files), tmp_path)
+    assert code == 2 and "1001 values exceeds the limit of 1000" in err
+    code, out, err = run_case(Case("x", "x", ("study", "{d}/study.toml", "--check", "--allow-large"), "", files), tmp_path)
+    assert code == 0 and "valid: 4004 of 4004 samples" in out, err
+
+
+def test_fe_estimate_against_meshes():
+    """The triangle estimate of files.limits against gmsh's counts of the example discs (within 25 %)."""
+    from discsqueal.files.disc import read_disc
+    from discsqueal.files.limits import estimate_fe
+
+    examples = Path(__file__).resolve().parents[1] / "examples" / "discs"
+    # counts from mesh_disc (gmsh 4, default MeshSettings where the file has no [mesh])
+    for name, triangles in (("five_bolt.toml", 6100), ("ring_holes.toml", 7920)):
+        df = read_disc(examples / name)
+        est = estimate_fe(df.geometry, df.mesh, 15000.0)
+        assert 0.75 < est.triangles / triangles < 1.25, (name, est.triangles)
+        assert 4 < est.dofs / est.triangles < 6
+
+
+def test_result_files_follow_the_umask(tmp_path):
+    """Atomic writes give the umask's mode (mkstemp's 0600 was kept before issue 14)."""
+    from discsqueal.output import write_json
+
+    old = os.umask(0o022)
+    try:
+        mode = write_json(tmp_path / "a.json", {"x": 1}).stat().st_mode & 0o777
+        os.umask(0o027)
+        mode2 = write_json(tmp_path / "b.json", {"x": 1}).stat().st_mode & 0o777
+    finally:
+        os.umask(old)
+    assert (mode, mode2) == (0o644, 0o640)
+
+
+def _study_run(tmp_path, monkeypatch, *extra, study=STUDY):
+    import discsqueal.analysis.fe as fe
+    import discsqueal.meshes.gmsh_mesh as gm
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("meshing failed")
+
+    monkeypatch.setattr(gm, "mesh_disc", broken)
+    monkeypatch.setattr(fe, "mesh_disc", broken)
+    _write_files(tmp_path, {"study.toml": study, "disc.toml": DISC, "cond.toml": COND})
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["study", str(tmp_path / "study.toml"), "--workers", "0", "--quiet", "--out", str(tmp_path / "out"),
+                     *extra])
+    return code, out.getvalue(), err.getvalue()
+
+
+def test_study_folder_lock(tmp_path, monkeypatch):
+    """A second run on one --out is refused while the first holds it; the lock file goes with a clean exit."""
+    from discsqueal.output import FolderLock
+
+    with FolderLock(tmp_path / "out"):
+        code, out, err = _study_run(tmp_path, monkeypatch)
+    assert code == 2 and "in use by another run (pid" in err and len(err.splitlines()) == 1, err
+    assert not (tmp_path / "out" / "journal.jsonl").exists()
+    code, out, err = _study_run(tmp_path, monkeypatch)
+    assert code == 1  # every sample fails (meshing is broken here), but the run went through
+    assert not (tmp_path / "out" / FolderLock.NAME).exists()
+
+
+def test_resume_and_restart_clean_up(tmp_path, monkeypatch):
+    """--resume removes the temporary files of a killed write; --restart also the results it replaces."""
+    code, _, _ = _study_run(tmp_path, monkeypatch)
+    assert code == 1 and (tmp_path / "out" / "histograms.png").exists()
+    tmp = tmp_path / "out" / ".samples.nc.k9x2ab7q.nc"  # as atomic_path names them
+    tmp.write_bytes(b"half a netCDF file")
+    code, _, err = _study_run(tmp_path, monkeypatch, "--resume")
+    assert code == 1 and not tmp.exists(), err
+    code, _, err = _study_run(tmp_path, monkeypatch, "--restart", study=sub(STUDY, '["histograms"]', "[]"))
+    assert code == 1, err
+    assert not (tmp_path / "out" / "histograms.png").exists()  # the earlier run's figure is not left beside new results
+    assert (tmp_path / "out" / "summary.json").exists()
+
+
+_DRIVER = """
+import sys, time
+from discsqueal.study.executors import LocalExecutor
+ex = LocalExecutor(workers=1)
+print(*ex._pool._processes, flush=True)
+it = ex.run(time.sleep, [120])
+next(it)
+"""
+
+
+def test_workers_end_when_the_driver_is_killed(tmp_path):
+    """kill -9 of a study driver: its local workers (here busy in a 120 s task) end within seconds."""
+    import signal
+    import subprocess
+    import time
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    drv = subprocess.Popen([sys.executable, "-c", _DRIVER], stdout=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
+    try:
+        pids = [int(x) for x in drv.stdout.readline().split()]
+        assert pids
+        time.sleep(1.0)  # the task is running
+        for pid in pids:
+            os.kill(pid, 0)  # alive
+        os.kill(drv.pid, signal.SIGKILL)
+        drv.wait(10)
+        deadline = time.monotonic() + 10
+        alive = list(pids)
+        while alive and time.monotonic() < deadline:
+            time.sleep(0.2)
+            alive = [p for p in alive if _alive(p)]
+        assert not alive, f"workers {alive} outlived their driver"
+    finally:
+        if drv.poll() is None:
+            drv.kill()
+        for pid in locals().get("pids", []):  # do not leave this test's own workers behind when it fails
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:  # a zombie (exited, not yet reaped by init) counts as gone
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_heavy_point_mass_warned(tmp_path):
+    """A point mass of 7 % of the disc's mass is read, with one PlausibilityWarning naming the ratio."""
+    from discsqueal.files.disc import read_disc
+    from discsqueal.files.plausibility import PlausibilityWarning
+
+    (tmp_path / "disc.toml").write_text(DISC + "\n[[point_mass]]\nr_mm = 100\ntheta_deg = 0\nmass_g = 1000\n")
+    with pytest.warns(PlausibilityWarning, match=r"1000 g in total is 0.07\d* times the disc's"):
+        df = read_disc(tmp_path / "disc.toml")
+    assert df.geometry.point_masses[0].mass == 1.0
+
+
+def test_harmonic_resolution_follows_the_mesh(tmp_path):
+    """The highest resolved order doubles when the outer boundary size halves (4 edges per wavelength)."""
+    from discsqueal.files.disc import read_disc
+    from discsqueal.files.plausibility import max_resolved_order
+
+    (tmp_path / "a.toml").write_text(DISC + "\n[mesh]\nboundary_size_mm = 2\n")
+    (tmp_path / "b.toml").write_text(DISC + "\n[mesh]\nboundary_size_mm = 1\n")
+    a, b = read_disc(tmp_path / "a.toml"), read_disc(tmp_path / "b.toml")
+    ka, kb = max_resolved_order(a.geometry, a.mesh), max_resolved_order(b.geometry, b.mesh)
+    assert ka == int(2 * 3.141592653589793 * 150 / 2 // 4) == 117 and kb == 235
+
+
+def test_non_finite_exponent_is_never_a_verdict():
+    from discsqueal.floquet.result import verdict
+
+    for x in (float("-inf"), float("inf"), float("nan")):
+        assert verdict(x, 0.1, 1e-9) == "unresolved"
+
+
+def test_study_all_samples_failed_exits_nonzero(tmp_path, monkeypatch):
+    """Issue 14: a study whose samples all fail (here: meshing raises in every sample) exits 1, with one error line."""
+    import discsqueal.meshes.gmsh_mesh as gm
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("meshing failed")
+
+    import discsqueal.analysis.fe as fe
+
+    monkeypatch.setattr(gm, "mesh_disc", broken)
+    monkeypatch.setattr(fe, "mesh_disc", broken)
+    monkeypatch.chdir(tmp_path)
+    _write_files(tmp_path, {"study.toml": sub(STUDY, '["histograms"]', "[]"), "disc.toml": DISC, "cond.toml": COND})
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["study", str(tmp_path / "study.toml"), "--workers", "0", "--quiet"])
+    assert code == 1
+    lines = [x for x in err.getvalue().splitlines() if "error" in x]
+    assert lines == ["discsqueal study: error: all 8 samples failed (first: RuntimeError: meshing failed); no statistics"]
+    assert "Traceback" not in err.getvalue()
+
+
+def test_study_check_counts_invalid_samples(tmp_path):
+    """--check reports how many samples are valid when only some are (a point mass off the disc in some draws)."""
+    from discsqueal.files.study import read_study
+    from discsqueal.study import check_samples
+
+    _write_files(tmp_path, {"study.toml": STUDY + '\n[[tolerance]]\nkind = "point_mass"\nmass_g = 10\ntheta_deg = 0\n'
+                            'r_mm = {distribution = "uniform", low = 100, high = 200}\n', "disc.toml": DISC, "cond.toml": COND})
+    chk = check_samples(read_study(tmp_path / "study.toml"))
+    # r uniform in [100, 200] mm on a 150 mm disc: about half the replicates are off the disc, at both grid points
+    assert chk.n_samples == 8 and 0 < chk.n_valid < 8 and chk.n_invalid % 2 == 0
+    assert "off the disc material" in chk.describe()
 
 
 def test_garbage_mesh_file(tmp_path):

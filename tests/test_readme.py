@@ -172,11 +172,8 @@ def test_readme_dask_example(tmp_path, capsys):
 
 
 def test_study_without_a_scheduler_says_what_to_start(tmp_path, capsys, monkeypatch):
-    import discsqueal.study.executors as ex
-
-    monkeypatch.setattr(ex, "CONNECT_TIMEOUT", 2.0)
     (study_cmd,) = [a for a in _study_commands() if "--scheduler" in a]
-    argv = _redirect([study_cmd[0], _small_study(study_cmd[1], tmp_path), *study_cmd[2:]], tmp_path)
+    argv = _redirect([study_cmd[0], _small_study(study_cmd[1], tmp_path), *study_cmd[2:], "--connect-timeout", "2"], tmp_path)
     argv = [a.replace("8786", str(_free_port())) for a in argv]
     assert main(argv) == 2
     err = capsys.readouterr().err

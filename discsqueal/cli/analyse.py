@@ -8,7 +8,7 @@ from typing import Any
 
 from ..errors import FileFormatError, ParameterError
 from ..output import dumps_json
-from .common import add_plate_theory_option, add_report_option, command_line, plate_theory_from, report_path, say
+from .common import add_allow_large, add_plate_theory_option, add_report_option, command_line, plate_theory_from, report_path, say
 
 __all__ = ["add_parser", "load_inputs"]
 
@@ -22,18 +22,25 @@ def add_parser(sub: Any) -> None:
     a.add_argument("--quiet", action="store_true", help="no progress output")
     add_plate_theory_option(a, "mindlin", "")
     add_report_option(a)
+    add_allow_large(a)
     a.set_defaults(func=run)
 
 
 def load_inputs(disc: str, conditions: str | None) -> tuple[Any, Any]:
     """(disc file, conditions) checked against each other before any meshing."""
-    from ..files.conditions import parse_conditions, read_conditions
+    from ..files.conditions import CONDITION_SECTIONS, merge_conditions, parse_conditions
     from ..files.disc import read_disc
+    from ..files.toml import TomlReader, decode, read_text
     from ..parameters import BrakeSystem
 
     df = read_disc(disc)
     if conditions is not None:
-        cond = read_conditions(conditions)
+        # the disc file's own condition sections and the conditions file, merged key by key; a quantity
+        # set in both with different values is refused (files.conditions.merge_conditions)
+        cdoc = decode(read_text(conditions, "conditions file"), str(conditions))
+        TomlReader(str(conditions)).sections(cdoc, CONDITION_SECTIONS, "conditions file")
+        merged, source = merge_conditions(df.extra, str(disc), cdoc, str(conditions))
+        cond = parse_conditions(merged, source, strict=False)
     else:
         if "contact" not in df.extra:
             raise FileFormatError(f"{disc}: no [contact] section: add [contact] and [operation] to the disc file "
@@ -43,7 +50,16 @@ def load_inputs(disc: str, conditions: str | None) -> tuple[Any, Any]:
         BrakeSystem(disc=df.geometry.disc, contact=cond.contact, operation=cond.operation)
     except ParameterError as exc:
         raise FileFormatError(f"{cond.source}: [contact]: {_in_file_units(exc, df.geometry.disc)}") from None
+    from ..files.limits import check_fe
+
+    st = cond.analysis
+    check_fe(df.geometry, df.mesh, fe_top_hz(st), st.element, source=str(disc))
     return df, cond
+
+
+def fe_top_hz(st: Any) -> float:
+    """Top of the FE solve of an analysis (the N-mode ladder's largest cutoff, else the band's top)."""
+    return st.solve_top_hz if st.n_mode else 1.03 * st.band_hz[1]
 
 
 def _in_file_units(exc: ParameterError, disc: Any) -> str:
@@ -66,7 +82,10 @@ def run(args: argparse.Namespace) -> int:
     from ..plotting import plot_verdicts
 
     report = report_path(args)
+    from ..output import check_output_folder
+
     df, cond = load_inputs(args.disc, args.conditions)
+    check_output_folder(args.out)  # before the FE solve, not after it
     quiet = args.quiet or args.json
     theory = plate_theory_from(args, df.plate_theory, ANALYSE_PLATE_THEORY)
     emit = say("analyse", quiet)  # one clock for every stage

@@ -8,7 +8,7 @@ from typing import Any
 
 from ..errors import check_choice, check_int
 from ..output import dumps_json
-from .common import add_plate_theory_option, plate_theory_from, say
+from .common import add_allow_large, add_plate_theory_option, plate_theory_from, say
 
 __all__ = ["add_parser", "format_table"]
 
@@ -30,6 +30,7 @@ def add_parser(sub: Any) -> None:
     m.add_argument("--json", action="store_true", help="print one JSON object")
     m.add_argument("--quiet", action="store_true", help="no progress output")
     add_plate_theory_option(m, "mindlin", "; kirchhoff for the preset's analytic modes")
+    add_allow_large(m)
     m.set_defaults(func=run)
 
 
@@ -49,6 +50,11 @@ def _doublet_arg(text: str) -> tuple[int, int]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..files.limits import MAX_M, MAX_N, check_count
+
+    # soft limits (time), and hard ones: the analytic root finder loses accuracy beyond n = 100
+    check_count("--n-max", check_int("--n-max", args.n_max, 0, 100), MAX_N, "nodal diameters ")
+    check_count("--m-max", check_int("--m-max", args.m_max, 0, 50), MAX_M, "nodal circles ")
     if args.disc is not None:
         return _fe(args)
     from ..fem.analytic import analytic_modes
@@ -96,9 +102,18 @@ def _fe(args: argparse.Namespace) -> int:
 
         raise InputError("--doublet chooses what --figure draws: give --figure FILE.png too")
     emit = say("modes", bool(args.quiet or args.json))
+    from ..output import FIGURE_SUFFIXES, check_output_file
+
     df = read_disc(args.disc)
+    if args.vtu:  # the output files checked before the FE solve, not after it
+        check_output_file(args.vtu, "--vtu", (".vtu", ".xdmf"))
+    if args.figure:
+        check_output_file(args.figure, "--figure", FIGURE_SUFFIXES)
     theory = plate_theory_from(args, df.plate_theory, FILE_DEFAULT)
     band = _band(args, df.geometry.disc, n_max, m_max, theory)
+    from ..files.limits import check_fe
+
+    check_fe(df.geometry, df.mesh, band[1], element, source=str(args.disc))
     t0 = time.perf_counter()
     stage = solve_fe(df.geometry, mesh_settings=df.mesh, band_hz=band, element=element, m_max=max(3, m_max + 1),
                      progress=emit, plate_theory=theory)

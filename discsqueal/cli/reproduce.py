@@ -33,6 +33,9 @@ def run(args: argparse.Namespace) -> int:
     from .common import say
 
     report = report_path(args)
+    from ..output import check_output_folder
+
+    check_output_folder(args.out)  # before the computing, not after it
     quiet = args.quiet or args.json
     rep = reproduce_paper(quick=args.quick, progress=say("reproduce", quiet))
     out = Path(args.out)

@@ -6,7 +6,7 @@ import argparse
 from typing import Any
 
 from ..output import dumps_json
-from .common import add_report_option, command_line, progress_bar, report_path
+from .common import add_allow_large, add_report_option, command_line, progress_bar, report_path
 
 __all__ = ["add_parser"]
 
@@ -20,34 +20,58 @@ def add_parser(sub: Any) -> None:
     st.add_argument("--workers", type=int, help="local worker processes (default: all CPUs; 0: in this process)")
     st.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster at this scheduler address")
     st.add_argument("--scheduler-file", metavar="PATH", help="run on the Dask cluster of this scheduler file")
+    st.add_argument("--connect-timeout", type=float, default=30.0, metavar="S",
+                    help="seconds to wait for the Dask scheduler or its scheduler file (default 30)")
     st.add_argument("--check", action="store_true", help="validate the study file and stop")
     st.add_argument("--json", action="store_true", help="print the statistics as one JSON object")
     st.add_argument("--quiet", action="store_true", help="no progress output")
     add_report_option(st)
+    add_allow_large(st)
     st.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ..files.study import read_study
     from ..plotting import write_study_figures
-    from ..study import make_executor, run_study
+    from ..files.limits import check_fe, check_workers
+    from ..study import make_executor, require_feasible, run_study
 
     report = report_path(args)
     study = read_study(args.study)
+    chk = require_feasible(study)  # every sample's complete input, no FE work; refused if none can succeed
+    local = args.scheduler is None and args.scheduler_file is None
+    workers = check_workers(args.workers) if local and args.workers != 0 else 1
+    st = study.conditions.analysis
+    # the nominal geometry's FE solve, once per worker at a time (the runner solves the band's top +3 %)
+    check_fe(study.geometry, study.mesh, 1.03 * st.band_hz[1], st.element, copies=workers if local else 1,
+             source=str(args.study))
+    from ..output import check_output_folder
+    from ..study.runner import default_out
+
+    check_output_folder(args.out if args.out else default_out(study))
     if args.check:
-        print(f"{args.study}: valid: {study.n_samples} samples ({len(study.grid)} grid points x {study.samples}), seed {study.seed}")
+        bad = f"; {chk.describe()}" if chk.n_invalid else ""
+        print(f"{args.study}: valid: {chk.n_valid} of {study.n_samples} samples ({len(study.grid)} grid points x "
+              f"{study.samples}), seed {study.seed}{bad}")
         return 0
     bar = progress_bar("samples", args.quiet or args.json)
-    with make_executor(workers=args.workers, scheduler=args.scheduler, scheduler_file=args.scheduler_file) as ex:
+    from ..errors import check_range
+
+    timeout = check_range("--connect-timeout", args.connect_timeout, 0.0, 3600.0, "s", lo_open=True)
+    with make_executor(workers=args.workers, scheduler=args.scheduler, scheduler_file=args.scheduler_file,
+                       timeout=timeout) as ex:
         res = run_study(study, ex, resume=args.resume, restart=args.restart, out=args.out, progress=bar,
                         figures=write_study_figures)
     if report is not None:
         res.files["report"] = str(write_study_report(report, res, args))
+    rep = res.report
+    all_failed = rep.samples > 0 and rep.failed == rep.samples
     if args.json:
         print(dumps_json({**res.report.to_dict(), "files": res.files, "fe_solves": res.fe_solves,
                           "computed": res.computed, "resumed": res.resumed, "seconds": res.seconds}))
-        return 0
-    rep = res.report
+        if all_failed:
+            _all_failed(rep)
+        return 1 if all_failed else 0
     print(f"{rep.name}: {rep.samples} samples ({res.resumed} from the journal, {res.computed} computed, "
           f"{rep.failed} failed), {res.fe_solves} FE solves, {res.seconds:.1f} s on {res.executor} x {res.workers}")
     for s in rep.statistics:
@@ -59,6 +83,9 @@ def run(args: argparse.Namespace) -> int:
     for e, c in rep.errors:
         print(f"  {c} failed: {e}")
     print("wrote " + ", ".join(res.files.values()))
+    if all_failed:
+        _all_failed(rep)
+        return 1
     return 0
 
 
@@ -79,3 +106,12 @@ def write_study_report(path: str, res: Any, args: argparse.Namespace) -> Any:
         if isinstance(head.get(key), str) and (base / head[key]).is_file():
             files.append(input_rows(label, base / head[key]))
     return write_report(path, study_report(res, inputs=files, command=command_line(args)))
+#: Exit status of a study that ran but in which every sample failed (2 is for input refused before any work).
+ALL_FAILED_STATUS = 1
+
+
+def _all_failed(rep: Any) -> None:
+    import sys
+
+    first = rep.errors[0][0] if rep.errors else "?"
+    print(f"discsqueal study: error: all {rep.samples} samples failed (first: {first}); no statistics", file=sys.stderr)

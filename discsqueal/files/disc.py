@@ -24,8 +24,10 @@ Sections::
                                 outer_boundary_size_mm, hole_boundary_size_mm, grading,
                                 sector_symmetric, axisymmetric_sectors, order   (all optional)
 
-``[contact]``, ``[operation]`` and ``[analysis]`` belong to the analysis; this module keeps them
-as raw tables (:attr:`DiscFile.extra`) without checking them.  Any other
+``[contact]``, ``[operation]``, ``[damping]`` and ``[analysis]`` belong to the analysis; this module keeps
+them as raw tables (:attr:`DiscFile.extra`), after checking every key and value in them
+(:func:`~discsqueal.files.conditions.check_condition_sections`), so that a command that does not
+use them (``modes``) still refuses a misspelt or invalid one.  Any other
 section or key, a missing key, a wrong type or malformed TOML raises
 :class:`~discsqueal.errors.FileFormatError` naming the file and the key.
 
@@ -44,14 +46,14 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import DiscsquealError, FileFormatError, check_choice
-from ..meshes.geometry import BoltHolePattern, DiscGeometry, Hole, PointMass, ThicknessHarmonic
+from ..meshes.geometry import MAX_BOLT_COUNT, BoltHolePattern, DiscGeometry, Hole, PointMass, ThicknessHarmonic
 from ..meshes.gmsh_mesh import MeshSettings
 from ..parameters import EDGE_CONDITIONS, PLATE_THEORIES, AnnularDisc, Material
 from ..quantities import UNITS
 from .toml import TomlReader, decode, read_text
 
 #: Sections owned by the analysis layer: accepted and passed through unchecked.
-PASSTHROUGH_SECTIONS = ("contact", "operation", "analysis")
+PASSTHROUGH_SECTIONS = ("contact", "operation", "analysis", "damping")
 
 _SECTIONS = ("disc", "material", "bolt_pattern", "hole", "point_mass", "thickness_harmonic", "mesh")
 _ARRAY_SECTIONS = ("bolt_pattern", "hole", "point_mass", "thickness_harmonic")
@@ -76,7 +78,7 @@ class DiscFile:
         :class:`~discsqueal.meshes.gmsh_mesh.MeshSettings` from ``[mesh]``, or
         ``None`` if the file has no ``[mesh]`` section.
     extra
-        Raw ``[contact]`` / ``[operation]`` / ``[analysis]`` tables (unchecked), by section name.
+        Raw ``[contact]`` / ``[operation]`` / ``[damping]`` / ``[analysis]`` tables (checked key by key), by section name.
     source
         File name (or ``"<string>"``) for messages.
     plate_theory
@@ -125,6 +127,7 @@ def parse_disc(doc: dict[str, Any], source: str = "<string>") -> DiscFile:
             inner_edge=rd.str(d, "[disc]", "inner_edge", "clamped"),
             outer_edge=rd.str(d, "[disc]", "outer_edge", "free"),
         )
+        _check_hole_count(rd, doc)
         patterns = []
         for i, t in enumerate(rd.array(doc, "bolt_pattern")):
             w = f"[[bolt_pattern]][{i}]"
@@ -185,12 +188,33 @@ def parse_disc(doc: dict[str, Any], source: str = "<string>") -> DiscFile:
                 else:
                     kw[attr] = rd.bool(mt, w, key)
             mesh = MeshSettings(**kw)
+        from .plausibility import check_disc
+
+        check_disc(geometry, mesh, source)  # sizes, harmonics the mesh resolves, point masses against the disc
     except FileFormatError:
         raise
     except DiscsquealError as e:
         raise FileFormatError(f"{source}: {e}") from e
     extra = {k: doc[k] for k in PASSTHROUGH_SECTIONS if k in doc}
+    from .conditions import check_condition_sections
+
+    check_condition_sections(extra, source)
     return DiscFile(geometry=geometry, mesh=mesh, extra=extra, source=source, plate_theory=theory)
+
+
+def _check_hole_count(rd: TomlReader, doc: dict[str, Any]) -> None:
+    """Refuse more holes than :data:`~discsqueal.files.limits.MAX_HOLES` before the O(n^2) overlap checks."""
+    from .limits import MAX_HOLES, check_count
+
+    n = len(rd.array(doc, "hole"))
+    for t in rd.array(doc, "bolt_pattern"):
+        c = t.get("count")
+        if isinstance(c, int) and not isinstance(c, bool) and 0 < c <= MAX_BOLT_COUNT:  # larger: refused by the pattern
+            n += c
+    try:
+        check_count("", n, MAX_HOLES, "holes (bolt holes and [[hole]] entries) ")
+    except DiscsquealError as e:
+        raise rd.fail("[[hole]]", str(e)) from None
 
 
 _MESH_KEYS: dict[str, tuple[str, str]] = {

@@ -19,8 +19,9 @@ from ..errors import DiscsquealError
 from ..meshes.geometry import DiscGeometry
 from ..study.design import (CONDITION_PARAMETERS, DISTRIBUTIONS, FIGURES, TOLERANCE_FIELDS, Distribution, Outputs,
                             Study, Sweep, Tolerance, nominal_condition)
-from .conditions import parse_conditions
+from .conditions import CONDITION_SECTIONS, merge_conditions, parse_conditions
 from .disc import parse_disc
+from .limits import MAX_GRID_POINTS, MAX_SAMPLES, MAX_SWEEP_COUNT
 from .toml import TomlReader, decode, read_text
 
 __all__ = ["loads_study", "parse_study", "read_study"]
@@ -61,7 +62,8 @@ def _distribution(rd: TomlReader, where: str, v: Any, mean: float | None) -> Dis
     return Distribution("uniform", lo, hi)
 
 
-def _tolerance(rd: TomlReader, where: str, t: dict[str, Any], geometry: DiscGeometry, conditions: Conditions) -> Tolerance:
+def _tolerance(rd: TomlReader, where: str, t: dict[str, Any], geometry: DiscGeometry, conditions: Conditions,
+               mesh: Any = None) -> Tolerance:
     kind = rd.str(t, where, "kind")
     if kind not in TOLERANCE_FIELDS:
         raise rd.fail(f"{where}.kind", f"must be one of {', '.join(TOLERANCE_FIELDS)}, got {kind!r}")
@@ -77,6 +79,9 @@ def _tolerance(rd: TomlReader, where: str, t: dict[str, Any], geometry: DiscGeom
         order = rd.int(t, where, "order")
         if order < 1:
             raise rd.fail(f"{where}.order", f"must be an integer >= 1, got {order}")
+        from .plausibility import check_harmonic_order
+
+        check_harmonic_order(geometry, mesh, order, where, rd.source)
     required = {"point_mass": ("mass_g", "r_mm", "theta_deg"), "thickness_harmonic": ("relative_amplitude",)}.get(kind, ())
     fields = []
     for name in names:
@@ -100,11 +105,13 @@ def _sweep(rd: TomlReader, where: str, t: dict[str, Any]) -> Sweep:
     if "values" in t:
         if any(k in t for k in ("start", "stop", "count")):
             raise rd.fail(where, "give either values or start, stop, count, not both")
+        _limit(rd, f"{where}.values", len(t["values"]) if isinstance(t["values"], list) else 0, MAX_SWEEP_COUNT, "values ")
         vals = rd.nums(t, where, "values", float)
     else:
         a, b, n = rd.num(t, where, "start"), rd.num(t, where, "stop"), rd.int(t, where, "count")
         if n < 1:
             raise rd.fail(f"{where}.count", f"must be >= 1, got {n}")
+        _limit(rd, f"{where}.count", n, MAX_SWEEP_COUNT, "values ")
         vals = tuple(float(a + (b - a) * k / (n - 1)) if n > 1 else float(a) for k in range(n))
     if not vals:
         raise rd.fail(f"{where}.values", "must not be empty")
@@ -156,30 +163,46 @@ def parse_study(doc: dict[str, Any], source: str = "<string>", base: str | PathL
     if "conditions" in s:
         cpath = base / rd.str(s, "[study]", "conditions")
         cdoc, csource = decode(read_text(cpath, "conditions file"), str(cpath)), str(cpath)
+        TomlReader(csource).sections(cdoc, CONDITION_SECTIONS, "conditions file")
+        # the disc file's condition sections and the conditions file, merged key by key (conflicts refused)
+        cdoc, csource = merge_conditions(disc_file.extra, str(disc_path), cdoc, csource)
     else:
         cdoc, csource = disc_file.extra, str(disc_path)
-    strict = "conditions" in s
     if "contact" in cdoc or "contact" not in doc:
-        parse_conditions(cdoc, csource, strict=strict)  # base conditions alone: their errors name their file
+        parse_conditions(cdoc, csource, strict=False)  # base conditions alone: their errors name their file
     merged = _merge(cdoc, doc, ("contact", "operation", "analysis"))
     conditions = parse_conditions(merged, source if any(k in doc for k in ("contact", "operation", "analysis")) else csource,
                                   strict=False)
     samples = rd.int(s, "[study]", "samples", default=1)
     if samples < 1:
         raise rd.fail("[study].samples", f"must be an integer >= 1, got {samples}")
+    _limit(rd, "[study].samples", samples, MAX_SAMPLES, "samples ")
     seed = rd.int(s, "[study]", "seed")
     if seed < 0:
         raise rd.fail("[study].seed", f"must be an integer >= 0, got {seed}")
     geometry = disc_file.geometry
     sweeps = tuple(_sweep(rd, f"[[sweep]][{i}]", t) for i, t in enumerate(rd.array(doc, "sweep")))
-    tols = tuple(_tolerance(rd, f"[[tolerance]][{i}]", t, geometry, conditions) for i, t in enumerate(rd.array(doc, "tolerance")))
+    tols = tuple(_tolerance(rd, f"[[tolerance]][{i}]", t, geometry, conditions, mesh)
+                 for i, t in enumerate(rd.array(doc, "tolerance")))
     _check_overlaps(rd, sweeps, tols)
+    points = math.prod(len(sw.values) for sw in sweeps)
+    _limit(rd, "[[sweep]]", points, MAX_GRID_POINTS, "grid points (the product of the sweeps' counts) ")
+    _limit(rd, "[study].samples", points * samples, MAX_SAMPLES, f"samples ({samples} per grid point x {points} grid points) ")
     out = rd.str(s, "[study]", "out", default=None)
     study = Study(name=rd.str(s, "[study]", "name", default=Path(source).stem), source=source, geometry=geometry, mesh=mesh,
                   conditions=conditions, sweeps=sweeps, tolerances=tols, samples=samples, seed=seed,
                   outputs=_outputs(rd, rd.table(doc, "outputs", required=False)), out=out)
     _check_grid(rd, study)
     return study
+
+
+def _limit(rd: TomlReader, where: str, n: int, limit: int, what: str = "") -> None:
+    from .limits import check_count
+
+    try:
+        check_count("", n, limit, what)
+    except DiscsquealError as e:
+        raise rd.fail(where, str(e)) from None
 
 
 def _check_overlaps(rd: TomlReader, sweeps: tuple[Sweep, ...], tols: tuple[Tolerance, ...]) -> None:
