@@ -111,7 +111,7 @@ class AnnularDisc:
 
 @dataclass(frozen=True)
 class Contact:
-    """Annular-sector pad contact on both faces of the disc, fixed in space.
+    r"""Annular-sector pad contact on both faces of the disc, fixed in space.
 
     Parameters
     ----------
@@ -127,6 +127,16 @@ class Contact:
         Coulomb friction coefficient mu, >= 0.
     center
         Angular position of the sector's centre line in rad (fixed frame).
+    friction_velocity_slope
+        :math:`d\mu/dv` in s/m: the friction coefficient is
+        :math:`\mu + (d\mu/dv)\,\delta v_s` with :math:`\delta v_s` the variation
+        of the sliding speed (default 0: Coulomb friction; negative slopes destabilise).
+    pressure_tangential_slope, pressure_radial_slope
+        Linear contact-pressure profile :math:`g = c\,(1 + s_t\xi_t + s_r\xi_r)`,
+        :math:`\xi_t` from -1 at the leading edge to +1 at the trailing edge,
+        :math:`\xi_r` from -1 at ``inner_radius`` to +1 at ``outer_radius``,
+        :math:`c` keeping the mean 1; it weights the contact stiffness and the
+        pre-stress alike (:mod:`discsqueal.reduced.pressure`).  Default 0, 0: uniform.
     """
 
     inner_radius: float
@@ -136,8 +146,18 @@ class Contact:
     pre_stress: float
     friction: float
     center: float = 0.0
+    friction_velocity_slope: float = 0.0
+    pressure_tangential_slope: float = 0.0
+    pressure_radial_slope: float = 0.0
 
     def __post_init__(self) -> None:
+        for name in ("friction_velocity_slope", "pressure_tangential_slope", "pressure_radial_slope"):
+            object.__setattr__(self, name, QUANTITIES[name].check_si(getattr(self, name)))
+        st, sr = self.pressure_tangential_slope, self.pressure_radial_slope
+        if abs(st) + abs(sr) > 1.0 + 1e-12:
+            raise ParameterError("contact.pressure_radial_slope", sr, "", f"[{abs(st) - 1:.6g}, {1 - abs(st):.6g}]",
+                                 f"|pressure_tangential_slope| + |pressure_radial_slope| <= 1 keeps the pressure >= 0 "
+                                 f"(pressure_tangential_slope = {st:g})")
         ri = QUANTITIES["contact_inner_radius"].check_si(self.inner_radius)
         ro = QUANTITIES["contact_outer_radius"].check_si(self.outer_radius)
         if not ri < ro:
@@ -164,11 +184,68 @@ class Contact:
         return contact_area(self.inner_radius, self.outer_radius, self.angle)
 
     @property
+    def uniform_pressure(self) -> bool:
+        """True for the uniform pressure profile (both slopes zero)."""
+        return self.pressure_tangential_slope == 0.0 and self.pressure_radial_slope == 0.0
+
+    @property
     def pad_stiffness(self) -> float:
         """The contact stiffness as the pad's normal stiffness per face, :math:`k_c A` in N/m."""
         return self.stiffness * self.area
 
     def with_(self, **changes: object) -> "Contact":
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True)
+class Pad:
+    r"""The pad and its backplate as a rigid body on a mount to the caliper (one pad per face).
+
+    The two pads (one on each face of the disc) are identical and move
+    symmetrically: the disc's bending pushes both the same way, and the
+    antisymmetric motion (pads moving apart) is not driven by it, so it is left
+    out.  Each pad has three degrees of freedom: the normal translation
+    :math:`z` and the slopes :math:`arphi_t` (pitch, rotation about the radial
+    axis) and :math:`arphi_r` (roll, rotation about the tangential axis) of
+    its face, about the centroid of the contact sector; its face moves by
+    :math:`w_p = z + arphi_t x + arphi_r y` (x tangential, y radial).  In-plane
+    the pad is held by the caliper.  See :mod:`discsqueal.reduced.pad`.
+
+    Parameters
+    ----------
+    mass
+        m in kg, per pad.
+    stiffness
+        Normal stiffness of the mount to the caliper in N/m, per pad.
+    damping_ratio
+        Damping ratio of each pad DOF on its mount (default 0.05, a lossy
+        friction material); the damping is :math:`2\zeta\sqrt{k\,m}` per DOF.
+    pitch_inertia, roll_inertia
+        Rotary inertias about the centroid in kg m^2 (default: a uniform plate
+        of the contact sector's shape, :math:`m\int x^2 dA/A`, :math:`m\int y^2 dA/A`).
+    pitch_stiffness, roll_stiffness
+        Rotational mount stiffnesses in N m/rad (default: ``stiffness``
+        spread uniformly over the sector, :math:`k\int x^2dA/A`, :math:`k\int y^2 dA/A`).
+    """
+
+    mass: float
+    stiffness: float
+    damping_ratio: float = 0.05
+    pitch_inertia: float | None = None
+    roll_inertia: float | None = None
+    pitch_stiffness: float | None = None
+    roll_stiffness: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("mass", "stiffness", "damping_ratio", "pitch_inertia", "roll_inertia", "pitch_stiffness",
+                     "roll_stiffness"):
+            v = getattr(self, name)
+            if v is None:
+                continue
+            q = QUANTITIES["pad_mount_stiffness" if name == "stiffness" else "pad_" + name]
+            object.__setattr__(self, name, q.check_si(v, "pad." + name))
+
+    def with_(self, **changes: object) -> "Pad":
         return replace(self, **changes)
 
 
@@ -254,12 +331,17 @@ def contact_area(inner_radius: float, outer_radius: float, angle: float) -> floa
 
 @dataclass(frozen=True)
 class BrakeSystem:
-    """Disc, pad contact and operating condition, checked against each other."""
+    """Disc, pad contact and operating condition, checked against each other.
+
+    ``pad`` is the pad as a rigid body on its mount (:class:`Pad`); None (default)
+    is the grounded massless pad: the contact layer ends on rigid ground.
+    """
 
     disc: AnnularDisc
     contact: Contact
     operation: Operation
     name: str = field(default="")
+    pad: Pad | None = None
 
     def __post_init__(self) -> None:
         a, b = self.disc.inner_radius, self.disc.outer_radius

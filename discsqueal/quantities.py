@@ -96,13 +96,16 @@ UNITS: dict[str, Unit] = {u.name: u for u in (
     Unit("kg", "kg"),
     Unit("mm^2", "m^2", 1e-6),
     Unit("1/s", "1/s"),
+    Unit("s/m", "s/m"),
+    Unit("kg m^2", "kg m^2"),
+    Unit("N m/rad", "N m/rad"),
 )}
 
 #: Key suffix per display unit (units are in the key names of every file).
 KEY_SUFFIX = {"": "", "mm": "_mm", "g": "_g", "deg": "_deg", "%": "_percent", "Pa": "_Pa", "MPa": "_MPa", "bar": "_bar",
               "N/m^3": "_N_per_m3",
               "N/m": "_N_per_m", "rad/s": "_rad_s", "rpm": "_rpm", "Hz": "_hz", "s": "_s", "kg": "_kg",
-              "mm^2": "_mm2", "1/s": "_per_s"}
+              "mm^2": "_mm2", "1/s": "_per_s", "s/m": "_s_per_m", "kg m^2": "_kg_m2", "N m/rad": "_N_m_per_rad"}
 
 
 @dataclass(frozen=True)
@@ -269,6 +272,31 @@ QUANTITIES: dict[str, Quantity] = {q.name: q for q in (
        flags=("--braking-pressure",), why="converted to the contact pre-stress p_o = p_b A_piston / A_pad"),
     _Q("piston_area_ratio", "", "", 0.0, 100.0, lo_open=True, symbol="A_piston/A_pad",
        description="piston to pad area ratio", flags=("--piston-area-ratio",)),
+    # the friction law and the pressure profile over the pad (docs/pad_and_mechanisms.md)
+    _Q("friction_velocity_slope", "contact.friction_velocity_slope", "s/m", -10.0, 10.0, symbol=r"d\mu/dv",
+       description="friction-velocity slope", flags=("--friction-velocity-slope",),
+       why="mu = mu_0 + (dmu/dv) x (sliding-speed variation); negative slopes destabilise"),
+    _Q("pressure_tangential_slope", "contact.pressure_tangential_slope", "", -1.0, 1.0, symbol="s_t",
+       description="contact pressure slope, leading (-1) to trailing (+1) edge",
+       why="pressure profile 1 + s_t xi_t + s_r xi_r (mean 1) must stay >= 0: |s_t| + |s_r| <= 1"),
+    _Q("pressure_radial_slope", "contact.pressure_radial_slope", "", -1.0, 1.0, symbol="s_r",
+       description="contact pressure slope, inner (-1) to outer (+1) radius",
+       why="pressure profile 1 + s_t xi_t + s_r xi_r (mean 1) must stay >= 0: |s_t| + |s_r| <= 1"),
+    # the pad as a rigid body on its mount (one pad per face, [pad] section)
+    _Q("pad_mass", "pad.mass", "kg", 0.0, lo_open=True, symbol="m_p", description="pad mass (pad and backplate, per face)",
+       key="mass_kg"),
+    _Q("pad_mount_stiffness", "pad.stiffness", "N/m", 0.0, lo_open=True, symbol="k_m",
+       description="normal stiffness of the pad mount to the caliper (per pad)", key="stiffness_N_per_m"),
+    _Q("pad_damping_ratio", "pad.damping_ratio", "", 0.0, 1.0, symbol=r"\zeta_p",
+       description="damping ratio of the pad on its mount", key="damping_ratio"),
+    _Q("pad_pitch_inertia", "pad.pitch_inertia", "kg m^2", 0.0, lo_open=True, symbol="I_t",
+       description="pad rotary inertia about the radial axis (pitch)", key="pitch_inertia_kg_m2"),
+    _Q("pad_roll_inertia", "pad.roll_inertia", "kg m^2", 0.0, lo_open=True, symbol="I_r",
+       description="pad rotary inertia about the tangential axis (roll)", key="roll_inertia_kg_m2"),
+    _Q("pad_pitch_stiffness", "pad.pitch_stiffness", "N m/rad", 0.0, lo_open=True, symbol="k_t",
+       description="rotational stiffness of the pad mount about the radial axis", key="pitch_stiffness_N_m_per_rad"),
+    _Q("pad_roll_stiffness", "pad.roll_stiffness", "N m/rad", 0.0, lo_open=True, symbol="k_r",
+       description="rotational stiffness of the pad mount about the tangential axis", key="roll_stiffness_N_m_per_rad"),
     # operation
     _Q("speed", "operation.speed", "rad/s", 0.0, lo_open=True, symbol=r"\Omega", description="rotation speed",
        flags=("--speed",), why="the moving-mode model divides by the speed"),

@@ -109,6 +109,7 @@ def doublet_reduced_model(system: BrakeSystem, n: int, m: int = 0, *, n_r: int =
         n_theta=n_theta,
         doublet_n=n,
         doublet_RR=ri.RR,
+        pad=system.pad,
     )
 
 

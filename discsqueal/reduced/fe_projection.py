@@ -125,7 +125,7 @@ class FEProjection:
             raise ParameterError("indices", idx, "", f"mode indices in [0, {self.n_modes - 1}]")
         sys = self.system
         return build_reduced_model(self.values.subset(idx), sys.contact, sys.operation.speed, sys.disc.thickness,
-                                   n_time=self.n_time, quadrature=self.quadrature, doublet_n=doublet_n)
+                                   n_time=self.n_time, quadrature=self.quadrature, doublet_n=doublet_n, pad=sys.pad)
 
 
 def fe_projection(

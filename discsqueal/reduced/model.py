@@ -12,6 +12,14 @@ reading (zero in the material reading), :math:`c_D` = 1 (two faces) or 1/2
 (one face), and :math:`P_o = P` (``"nRR"``), :math:`P+V` (``"nRR+nRC"``), :math:`V` (``"nRC"``) or the
 doublet-only literal readings.  See :mod:`discsqueal.reduced.readings`.
 
+Optionally (:mod:`discsqueal.reduced.pad`), the pad is a rigid body on its
+mount: three scaled pad coordinates follow the m disc coordinates, coupled
+through the contact layer and its friction; a friction-velocity slope
+:math:`\mu'` adds :math:`\mu' p_o D^v(t)` to the damping; a non-uniform
+pressure profile (:mod:`discsqueal.reduced.pressure`) weights every contact
+integral.  With the defaults (no pad, zero slope, uniform pressure) none of
+these terms is built and the model is the grounded massless pad.
+
 The parameter-free part (:class:`ReducedModel`) is built once per mode set and
 contact geometry; :func:`periodic_system` then assembles any batch of
 (k_c, p_o, mu, frequencies) cheaply, which is how stability maps are vectorised.
@@ -19,15 +27,18 @@ contact geometry; :func:`periodic_system` then assembles any batch of
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..parameters import Contact, ModalDamping
+from ..parameters import Contact, ModalDamping, Pad
+from ..quantities import QUANTITIES
 from .contact import ContactQuadrature, ContactTerms, contact_terms, default_n_time, sector_quadrature
 from .modes import ModeShapes
+from .pad import PAD_LABELS, MechanismTerms, extend_with_pad, mechanism_terms, pad_matrices
 from .periodic import PeriodicSystem
+from .pressure import weighted_quadrature
 from .readings import DEFAULT, ModelReadings
 
 
@@ -51,6 +62,13 @@ class ReducedModel:
         Nodal diameters when the model is a single doublet (literal readings).
     doublet_RR
         :math:`R_R` of that doublet (literal reading ``po_stiffness="unit"``).
+    pad
+        The pad as a rigid body (:class:`~discsqueal.parameters.Pad`), or None
+        for the grounded massless pad.
+    mechanisms
+        Pad-coupling and friction-velocity terms
+        (:func:`~discsqueal.reduced.pad.mechanism_terms`), built when a pad or a
+        friction-velocity slope is given (or asked for).
     """
 
     shapes: ModeShapes
@@ -61,10 +79,35 @@ class ReducedModel:
     W2: np.ndarray
     doublet_n: int | None = None
     doublet_RR: float | None = None
+    pad: Pad | None = None
+    mechanisms: MechanismTerms | None = None
 
     @property
     def n_modes(self) -> int:
+        """Number of disc modes m (the pad's three coordinates, if any, come after them)."""
         return int(np.asarray(self.shapes.omegas).size)
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """Labels of every coordinate of :func:`periodic_system`: the modes', then the pad's."""
+        return tuple(self.shapes.labels) + (PAD_LABELS if self.pad is not None else ())
+
+    def with_speed(self, speed: float) -> "ReducedModel":
+        r"""The same model at rotation speed ``speed`` (rad/s).
+
+        The contact terms are Fourier series over one revolution in the
+        material angle, so they do not depend on the speed: only the period,
+        the friction damping :math:`\propto 1/\Omega` and the fixed-frame
+        inertia terms change.
+        """
+        speed = QUANTITIES["speed"].check_si(speed, "speed")
+        return replace(self, speed=speed, terms=replace(self.terms, speed=speed))
+
+    def with_pad(self, pad: Pad | None) -> "ReducedModel":
+        """The same model with another pad (None: grounded); builds nothing new when the terms exist."""
+        if pad is not None and self.mechanisms is None:
+            raise ParameterError("pad", pad, "", "a model built with mechanisms=True (build_reduced_model)")
+        return replace(self, pad=pad)
 
     @property
     def omegas(self) -> np.ndarray:
@@ -84,6 +127,8 @@ def build_reduced_model(
     doublet_n: int | None = None,
     doublet_RR: float | None = None,
     quadrature: ContactQuadrature | None = None,
+    pad: Pad | None = None,
+    mechanisms: bool | None = None,
 ) -> ReducedModel:
     """Quadrature of the contact terms and inertia integrals for ``shapes``.
 
@@ -91,7 +136,11 @@ def build_reduced_model(
     angular order in the set, taken from ``shapes.nodal_diameters`` when present).
     ``quadrature`` defaults to the Gauss rule of :func:`sector_quadrature`
     (``n_r`` by ``n_theta`` points); tabulated (FE) mode sets pass the grid rule
-    of :func:`discsqueal.reduced.polar.grid_sector_quadrature`.
+    of :func:`discsqueal.reduced.polar.grid_sector_quadrature`.  A non-uniform
+    pressure profile of ``contact`` weights it (:func:`~discsqueal.reduced.pressure.weighted_quadrature`).
+    ``pad`` makes the pad a rigid body; ``mechanisms`` builds the pad and
+    friction-velocity terms (default: when ``pad`` is given or
+    ``contact.friction_velocity_slope`` is not zero).
     """
     if n_time is None:
         if max_order is None:
@@ -101,7 +150,13 @@ def build_reduced_model(
             max_order = int(np.max(nd))
         n_time = default_n_time(max_order)
     quad = sector_quadrature(contact, n_r=n_r, n_theta=n_theta) if quadrature is None else quadrature
+    quad = weighted_quadrature(quad, contact)
     terms = contact_terms(shapes, quad, speed, thickness, n_time)
+    if mechanisms is None:
+        mechanisms = pad is not None or contact.friction_velocity_slope != 0.0
+    if pad is not None and not mechanisms:
+        raise ParameterError("mechanisms", mechanisms, "", "True", "a rigid pad needs the pad coupling terms")
+    mech = mechanism_terms(shapes, quad, contact, thickness, n_time) if mechanisms else None
     W1, W2 = shapes.inertia_integrals()
     return ReducedModel(
         shapes=shapes,
@@ -112,6 +167,8 @@ def build_reduced_model(
         W2=np.asarray(W2),
         doublet_n=doublet_n,
         doublet_RR=doublet_RR,
+        pad=pad,
+        mechanisms=mech,
     )
 
 
@@ -146,8 +203,9 @@ def periodic_system(
     omegas: np.ndarray | None = None,
     readings: ModelReadings = DEFAULT,
     damping: ModalDamping | None = None,
+    friction_velocity_slope: float | np.ndarray | None = None,
 ) -> PeriodicSystem:
-    """Batched :class:`PeriodicSystem` for parameter arrays (broadcast together).
+    r"""Batched :class:`PeriodicSystem` for parameter arrays (broadcast together).
 
     Parameters
     ----------
@@ -164,6 +222,12 @@ def periodic_system(
     damping
         :class:`~discsqueal.parameters.ModalDamping` of the disc modes (added to
         the diagonal of C at their natural frequencies ``omegas``); None: none.
+    friction_velocity_slope
+        :math:`\mu'` in s/m (broadcast into the batch); default
+        ``model.contact.friction_velocity_slope``.  Needs ``model.mechanisms``.
+
+    With ``model.pad`` the system has ``m + 3`` coordinates, the pad's
+    (:data:`~discsqueal.reduced.pad.PAD_LABELS`, scaled to unit mass) last.
     """
     c = model.contact
     kc = np.asarray(c.stiffness if stiffness is None else stiffness, float)
@@ -173,13 +237,18 @@ def periodic_system(
         if np.any(~np.isfinite(val)) or np.any(val < 0):
             bad = val[~(np.isfinite(val) & (val >= 0))].ravel()[0] if val.ndim else float(val)
             raise ParameterError(f"contact.{name}", float(bad), unit, ">= 0")
+    slope = np.asarray(c.friction_velocity_slope if friction_velocity_slope is None else friction_velocity_slope, float)
+    QUANTITIES["friction_velocity_slope"].check_all_si(slope, "friction_velocity_slope")
+    if np.any(slope != 0.0) and model.mechanisms is None:
+        raise ParameterError("friction_velocity_slope", float(slope.ravel()[np.flatnonzero(slope.ravel())[0]]), "s/m", "0",
+                             "the model was built without the friction-velocity terms: build_reduced_model(..., mechanisms=True)")
     m = model.n_modes
     om = model.omegas if omegas is None else np.asarray(omegas, float)
     if om.shape[-1:] != (m,):
         raise ParameterError("omegas", om.shape, "", f"shape batch + ({m},)")
     if np.any(~(om > 0)):
         raise ParameterError("omegas", float(om[~(om > 0)].ravel()[0]), "rad/s", "> 0")
-    batch = np.broadcast_shapes(kc.shape, po.shape, mu.shape, om.shape[:-1])
+    batch = np.broadcast_shapes(kc.shape, po.shape, mu.shape, slope.shape, om.shape[:-1])
     t = model.terms
     H = t.harmonics.size
 
@@ -208,6 +277,13 @@ def periodic_system(
     if readings.kinematics == "fixed_frame":
         K_cos[..., h0, :, :] += model.speed**2 * model.W2
         C_cos[..., h0, :, :] += -2.0 * model.speed * model.W1
+    mech = model.mechanisms
+    if np.any(slope != 0.0):
+        C_cos = C_cos + b(slope * po) * mech.cos["Dv"]
+        C_sin = C_sin + b(slope * po) * mech.sin["Dv"]
+    if model.pad is not None:
+        K_cos, K_sin, C_cos, C_sin = extend_with_pad(K_cos, K_sin, C_cos, C_sin, mech, pad_matrices(model.pad, c),
+                                                     b(kc), b(mu))
     return PeriodicSystem(
         period=t.revolution_period,
         harmonics=t.harmonics,
@@ -218,6 +294,6 @@ def periodic_system(
         frequency_scale=float(np.mean(model.omegas)),
         reference_frequency=np.mean(omb, axis=-1),
         revolution_period=t.revolution_period,
-        labels=tuple(model.shapes.labels),
+        labels=model.labels,
         form=readings.state_form,
     )
