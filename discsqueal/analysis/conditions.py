@@ -11,7 +11,7 @@ from dataclasses import dataclass, field, replace
 
 from ..errors import ParameterError, check_choice
 from ..floquet.settings import FloquetSettings
-from ..parameters import DEFAULT_DAMPING, Contact, ModalDamping, Operation
+from ..parameters import DEFAULT_DAMPING, Contact, ModalDamping, Operation, Pad
 from ..quantities import QUANTITIES
 from ..reduced.readings import READINGS_PRESETS, ModelReadings
 from .fe import ELEMENTS
@@ -94,7 +94,9 @@ class Conditions:
 
     ``damping`` defaults to :data:`~discsqueal.parameters.DEFAULT_DAMPING`
     (modal damping ratio 2e-4); the paper's undamped model is
-    :data:`~discsqueal.parameters.NO_DAMPING`.
+    :data:`~discsqueal.parameters.NO_DAMPING`.  ``pad`` (default None: the
+    grounded massless pad) makes the pad a rigid body on its mount
+    (:class:`~discsqueal.parameters.Pad`, docs/pad_and_mechanisms.md).
     """
 
     contact: Contact
@@ -102,6 +104,7 @@ class Conditions:
     analysis: AnalysisSettings = field(default_factory=AnalysisSettings)
     source: str = "<python>"
     damping: ModalDamping = DEFAULT_DAMPING
+    pad: Pad | None = None
 
     def with_(self, **changes: object) -> "Conditions":
         return replace(self, **changes)

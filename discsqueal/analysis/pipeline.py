@@ -207,7 +207,8 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     """
     say = progress or (lambda msg: None)
     st = conditions.analysis
-    system = BrakeSystem(disc=geometry.disc, contact=conditions.contact, operation=conditions.operation, name=geometry.name)
+    system = BrakeSystem(disc=geometry.disc, contact=conditions.contact, operation=conditions.operation, name=geometry.name,
+                         pad=conditions.pad)
     rd = st.readings
     fs = st.floquet
     dmp = conditions.damping

@@ -209,13 +209,18 @@ def _groups(labels: Sequence[str]) -> dict[str, list[int]]:
     return out
 
 
+def _disc_groups(groups: dict[str, list[int]]) -> list[str]:
+    """The mode groups (``"n=4,m=0"``), not the pad's coordinates (``"pad"``)."""
+    return [g for g in groups if g.startswith("n=")]
+
+
 class _GroupExponents:
     """Largest exponent of the Floquet modes dominated by each group, memoised by friction."""
 
     def __init__(self, model: ReducedModel, readings: ModelReadings, settings: FloquetSettings,
                  damping: ModalDamping | None) -> None:
         self.model, self.readings, self.settings, self.damping = model, readings, settings, damping
-        self.groups = _groups(model.shapes.labels)
+        self.groups = _groups(model.labels)
         self.cache: dict[float, dict[str, float]] = {}
 
     def at(self, mu: float) -> dict[str, float]:
@@ -317,7 +322,7 @@ def fixed_frame_frequency(system: Any, model: ReducedModel, settings: FloquetSet
     if frozen_frequency is not None:
         lam_im += 2.0 * math.pi / T * round((frozen_frequency - lam_im) * T / (2.0 * math.pi))
     t, X = state_trajectory(system, settings.with_(over="revolution"), vector, growth=float(np.real(exponent)))
-    m = system.n_modes
+    m = model.n_modes  # the disc modes (a pad's coordinates follow them)
     q = X[:, :m]
     Om = model.speed
     phi = angle - Om * t
@@ -426,7 +431,7 @@ def _unstable_modes(model: ReducedModel, rung: LadderStep, readings: ModelReadin
                     damping: ModalDamping | None, projection: FEProjection) -> tuple[UnstableMode, ...]:
     """Unstable Floquet modes of ``model`` at the operating friction, least stable first."""
     ps = periodic_system(model, readings=readings, damping=damping)
-    groups = _groups(model.shapes.labels)
+    groups = _groups(model.labels)
     part = participation(ps, groups, settings=settings.with_(over="revolution"))
     K0 = ps.K_cos[int(np.flatnonzero(ps.harmonics == 0)[0])]  # mean stiffness, contact included
     c = projection.system.contact
@@ -436,6 +441,8 @@ def _unstable_modes(model: ReducedModel, rung: LadderStep, readings: ModelReadin
         if lam.imag < 0:  # the conjugate of a pair: the same physical mode, taken with positive frequency
             lam, vec = np.conj(lam), np.conj(vec)
         g = part.dominant_group[j]
+        if g not in _disc_groups(groups):  # a pad-dominated mode: named after the doublet it moves most
+            g = max(_disc_groups(groups), key=lambda name: part.matrix[j][part.groups.index(name)])
         members = groups[g]
         thr = max(NOISE_FLOOR, ROUNDOFF * float(np.mean(model.omegas[members])))
         if not lam.real > thr:

@@ -18,6 +18,16 @@ from the registry (:mod:`discsqueal.quantities`)::
     # instead of pre_stress_Pa: the braking (line) pressure and the piston/pad area ratio, p_o = p_b A_piston/A_pad
     # braking_pressure_Pa = 8e5
     # piston_area_ratio = 1.0
+    friction_velocity_slope_s_per_m = 0   # dmu/dv (optional; < 0 destabilises)
+    pressure_tangential_slope = 0         # pressure profile, leading (-1) to trailing (+1) edge (optional)
+    pressure_radial_slope = 0             # pressure profile, inner (-1) to outer (+1) radius (optional)
+
+    [pad]                         # the pad as a rigid body on its mount (optional; absent: grounded massless pad)
+    mass_kg = 0.5                 # per pad (one on each face)
+    stiffness_N_per_m = 1e8       # normal stiffness of the mount to the caliper, per pad
+    damping_ratio = 0.05          # of each pad DOF on its mount (optional, default 0.05)
+    # pitch_inertia_kg_m2, roll_inertia_kg_m2: default a uniform plate of the sector's shape
+    # pitch_stiffness_N_m_per_rad, roll_stiffness_N_m_per_rad: default the mount stiffness spread over the sector
 
     [operation]
     speed_rad_s = 3               # Omega (or speed_rpm = 28.65)
@@ -51,21 +61,27 @@ from ..analysis.conditions import AnalysisSettings, Conditions
 from ..analysis.fe import ELEMENTS
 from ..errors import DiscsquealError
 from ..floquet.settings import METHODS, FloquetSettings
-from ..parameters import DEFAULT_DAMPING, Contact, ModalDamping, Operation, contact_area
+from ..parameters import DEFAULT_DAMPING, Contact, ModalDamping, Operation, Pad, contact_area
 from ..quantities import QUANTITIES
 from ..reduced.readings import READINGS_PRESETS
 from .toml import TomlReader, decode, read_text
 
-__all__ = ["ANALYSIS_KEYS", "CONDITION_SECTIONS", "CONTACT_QUANTITIES", "DAMPING_QUANTITIES", "parse_conditions",
-           "read_conditions"]
+__all__ = ["ANALYSIS_KEYS", "CONDITION_SECTIONS", "CONTACT_QUANTITIES", "DAMPING_QUANTITIES", "PAD_QUANTITIES",
+           "parse_conditions", "read_conditions"]
 
 #: The sections a conditions file holds.
-CONDITION_SECTIONS = ("contact", "operation", "analysis", "damping")
+CONDITION_SECTIONS = ("contact", "operation", "analysis", "damping", "pad")
 
 #: ``[contact]`` keys, from the registry (required unless a default is given here or an alternative is given).
 CONTACT_QUANTITIES = ("contact_inner_radius", "contact_outer_radius", "angle", "center", "stiffness", "pre_stress",
-                      "friction", "pad_stiffness", "braking_pressure", "piston_area_ratio")
-_CONTACT_DEFAULTS = {"center": 0.0}
+                      "friction", "pad_stiffness", "braking_pressure", "piston_area_ratio",
+                      "friction_velocity_slope", "pressure_tangential_slope", "pressure_radial_slope")
+_CONTACT_DEFAULTS = {"center": 0.0, "friction_velocity_slope": 0.0, "pressure_tangential_slope": 0.0,
+                     "pressure_radial_slope": 0.0}
+#: ``[pad]`` keys: mass and mount stiffness required, the rest optional (:class:`~discsqueal.parameters.Pad`).
+PAD_QUANTITIES = ("pad_mass", "pad_mount_stiffness", "pad_damping_ratio", "pad_pitch_inertia", "pad_roll_inertia",
+                  "pad_pitch_stiffness", "pad_roll_stiffness")
+_PAD_DEFAULTS = {"pad_mass": ..., "pad_mount_stiffness": ..., "pad_damping_ratio": 0.05}
 DAMPING_QUANTITIES = ("damping_ratio", "rayleigh_alpha", "rayleigh_beta")
 
 ANALYSIS_KEYS = ("band_hz", "readings", "steps", "method", "critical_friction", "friction_max", "n_mode", "element",
@@ -86,7 +102,8 @@ def parse_conditions(doc: dict[str, Any], source: str = "<string>", *, strict: b
     Q = QUANTITIES
     rd.keys(c, "[contact]", tuple(Q[name].key for name in CONTACT_QUANTITIES))
     kw = {Q[name].field.split(".")[1]: rd.quantity(c, "[contact]", Q[name], _CONTACT_DEFAULTS.get(name, ...))
-          for name in ("contact_inner_radius", "contact_outer_radius", "angle", "center", "friction")}
+          for name in ("contact_inner_radius", "contact_outer_radius", "angle", "center", "friction",
+                       "friction_velocity_slope", "pressure_tangential_slope", "pressure_radial_slope")}
     area = contact_area(kw["inner_radius"], kw["outer_radius"], kw["angle"])
     kw["stiffness"] = _one_of(rd, c, Q["stiffness"], Q["pad_stiffness"], lambda kp: kp / area)
     if Q["piston_area_ratio"].key in c and Q["braking_pressure"].key not in c:
@@ -105,6 +122,15 @@ def parse_conditions(doc: dict[str, Any], source: str = "<string>", *, strict: b
     if dt is not None:
         rd.keys(dt, "[damping]", tuple(Q[name].key for name in DAMPING_QUANTITIES))
         damping = ModalDamping(*(rd.quantity(dt, "[damping]", Q[name], 0.0) for name in DAMPING_QUANTITIES))
+    pt = rd.table(doc, "pad", required=False)
+    pad = None
+    if pt is not None:
+        rd.keys(pt, "[pad]", tuple(Q[name].key for name in PAD_QUANTITIES))
+        vals = [rd.quantity(pt, "[pad]", Q[name], _PAD_DEFAULTS.get(name)) for name in PAD_QUANTITIES]
+        try:
+            pad = Pad(*vals)
+        except DiscsquealError as exc:
+            raise rd.wrap(exc, "[pad]") from None
     a = rd.table(doc, "analysis", required=False) or {}
     rd.keys(a, "[analysis]", ANALYSIS_KEYS)
     band = a.get("band_hz", None)
@@ -143,7 +169,7 @@ def parse_conditions(doc: dict[str, Any], source: str = "<string>", *, strict: b
         tolerance=tolerance,
         ladder=tuple(ladder),
     )
-    return Conditions(contact=contact, operation=operation, analysis=analysis, source=source, damping=damping)
+    return Conditions(contact=contact, operation=operation, analysis=analysis, source=source, damping=damping, pad=pad)
 
 
 def _one_of(rd: TomlReader, t: dict[str, Any], main: Any, alt: Any, convert: Any, where: str = "[contact]") -> float:

@@ -49,7 +49,7 @@ from ..quantities import UNITS
 from .toml import TomlReader, decode, read_text
 
 #: Sections owned by the analysis layer: accepted and passed through unchecked.
-PASSTHROUGH_SECTIONS = ("contact", "operation", "analysis")
+PASSTHROUGH_SECTIONS = ("contact", "operation", "analysis", "damping", "pad")
 
 _SECTIONS = ("disc", "material", "bolt_pattern", "hole", "point_mass", "thickness_harmonic", "mesh")
 _ARRAY_SECTIONS = ("bolt_pattern", "hole", "point_mass", "thickness_harmonic")
