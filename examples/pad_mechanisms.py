@@ -6,10 +6,10 @@ The paper's plain disc (examples/discs/plain.toml) under the paper's pad
 modes (the FE solve adds nothing for an axisymmetric disc but time).  Two
 models per case:
 
-- the 2x2 doublet models of n = 4, 5, 6, 7 (the paper's): the largest Floquet
+- the 2x2 doublet models of n = 4, 5, 6, 7 (the paper's; n = 4 coarse): the largest Floquet
   exponent at the operating friction mu = 0.5 and the critical friction;
 - a small N-mode model, all (n, 0) modes with n <= N_MAX in one periodic
-  system (N_MAX = 5 coarse, 7 full): its largest exponent, the group that
+  system (N_MAX = 4 coarse, 5 full): its largest exponent, the group that
   dominates that Floquet mode, and the model's critical friction (smallest mu
   at which any Floquet mode grows).
 
@@ -61,8 +61,8 @@ class Settings:
     full: bool
 
 
-COARSE = Settings(doublets=(4, 5), n_max=5, steps=360, scan=6, xtol=5e-3, full=False)
-FULL = Settings(doublets=(4, 5, 6, 7), n_max=7, steps=720, scan=11, xtol=1e-3, full=True)
+COARSE = Settings(doublets=(4,), n_max=4, steps=360, scan=5, xtol=1e-2, full=False)
+FULL = Settings(doublets=(4, 5, 6, 7), n_max=5, steps=720, scan=6, xtol=2e-3, full=True)
 
 
 @dataclass(frozen=True)
@@ -124,22 +124,44 @@ def case(name: str, st: Settings, *, pad: Pad | None = None, slope: float = 0.0,
     return Row(case=name, exponent=expo, critical=crit, n_mode_exponent=e, n_mode_group=g, n_mode_critical=c)
 
 
-def tables(st: Settings) -> dict[str, list[Row]]:
-    """The four tables: pad, friction-velocity slope, speed, pressure profile."""
-    pads = [("grounded massless (today)", None)]
-    masses = (0.1, 0.5, 1.0) if st.full else (0.5,)
-    mounts = (1e7, 1e8, 1e9, 1e10) if st.full else (1e8, 1e10)
-    pads += [(f"m = {m:g} kg, k_m = {k:.0e} N/m", Pad(mass=m, stiffness=k)) for k in mounts for m in (0.5,)]
-    pads += [(f"m = {m:g} kg, k_m = 1e+08 N/m", Pad(mass=m, stiffness=1e8)) for m in masses if m != 0.5]
-    slopes = (0.01, 0.0, -0.01, -0.02, -0.05) if st.full else (0.0, -0.02)
-    speeds = (1.0, 3.0, 10.0, 30.0, 100.0) if st.full else (3.0, 30.0)
-    profiles = ((0.0, 0.0), (0.5, 0.0), (-0.5, 0.0), (0.0, 0.5), (0.0, -0.5)) if st.full else ((0.0, 0.0), (0.5, 0.0))
-    return {
-        "pad": [case(name, st, pad=p) for name, p in pads],
-        "slope": [case(f"dmu/dv = {s:+g} s/m", st, slope=s) for s in slopes],
-        "speed": [case(f"Omega = {w:g} rad/s ({w * 30 / math.pi:.0f} rpm)", st, speed=w) for w in speeds],
-        "profile": [case(f"s_t = {a:+g}, s_r = {b:+g}", st, profile=(a, b)) for a, b in profiles],
+TITLES = {"pad": "Pad mass and mount stiffness (damping ratio 0.05)", "slope": "Friction-velocity slope",
+          "speed": "Rotation speed", "profile": "Pressure profile (s_t: leading -1 .. trailing +1)"}
+
+
+def tables(st: Settings, done: object = None) -> dict[str, list[Row]]:
+    """The four tables: pad, friction-velocity slope, speed, pressure profile (the paper pad's row computed once).
+
+    ``done(key, rows)`` is called as each table is complete.
+    """
+    base = case("", st)
+    speed0 = BASE.operation.speed
+
+    def named(name: str) -> Row:
+        return Row(case=name, exponent=base.exponent, critical=base.critical, n_mode_exponent=base.n_mode_exponent,
+                   n_mode_group=base.n_mode_group, n_mode_critical=base.n_mode_critical)
+
+    masses = (0.2, 1.0) if st.full else ()
+    mounts = (1e7, 1e8, 1e9, 1e10) if st.full else (1e8,)
+    slopes = (0.01, -0.01, -0.02, -0.05) if st.full else (-0.02,)
+    speeds = (1.0, 10.0, 30.0, 100.0) if st.full else (30.0,)
+    profiles = ((0.5, 0.0), (-0.5, 0.0), (0.0, 0.5), (0.0, -0.5)) if st.full else ((0.5, 0.0),)
+    spec = {
+        "pad": [("grounded massless (today)", None)]
+        + [(f"m = 0.5 kg, k_m = {k:.0e} N/m", dict(pad=Pad(mass=0.5, stiffness=k))) for k in mounts]
+        + [(f"m = {m:g} kg, k_m = 1e+08 N/m", dict(pad=Pad(mass=m, stiffness=1e8))) for m in masses],
+        "slope": [("dmu/dv = 0 (Coulomb)", None)] + [(f"dmu/dv = {s:+g} s/m", dict(slope=s)) for s in slopes],
+        "speed": [(f"Omega = {speed0:g} rad/s ({speed0 * 30 / math.pi:.0f} rpm)", None)]
+        + [(f"Omega = {w:g} rad/s ({w * 30 / math.pi:.0f} rpm)", dict(speed=w)) for w in speeds],
+        "profile": [("uniform", None)] + [(f"s_t = {a:+g}, s_r = {b:+g}", dict(profile=(a, b))) for a, b in profiles],
     }
+    out = {}
+    for key, rows in spec.items():
+        out[key] = [named(name) if kw is None else case(name, st, **kw) for name, kw in rows]
+        if key == "speed":
+            out[key].sort(key=lambda r: float(r.case.split("=")[1].split()[0]))
+        if done is not None:
+            done(key, out[key])
+    return out
 
 
 def markdown(rows: list[Row], st: Settings) -> str:
@@ -158,21 +180,23 @@ def markdown(rows: list[Row], st: Settings) -> str:
 
 
 ST = FULL if __name__ == "__main__" and "--full" in sys.argv[1:] else COARSE
+
+
+def _print(key: str, rows: list[Row]) -> None:
+    if __name__ == "__main__":
+        print(f"\n### {TITLES[key]}\n\n{markdown(rows, ST)}", flush=True)
+
+
 t0 = time.perf_counter()
-TABLES = tables(ST)
+TABLES = tables(ST, _print)
 ELAPSED = time.perf_counter() - t0
 GROUNDED = TABLES["pad"][0]
 #: headlines: n = 4 critical friction of the 2x2 model, grounded pad and with the 0.5 kg pad on a 1e8 N/m mount
 HEADLINE_GROUNDED = GROUNDED.critical[4]
-HEADLINE_PAD = TABLES["pad"][1].critical[4]
+HEADLINE_PAD = next(r for r in TABLES["pad"] if r.case == "m = 0.5 kg, k_m = 1e+08 N/m").critical[4]
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     ap.add_argument("--full", action="store_true", help="the full tables of docs/pad_and_mechanisms.md")
     ap.parse_args()
-    titles = {"pad": "Pad mass and mount stiffness (damping ratio 0.05)", "slope": "Friction-velocity slope",
-              "speed": "Rotation speed", "profile": "Pressure profile (s_t: leading -1 .. trailing +1)"}
-    for key, rows in TABLES.items():
-        print(f"\n### {titles[key]}\n")
-        print(markdown(rows, ST))
     print(f"\n({'full' if ST.full else 'coarse'}: {ST.steps} steps per revolution, {ELAPSED:.0f} s)")

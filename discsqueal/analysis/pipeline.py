@@ -112,6 +112,9 @@ class AnalysisResult:
             "dofs": self.dofs,
             "friction": self.system.contact.friction,
             "readings": self.settings.readings.name,
+            "pad": None if self.system.pad is None else asdict(self.system.pad),
+            "friction_velocity_slope_s_per_m": self.system.contact.friction_velocity_slope,
+            "pressure_slopes": [self.system.contact.pressure_tangential_slope, self.system.contact.pressure_radial_slope],
             "modes": [
                 {"n": int(n), "m": int(m), "frequency_hz": float(f)}
                 for f, n, m in zip(self.frequencies_hz, self.mode_n, self.mode_m)
