@@ -9,7 +9,7 @@ models per case:
 - the 2x2 doublet models of n = 4, 5, 6, 7 (the paper's; n = 4 coarse): the largest Floquet
   exponent at the operating friction mu = 0.5 and the critical friction;
 - a small N-mode model, all (n, 0) modes with n <= N_MAX in one periodic
-  system (N_MAX = 4 coarse, 5 full): its largest exponent, the group that
+  system (N_MAX = 4: the issue's 9-mode rung): its largest exponent, the group that
   dominates that Floquet mode, and the model's critical friction (smallest mu
   at which any Floquet mode grows).
 
@@ -18,8 +18,9 @@ Floquet mode shows as group "pad").  Module level: the coarse tables
 (``TABLES``) and the headline numbers tested by tests/test_pad_mechanisms.py.
 As a script it prints the tables as markdown (docs/pad_and_mechanisms.md)::
 
-    python examples/pad_mechanisms.py          # coarse (about a minute)
+    python examples/pad_mechanisms.py          # coarse (a few minutes on a loaded machine)
     python examples/pad_mechanisms.py --full   # the tables of the docs
+    python examples/pad_mechanisms.py --full --tables=pad,slope   # a subset (--tables=speed,profile the rest)
 """
 
 from __future__ import annotations
@@ -62,7 +63,7 @@ class Settings:
 
 
 COARSE = Settings(doublets=(4,), n_max=4, steps=360, scan=5, xtol=1e-2, full=False)
-FULL = Settings(doublets=(4, 5, 6, 7), n_max=5, steps=720, scan=6, xtol=2e-3, full=True)
+FULL = Settings(doublets=(4, 5, 6, 7), n_max=4, steps=360, scan=5, xtol=5e-3, full=True)
 
 
 @dataclass(frozen=True)
@@ -128,8 +129,8 @@ TITLES = {"pad": "Pad mass and mount stiffness (damping ratio 0.05)", "slope": "
           "speed": "Rotation speed", "profile": "Pressure profile (s_t: leading -1 .. trailing +1)"}
 
 
-def tables(st: Settings, done: object = None) -> dict[str, list[Row]]:
-    """The four tables: pad, friction-velocity slope, speed, pressure profile (the paper pad's row computed once).
+def tables(st: Settings, done: object = None, which: tuple[str, ...] = tuple(TITLES)) -> dict[str, list[Row]]:
+    """The tables ``which`` of: pad, friction-velocity slope, speed, pressure profile (the paper pad's row computed once).
 
     ``done(key, rows)`` is called as each table is complete.
     """
@@ -141,9 +142,9 @@ def tables(st: Settings, done: object = None) -> dict[str, list[Row]]:
                    n_mode_group=base.n_mode_group, n_mode_critical=base.n_mode_critical)
 
     masses = (0.2, 1.0) if st.full else ()
-    mounts = (1e7, 1e8, 1e9, 1e10) if st.full else (1e8,)
-    slopes = (0.01, -0.01, -0.02, -0.05) if st.full else (-0.02,)
-    speeds = (1.0, 10.0, 30.0, 100.0) if st.full else (30.0,)
+    mounts = (1e7, 1e8, 1e9) if st.full else (1e8,)
+    slopes = (0.02, -0.02, -0.05) if st.full else (-0.02,)
+    speeds = (1.0, 10.0, 30.0) if st.full else (30.0,)
     profiles = ((0.5, 0.0), (-0.5, 0.0), (0.0, 0.5), (0.0, -0.5)) if st.full else ((0.5, 0.0),)
     spec = {
         "pad": [("grounded massless (today)", None)]
@@ -156,6 +157,8 @@ def tables(st: Settings, done: object = None) -> dict[str, list[Row]]:
     }
     out = {}
     for key, rows in spec.items():
+        if key not in which:
+            continue
         out[key] = [named(name) if kw is None else case(name, st, **kw) for name, kw in rows]
         if key == "speed":
             out[key].sort(key=lambda r: float(r.case.split("=")[1].split()[0]))
@@ -180,6 +183,8 @@ def markdown(rows: list[Row], st: Settings) -> str:
 
 
 ST = FULL if __name__ == "__main__" and "--full" in sys.argv[1:] else COARSE
+WHICH = tuple(a.split("=", 1)[1] for a in sys.argv[1:] if a.startswith("--tables=")) if __name__ == "__main__" else ()
+WHICH = tuple(WHICH[0].split(",")) if WHICH else tuple(TITLES)
 
 
 def _print(key: str, rows: list[Row]) -> None:
@@ -188,15 +193,17 @@ def _print(key: str, rows: list[Row]) -> None:
 
 
 t0 = time.perf_counter()
-TABLES = tables(ST, _print)
+TABLES = tables(ST, _print, WHICH)
 ELAPSED = time.perf_counter() - t0
-GROUNDED = TABLES["pad"][0]
-#: headlines: n = 4 critical friction of the 2x2 model, grounded pad and with the 0.5 kg pad on a 1e8 N/m mount
-HEADLINE_GROUNDED = GROUNDED.critical[4]
-HEADLINE_PAD = next(r for r in TABLES["pad"] if r.case == "m = 0.5 kg, k_m = 1e+08 N/m").critical[4]
+if "pad" in TABLES:
+    GROUNDED = TABLES["pad"][0]
+    #: headlines: n = 4 critical friction of the 2x2 model, grounded pad and with the 0.5 kg pad on a 1e8 N/m mount
+    HEADLINE_GROUNDED = GROUNDED.critical[4]
+    HEADLINE_PAD = next(r for r in TABLES["pad"] if r.case == "m = 0.5 kg, k_m = 1e+08 N/m").critical[4]
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     ap.add_argument("--full", action="store_true", help="the full tables of docs/pad_and_mechanisms.md")
+    ap.add_argument("--tables", default="", help="comma-separated subset of " + ",".join(TITLES))
     ap.parse_args()
     print(f"\n({'full' if ST.full else 'coarse'}: {ST.steps} steps per revolution, {ELAPSED:.0f} s)")
