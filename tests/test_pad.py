@@ -205,3 +205,21 @@ def test_profile_range_is_checked():
     with pytest.raises(ParameterError, match="pressure_tangential_slope"):
         SYSTEM.contact.with_(pressure_tangential_slope=1.5)
     assert isinstance(SYSTEM.contact.with_(pressure_tangential_slope=1.0), Contact)
+
+
+def test_verdict_kernels_accept_pad_coordinates():
+    """The pad's coordinates form a group of their own; the heard frequency uses the disc coordinates."""
+    from discsqueal.analysis.verdict import fixed_frame_frequency
+    from discsqueal.floquet.participation import participation
+
+    sysm = SYSTEM.with_(pad=Pad(mass=0.5, stiffness=1e8))
+    model = doublet_reduced_model(sysm, 4)
+    assert model.labels[-3:] == PAD_LABELS and model.n_modes == 2
+    ps = periodic_system(model)
+    groups = {"n=4,m=0": [0, 1], "pad": [2, 3, 4]}
+    part = participation(ps, groups, settings=FS.with_(over="revolution"))
+    j = int(np.argmax(part.exponents.real))
+    assert part.dominant_group[j] == "n=4,m=0" and part.exponents.real[j] > 0
+    f = fixed_frame_frequency(ps, model, FS, part.vectors[:, j], part.exponents[j], 0.12, 0.0,
+                              frozen_frequency=float(np.sqrt(ps.K_cos[0, 0, 0])))
+    assert f == pytest.approx(model.omegas[0] / (2 * math.pi), rel=0.05)
