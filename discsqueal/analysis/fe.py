@@ -12,7 +12,7 @@ from __future__ import annotations
 import hashlib
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 from ..errors import ParameterError, check_choice
@@ -71,6 +71,10 @@ class FEStage:
         The inputs.
     cache
         Derived data (mesh-error estimate, polar tabulations), filled on demand.
+    store
+        The on-disk :class:`~discsqueal.analysis.cache.FECache` the stage was
+        read from or written to (None: not cached); the mesh-error estimate's
+        coarser solve uses it too.
     """
 
     fe_modes: FEModes
@@ -83,6 +87,7 @@ class FEStage:
     element: str = "argyris"
     mesh: DiscMesh | None = None
     cache: dict = field(default_factory=dict)
+    store: Any = None
 
     def mesh_errors(self) -> Any:
         """Mesh-error estimate of every frequency and split (:func:`~discsqueal.analysis.mesh_errors.mesh_errors`, cached)."""
@@ -109,7 +114,7 @@ class FEStage:
 
 def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = None,
              band_hz: tuple[float, float] = (0.0, 15000.0), element: str = "argyris", m_max: int = 3,
-             progress: Progress | None = None) -> FEStage:
+             progress: Progress | None = None, cache: Any = None) -> FEStage:
     """Mesh ``geometry``, solve the plate modes in ``band_hz`` and identify them.
 
     Parameters
@@ -126,6 +131,11 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
         Highest nodal-circle count the identification considers.
     progress
         Called with a short message per step.
+    cache
+        On-disk cache (:func:`~discsqueal.analysis.cache.resolve_cache`): None
+        or False (default) solves; True uses the user cache directory; a
+        directory or an :class:`~discsqueal.analysis.cache.FECache`.  A valid
+        entry replaces the solve; a corrupt or foreign one is recomputed.
     """
     check_choice("element", element, ELEMENTS)
     settings = mesh_settings or MeshSettings()
@@ -133,6 +143,17 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
     if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo < hi):
         raise ParameterError("band_hz", [lo, hi], "Hz", "[low, high] with 0 <= low < high")
     say = progress or (lambda msg: None)
+    gkey = geometry_key(geometry, settings, (lo, hi), element)
+    store = None
+    if cache is not None and cache is not False:
+        from .cache import cache_key, resolve_cache
+
+        store = resolve_cache(cache)
+        ckey = cache_key(gkey, m_max)
+        hit = store.load(ckey, geometry, settings, (lo, hi), element)
+        if hit is not None:
+            say(f"FE modes in {lo:g}..{hi:g} Hz from the cache ({store.path(ckey).name})")
+            return replace(hit, store=store)
     t0 = time.perf_counter()
     say("meshing")
     dm = mesh_disc(geometry, settings)
@@ -144,6 +165,12 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
         raise ParameterError("band_hz", [lo, hi], "Hz", "a band containing at least one mode")
     table = identify_modes(fm, m_max=m_max)
     t3 = time.perf_counter()
-    return FEStage(fe_modes=fm, table=table, key=geometry_key(geometry, settings, (lo, hi), element),
-                   timings={"mesh": round(t1 - t0, 3), "fe_modes": round(t2 - t1, 3), "identify": round(t3 - t2, 3)},
-                   geometry=geometry, mesh_settings=settings, band_hz=(lo, hi), element=element, mesh=dm)
+    stage = FEStage(fe_modes=fm, table=table, key=gkey,
+                    timings={"mesh": round(t1 - t0, 3), "fe_modes": round(t2 - t1, 3), "identify": round(t3 - t2, 3)},
+                    geometry=geometry, mesh_settings=settings, band_hz=(lo, hi), element=element, mesh=dm, store=store)
+    if store is not None:
+        try:
+            store.store(ckey, stage)
+        except OSError as exc:  # a full or read-only cache directory costs the next run a solve, nothing else
+            say(f"FE cache not written ({type(exc).__name__}: {exc})")
+    return stage

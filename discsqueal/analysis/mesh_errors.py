@@ -171,5 +171,6 @@ def mesh_errors(stage: Any) -> MeshErrors:
     from .fe import solve_fe
 
     settings = coarser(stage.mesh_settings)
-    coarse = solve_fe(stage.geometry, mesh_settings=settings, band_hz=stage.band_hz, element=stage.element)
+    coarse = solve_fe(stage.geometry, mesh_settings=settings, band_hz=stage.band_hz, element=stage.element,
+                      cache=getattr(stage, "store", None))
     return replace(compare_tables(stage.table, coarse.table), coarse_settings=settings)

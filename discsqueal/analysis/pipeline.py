@@ -163,7 +163,8 @@ def _max_order(n: int) -> int:
 
 
 def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, float] = (0.0, 15000.0),
-             element: str = "argyris", progress: Progress | None = None, top_hz: float | None = None) -> FEStage:
+             element: str = "argyris", progress: Progress | None = None, top_hz: float | None = None,
+             cache: Any = None) -> FEStage:
     """FE modes from 0 Hz to ``top_hz`` (default the top of the band +3 %), identified (:func:`~discsqueal.analysis.fe.solve_fe`).
 
     The solve always starts at 0 Hz, whatever the lower end of the analysis
@@ -172,12 +173,13 @@ def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, 
     the squeal-relevant doublets (docs/nmode.md).  ``analyse`` solves up to
     the largest cutoff of the mode-count ladder
     (:attr:`~discsqueal.analysis.conditions.AnalysisSettings.solve_top_hz`).
+    ``cache`` as in :func:`~discsqueal.analysis.fe.solve_fe`.
     """
     lo, hi = (float(x) for x in band_hz)
     top = hi * 1.03 if top_hz is None else float(top_hz)
     try:
         return solve_fe(geometry, mesh_settings=mesh_settings, band_hz=(0.0, top), element=element,
-                        progress=progress)
+                        progress=progress, cache=cache)
     except ParameterError as exc:
         if exc.name != "band_hz":
             raise
@@ -186,7 +188,7 @@ def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, 
 
 
 def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None, progress: Progress | None = None,
-            fe: FEStage | None = None) -> AnalysisResult:
+            fe: FEStage | None = None, cache: Any = None) -> AnalysisResult:
     """Run the pipeline for ``geometry`` under ``conditions``.
 
     Parameters
@@ -204,6 +206,9 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         A precomputed :class:`~discsqueal.analysis.fe.FEStage` of this geometry
         (e.g. from a cache keyed by :func:`~discsqueal.analysis.fe.geometry_key`):
         the FE solve is skipped.
+    cache
+        On-disk FE cache for the FE stage and its mesh-error estimate
+        (:func:`~discsqueal.analysis.fe.solve_fe`; default None: none).
     """
     say = progress or (lambda msg: None)
     st = conditions.analysis
@@ -216,7 +221,7 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
 
     if fe is None:
         fe = fe_stage(geometry, mesh_settings=mesh_settings, band_hz=st.band_hz, element=st.element, progress=say,
-                      top_hz=st.solve_top_hz if st.n_mode else None)
+                      top_hz=st.solve_top_hz if st.n_mode else None, cache=cache)
     timings.update(fe.timings)
     fm, table = fe.fe_modes, fe.table
     lo, hi = st.band_hz

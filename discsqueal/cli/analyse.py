@@ -20,6 +20,7 @@ def add_parser(sub: Any) -> None:
     a.add_argument("--out", default="results", help="output folder (netCDF, JSON, PNG)")
     a.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     a.add_argument("--quiet", action="store_true", help="no progress output")
+    a.add_argument("--no-cache", action="store_true", help="solve the FE modes even if the FE cache holds them")
     a.set_defaults(func=run)
 
 
@@ -51,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
 
     df, cond = load_inputs(args.disc, args.conditions)
     quiet = args.quiet or args.json
-    res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=say("analyse", quiet))
+    res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=say("analyse", quiet), cache=not args.no_cache)
     out = Path(args.out)
     stem = Path(args.disc).stem
     nc = write_netcdf(out / f"{stem}.nc", res.to_xarray())

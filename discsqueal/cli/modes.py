@@ -26,6 +26,7 @@ def add_parser(sub: Any) -> None:
     m.add_argument("--no-mesh-error", action="store_true", help="FE: skip the mesh-error estimate (one coarser solve)")
     m.add_argument("--json", action="store_true", help="print one JSON object")
     m.add_argument("--quiet", action="store_true", help="no progress output")
+    m.add_argument("--no-cache", action="store_true", help="FE: solve even if the FE cache holds the modes")
     m.set_defaults(func=run)
 
 
@@ -75,7 +76,7 @@ def _fe(args: argparse.Namespace) -> int:
     band = _band(args, df.geometry.disc, n_max, m_max)
     t0 = time.perf_counter()
     stage = solve_fe(df.geometry, mesh_settings=df.mesh, band_hz=band, element=element, m_max=max(3, m_max + 1),
-                     progress=emit)
+                     progress=emit, cache=not args.no_cache)
     errors = None
     if not args.no_mesh_error:
         if emit:
