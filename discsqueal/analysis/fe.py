@@ -114,7 +114,7 @@ class FEStage:
 
 def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = None,
              band_hz: tuple[float, float] = (0.0, 15000.0), element: str = "argyris", m_max: int = 3,
-             progress: Progress | None = None, cache: Any = None) -> FEStage:
+             progress: Progress | None = None, cache: Any = None, method: str = "block") -> FEStage:
     """Mesh ``geometry``, solve the plate modes in ``band_hz`` and identify them.
 
     Parameters
@@ -136,6 +136,8 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
         or False (default) solves; True uses the user cache directory; a
         directory or an :class:`~discsqueal.analysis.cache.FECache`.  A valid
         entry replaces the solve; a corrupt or foreign one is recomputed.
+    method
+        Eigensolver (:func:`~discsqueal.fem.eigen.shift_invert_modes`): ``"block"`` or ``"legacy"``.
     """
     check_choice("element", element, ELEMENTS)
     settings = mesh_settings or MeshSettings()
@@ -159,7 +161,7 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
     dm = mesh_disc(geometry, settings)
     t1 = time.perf_counter()
     say(f"{dm.n_elements} triangles, {dm.sectors}-fold mesh symmetry; FE modes in {lo:g}..{hi:g} Hz")
-    fm = solve_modes(dm, element=element, band_hz=(lo, hi))
+    fm = solve_modes(dm, element=element, band_hz=(lo, hi), method=method)
     t2 = time.perf_counter()
     if fm.n_modes == 0:
         raise ParameterError("band_hz", [lo, hi], "Hz", "a band containing at least one mode")

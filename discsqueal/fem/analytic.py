@@ -137,7 +137,29 @@ def _is_root(disc: AnnularDisc, n: int, lam: float, step: float, rtol: float) ->
     return bool(s0 <= rtol and s0 <= 1e-3 * min(left, right))
 
 
+#: Roots already found, per (disc, n, per_spacing, rtol): the root scan is deterministic and
+#: its first roots do not depend on how many are asked for, so a longer list answers shorter requests.
+_ROOTS: dict = {}
+
+
 def _lambda_roots(disc: AnnularDisc, n: int, count: int, *, per_spacing: int = 40, rtol: float = 1e-7) -> np.ndarray:
+    """First ``count`` positive roots ``lambda = beta b`` of the frequency determinant (memoised)."""
+    try:
+        key = (disc, int(n), int(per_spacing), float(rtol))
+        hash(key)
+    except TypeError:  # pragma: no cover - an unhashable disc-like object
+        return _scan_roots(disc, n, count, per_spacing=per_spacing, rtol=rtol)
+    have = _ROOTS.get(key)
+    if have is None or have.size < count:
+        have = _scan_roots(disc, n, count, per_spacing=per_spacing, rtol=rtol)
+        have.setflags(write=False)
+        if len(_ROOTS) > 512:
+            _ROOTS.clear()
+        _ROOTS[key] = have
+    return have[:count].copy()
+
+
+def _scan_roots(disc: AnnularDisc, n: int, count: int, *, per_spacing: int = 40, rtol: float = 1e-7) -> np.ndarray:
     """First ``count`` positive roots ``lambda = beta b`` of the frequency determinant."""
     alpha = disc.inner_radius / disc.outer_radius
     spacing = math.pi / (1.0 - alpha)  # asymptotic root spacing in lambda

@@ -1,4 +1,4 @@
-r"""Plate modes by shift-invert Lanczos: :func:`solve_modes` -> :class:`FEModes`.
+r"""Plate modes by shift-invert block Krylov: :func:`solve_modes` -> :class:`FEModes`.
 
 The generalized symmetric eigenproblem of the free DOFs :math:`q` (edge
 conditions eliminated, :math:`u = P q`)
@@ -9,11 +9,14 @@ conditions eliminated, :math:`u = P q`)
 
 is first scaled by :math:`S = \operatorname{diag}(K_r)^{-1/2}` (Argyris DOFs
 mix m, 1 and 1/m^2 units; the scaling cuts round-off noise in the doublet
-splits, fe-notes 7), then solved by ARPACK (``scipy.sparse.linalg.eigsh``,
-``mode="normal"``) on :math:`(\tilde K - \sigma \tilde M)^{-1}\tilde M` with a
-sparse LU of default ordering and a fixed start vector, so identical inputs
-give identical bits (fe-notes 8).  Modes are returned at unit modal mass,
-:math:`v^T M v = 1`.
+splits, fe-notes 7), then solved on
+:math:`(\tilde K - \sigma \tilde M)^{-1}\tilde M` with one sparse LU and a
+fixed start block, so identical inputs give identical bits (fe-notes 8).  For
+a band, :math:`\sigma` sits at the band top and the LU's inertia counts the
+eigenvalues below it, so the block Krylov solver knows how many pairs to
+converge (:func:`shift_invert_modes`); the earlier ARPACK path (k = 12, 24,
+48, ... until the band was covered) is kept as ``method="legacy"``.  Modes
+are returned at unit modal mass, :math:`v^T M v = 1`.
 """
 
 from __future__ import annotations
@@ -26,9 +29,10 @@ from typing import Any, Callable
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.linalg as scipy_linalg
 import scipy.sparse.linalg as sla
 
-from ..errors import ParameterError, check_int, check_nonnegative
+from ..errors import ParameterError, check_choice, check_int, check_nonnegative
 from .plate import PlateSystem, assemble_plate
 
 #: Stages reported to a progress callback, in order.
@@ -139,7 +143,201 @@ def _factorise(A: sp.csc_matrix, seed: int, rtol: float = 1e-8) -> Any:
     return sla.splu(A)
 
 
+#: Eigensolvers of :func:`shift_invert_modes`: ``"block"`` (default) and ``"legacy"`` (the
+#: earlier path: ARPACK, grown k = 12, 24, 48, ...; kept as the benchmarks' baseline).
+METHODS: tuple[str, ...] = ("block", "legacy")
+
+#: Convergence of the block solver: backward error
+#: ``|K x - lam M x| / ((|K|_1 + |lam| |M|_1) |x|)`` of every wanted pair.
+BLOCK_TOL = 1e-12
+
+
+def negative_pivots(lu: Any) -> int | None:
+    """Number of negative pivots of a symmetric-mode LU (the inertia of the factored matrix), or None.
+
+    With diagonal pivoting (``perm_r == perm_c``) the factors of the
+    symmetric :math:`A` are :math:`P A P^T = L U`, :math:`U = D L^T`, and by
+    Sylvester's law of inertia the number of negative entries of
+    :math:`D = \operatorname{diag}(U)` is the number of negative eigenvalues of
+    :math:`A`; for :math:`A = K - \sigma M` that is the number of eigenvalues
+    :math:`\lambda < \sigma` of the pencil.  None if the LU pivoted off the
+    diagonal (no inertia then).
+    """
+    if not np.array_equal(lu.perm_r, lu.perm_c):
+        return None
+    return int(np.count_nonzero(lu.U.diagonal() < 0.0))
+
+
+def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *, count: int | None,
+                  lowest: int | None, seed: int, tol: float = BLOCK_TOL) -> tuple[np.ndarray, np.ndarray] | None:
+    r"""Block shift-invert Krylov with full M-reorthogonalisation and Rayleigh-Ritz on (K, M).
+
+    The space :math:`\{X, T X, T^2 X, \dots\}`, :math:`T = (K - \sigma M)^{-1} M`,
+    grows by blocks of ``p`` columns (one multi-column solve each) until the
+    wanted Ritz pairs have backward error below ``tol``: the ``count``
+    eigenvalues below ``sigma`` (``count`` from the inertia), or the
+    ``lowest`` smallest ones.  Returns (eigenvalues ascending, vectors), or
+    None if the space ran out before they converged (the caller falls back).
+    """
+    n = Ks.shape[0]
+    want = count if count is not None else lowest
+    if want == 0:
+        return np.zeros(0), np.zeros((n, 0))
+    Kc, Mc = Ks.tocsr(), Ms.tocsr()
+    knorm = float(abs(Kc).sum(axis=1).max())
+    mnorm = float(abs(Mc).sum(axis=1).max())
+    p = int(min(8, max(1, n // 4)))
+    max_dim = int(min(n - 1, max(10 * want + 4 * p, 12 * p)))
+    Q = np.empty((n, max_dim))
+    MQ = np.empty((n, max_dim))
+    KQ = np.empty((n, max_dim))
+    A = np.zeros((max_dim, max_dim))
+    B = np.zeros((max_dim, max_dim))
+    rng = np.random.default_rng(seed)
+    X = lu.solve(np.asfortranarray(Mc @ rng.standard_normal((n, p))))  # one smoothing step: no high modes
+    k = 0
+    check = 3 * want + p
+    previous = None
+    while k + p <= max_dim:
+        for _ in range(2):  # classical Gram-Schmidt, twice, in the M inner product
+            if k:
+                X = X - Q[:, :k] @ (MQ[:, :k].T @ X)
+        MX = Mc @ X
+        G = X.T @ MX
+        try:
+            L = np.linalg.cholesky(0.5 * (G + G.T))
+            X = _solve_right(L, X)
+            MX = _solve_right(L, MX)
+        except np.linalg.LinAlgError:  # the space is (nearly) invariant: continue with fresh directions
+            X = rng.standard_normal((n, p))
+            continue
+        Q[:, k:k + p], MQ[:, k:k + p] = X, MX
+        KQ[:, k:k + p] = Kc @ X
+        A[:k + p, k:k + p] = Q[:, :k + p].T @ KQ[:, k:k + p]
+        A[k:k + p, :k] = A[:k, k:k + p].T
+        B[:k + p, k:k + p] = Q[:, :k + p].T @ MQ[:, k:k + p]
+        B[k:k + p, :k] = B[:k, k:k + p].T
+        k += p
+        if k >= check or k + p > max_dim:
+            Ak, Bk = 0.5 * (A[:k, :k] + A[:k, :k].T), 0.5 * (B[:k, :k] + B[:k, :k].T)
+            th, Y = scipy_linalg.eigh(Ak, Bk, check_finite=False)
+            m = int(np.count_nonzero(th < sigma)) if count is not None else want
+            # residuals (the expensive part) only once the wanted Ritz values have settled
+            settled = (previous is not None and m >= want and previous.size == m
+                       and np.all(np.abs(th[:m] - previous) <= 1e-10 * np.abs(th[:m])))
+            previous = th[:m].copy()
+            if (settled or k + p > max_dim) and m >= want and m < k:
+                Yw = Y[:, :m]
+                V = Q[:, :k] @ Yw
+                R = KQ[:, :k] @ Yw - (MQ[:, :k] @ Yw) * th[:m]
+                eta = np.linalg.norm(R, axis=0) / ((knorm + np.abs(th[:m]) * mnorm) * np.linalg.norm(V, axis=0))
+                if np.all(eta < tol):
+                    if m != want:  # more converged eigenvalues below sigma than the inertia allows
+                        return None
+                    return th[:m], V
+        X = lu.solve(np.asfortranarray(MQ[:, k - p:k]))
+    return None
+
+
+def _solve_right(L: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """``X L^{-T}``: the columns of ``X`` made orthonormal for the Gram matrix ``L L^T``."""
+    return scipy_linalg.solve_triangular(L, X.T, lower=True, check_finite=False).T
+
+
 def shift_invert_modes(
+    K: sp.spmatrix,
+    M: sp.spmatrix,
+    *,
+    n_modes: int | None = None,
+    band: tuple[float, float] | None = None,
+    sigma: float | None = None,
+    seed: int = 0,
+    on_stage: Callable[[str], None] | None = None,
+    method: str = "block",
+) -> EigenSolution:
+    r"""Lowest ``n_modes`` or all modes with ``band[0] <= omega <= band[1]`` (rad/s).
+
+    ``method="block"`` (default): one sparse LU of :math:`K - \sigma M` with
+    :math:`\sigma` at the top of the band (just above :math:`\omega_{max}^2`)
+    serves twice: its inertia (:func:`negative_pivots`) counts the
+    eigenvalues below the band top, and as the shift-invert operator of a
+    block Krylov solver (multi-column solves, full M-reorthogonalisation,
+    Rayleigh-Ritz on (K, M)) it is iterated until exactly that many Ritz
+    pairs have converged (backward error below :data:`BLOCK_TOL`).  The
+    modes below ``band[0]`` are then dropped.  If the LU pivoted off its
+    diagonal (no inertia) or the space runs out, the legacy path runs.
+
+    ``method="legacy"``: ARPACK (``eigsh``, ``mode="normal"``) on the band
+    centre, asked for k = 12, 24, 48, ... until the band is covered.
+
+    Parameters
+    ----------
+    K, M
+        Symmetric stiffness and (positive definite) mass matrices.
+    n_modes
+        Number of lowest modes.
+    band
+        ``(omega_min, omega_max)`` in rad/s.
+    sigma
+        Shift in rad^2/s^2 for ``n_modes`` (default 0; pass a small negative
+        value if K is singular, e.g. a free-free plate); for ``band`` the
+        legacy method's shift (default: the band centre in :math:`\omega^2`).
+    seed
+        Seed of the fixed start vector / block.
+    on_stage
+        Called with ``"factorisation"`` and ``"eigensolve"``.
+    method
+        ``"block"`` or ``"legacy"``.
+    """
+    check_choice("method", method, METHODS)
+    if method == "legacy":
+        return _legacy_modes(K, M, n_modes=n_modes, band=band, sigma=sigma, seed=seed, on_stage=on_stage)
+    if (n_modes is None) == (band is None):
+        raise ParameterError("n_modes/band", (n_modes, band), "", "exactly one of n_modes and band")
+    stage = on_stage or (lambda s: None)
+    n = K.shape[0]
+    if band is not None:
+        lo = check_nonnegative("band_min", band[0], "rad/s")
+        hi = check_nonnegative("band_max", band[1], "rad/s")
+        if not hi > lo:
+            raise ParameterError("band_max", hi, "rad/s", f"> {lo:.6g}")
+        shift = hi**2 * (1.0 + 1e-12)
+    else:
+        k = check_int("n_modes", n_modes, 1, n - 2)
+        shift = 0.0 if sigma is None else float(sigma)
+    Ks, Ms, S = _scaled(K, M)
+    stage("factorisation")
+    lu = _factorise((Ks - shift * Ms).tocsc(), seed)
+    stage("eigensolve")
+    if band is not None:
+        count = negative_pivots(lu)
+        out = None if count is None else _block_krylov(Ks, Ms, lu, shift, count=count, lowest=None, seed=seed)
+    else:
+        out = _block_krylov(Ks, Ms, lu, shift, count=None, lowest=k, seed=seed)
+    if out is None:
+        return _legacy_modes(K, M, n_modes=n_modes, band=band, sigma=sigma, seed=seed)
+    lam, Y = out
+    if band is not None:
+        keep = (lam >= lo**2 * (1 - 1e-12)) & (lam <= hi**2 * (1 + 1e-12))
+        lam, Y = lam[keep], Y[:, keep]
+    order = np.argsort(lam, kind="stable")
+    lam, Y = lam[order], Y[:, order]
+    V = S @ Y
+    V /= np.sqrt(np.einsum("ij,ij->j", V, M @ V))
+    return EigenSolution(omega=np.sqrt(np.clip(lam, 0.0, None)), vectors=V, sigma=shift)
+
+
+def _scaled(K: sp.spmatrix, M: sp.spmatrix) -> tuple[sp.csc_matrix, sp.csc_matrix, sp.dia_matrix]:
+    """``S K S``, ``S M S`` with ``S = diag(K)^{-1/2}`` (zero or negative diagonal entries: the mass's scale)."""
+    d = np.asarray(K.diagonal()).copy()
+    dm = np.asarray(M.diagonal())
+    bad = d <= 0
+    d[bad] = dm[bad] * max(1.0, float(np.median(d[~bad] / dm[~bad])) if np.any(~bad) else 1.0)
+    S = sp.diags(1.0 / np.sqrt(d))
+    return (S @ K @ S).tocsc(), (S @ M @ S).tocsc(), S
+
+
+def _legacy_modes(
     K: sp.spmatrix,
     M: sp.spmatrix,
     *,
@@ -211,6 +409,17 @@ def shift_invert_modes(
     return EigenSolution(omega=np.sqrt(np.clip(lam, 0.0, None)), vectors=V, sigma=sigma)
 
 
+def _one_blas_thread() -> Any:
+    """Pin BLAS to one thread until ``.unregister()`` (threadpoolctl): the sparse solves and the
+    small dense products gain nothing from threads, and threaded BLAS on a busy machine costs
+    several times the CPU (issue 13: 41 s wall instead of 10 s)."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - a dependency
+        return None
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 def solve_modes(
     disc_mesh: Any,
     *,
@@ -219,6 +428,7 @@ def solve_modes(
     band_hz: tuple[float, float] | None = None,
     progress: ProgressCallback | bool | None = None,
     system: PlateSystem | None = None,
+    method: str = "block",
 ) -> FEModes:
     r"""Assemble the plate on ``disc_mesh`` and compute its modes.
 
@@ -242,6 +452,8 @@ def solve_modes(
         ``"eigensolve"`` and ``"done"``.
     system
         Reuse an already assembled :class:`~discsqueal.fem.plate.PlateSystem`.
+    method
+        Eigensolver of :func:`shift_invert_modes`: ``"block"`` (default) or ``"legacy"``.
 
     Returns
     -------
@@ -253,6 +465,7 @@ def solve_modes(
         n_modes = 20
     start, close = _reporter(progress)
     try:
+        limits = _one_blas_thread()
         start("assembly")
         ps = system if system is not None else assemble_plate(disc_mesh, element)
         Kr, Mr = ps.reduced()
@@ -264,8 +477,10 @@ def solve_modes(
             # frequency scale D / (rho h b^4), a few per cent of the first elastic
             # eigenvalue, so that the rigid modes do not swamp the operator
             sigma = -disc.flexural_rigidity / (disc.mass_per_area * disc.outer_radius**4)
-        sol = shift_invert_modes(Kr, Mr, n_modes=n_modes, band=band, sigma=sigma, on_stage=start)
+        sol = shift_invert_modes(Kr, Mr, n_modes=n_modes, band=band, sigma=sigma, on_stage=start, method=method)
     finally:
+        if limits is not None:
+            limits.unregister()
         close()
     V = ps.P @ sol.vectors
     idx = np.argmax(np.abs(V), axis=0)

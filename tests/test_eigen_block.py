@@ -1,0 +1,60 @@
+"""The block shift-invert solver against the legacy ARPACK path, and the inertia count it is sized by."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as sla
+
+from discsqueal.fem.eigen import LU_OPTIONS, negative_pivots, shift_invert_modes
+from discsqueal.fem.plate import assemble_plate
+from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings, mesh_disc
+from discsqueal.parameters import seo_kang_disc
+
+
+def test_negative_pivots_count_eigenvalues_below_the_shift():
+    rng = np.random.default_rng(3)
+    n = 60
+    lam = np.sort(rng.uniform(1.0, 100.0, n))
+    Qm, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    K = sp.csc_matrix(Qm @ np.diag(lam) @ Qm.T)
+    M = sp.identity(n, format="csc")
+    for sigma in (0.5, 17.3, 55.0, 120.0):
+        lu = sla.splu((K - sigma * M).tocsc(), **LU_OPTIONS)
+        assert negative_pivots(lu) == int(np.count_nonzero(lam < sigma))
+
+
+def _plate():
+    g = DiscGeometry(seo_kang_disc(), bolt_patterns=(BoltHolePattern(count=3, hole_radius=0.008, pitch_radius=0.11),))
+    ps = assemble_plate(mesh_disc(g, MeshSettings(size=0.04, boundary_size=0.008, grading=0.5)))
+    return ps.reduced()
+
+
+def test_block_equals_legacy_on_the_same_mesh():
+    K, M = _plate()
+    for band_hz in ((0.0, 12000.0), (4000.0, 9000.0)):
+        band = tuple(2 * math.pi * f for f in band_hz)
+        old = shift_invert_modes(K, M, band=band, method="legacy")
+        new = shift_invert_modes(K, M, band=band)
+        assert new.omega.size == old.omega.size > 3
+        np.testing.assert_allclose(new.omega, old.omega, rtol=1e-9)
+        # the same modes: unit M-norm, and each new vector lies in the span of the old ones of (nearly) equal frequency
+        G = old.vectors.T @ (M @ new.vectors)
+        np.testing.assert_allclose(np.sum(G**2, axis=0), 1.0, atol=1e-8)
+        # exactly the modes below the band top: the inertia of K - w_max^2 M
+        lu = sla.splu((K - band[1] ** 2 * M).tocsc(), **LU_OPTIONS)
+        below_lo = np.count_nonzero(old.omega < band[0])  # none: the band keeps only omega >= lo
+        assert below_lo == 0
+        if band_hz[0] == 0.0:
+            assert negative_pivots(lu) == new.omega.size
+        else:
+            assert negative_pivots(lu) > new.omega.size
+
+
+def test_lowest_modes_block_equals_legacy():
+    K, M = _plate()
+    old = shift_invert_modes(K, M, n_modes=10, method="legacy")
+    new = shift_invert_modes(K, M, n_modes=10)
+    np.testing.assert_allclose(new.omega, old.omega, rtol=1e-9)
