@@ -91,16 +91,26 @@ _C16 = tuple(1.0 / math.factorial(k) for k in range(17))
 _TAYLOR_MAX_N = 8
 
 
+#: Batches of at least this many small matrices go to the numba kernel (:mod:`.kernels`, imported
+#: then, on first use); smaller ones stay on numpy, so that a single-point analysis never pays
+#: numba's import (about 0.5 s) and cache load.  A 41 x 41 map at k = 720 is 1.2e6 matrices; one
+#: point is 720.
+COMPILED_MIN_BATCH = 20000
+
+_compiled: object = False  # False: not loaded yet; None: unavailable
+
+
 def _load_compiled():
-    """The numba kernel of the Taylor path (same algorithm), or None without numba."""
-    try:
-        from .kernels import AVAILABLE, expm_scaled_small
-    except Exception:  # pragma: no cover - a broken numba install falls back to numpy
-        return None
-    return expm_scaled_small if AVAILABLE else None
-
-
-_compiled = _load_compiled()
+    """The numba kernel of the Taylor path (same algorithm), or None without numba (loaded once)."""
+    global _compiled
+    if _compiled is False:
+        try:
+            from .kernels import AVAILABLE, expm_scaled_small
+        except Exception:  # pragma: no cover - a broken numba install falls back to numpy
+            _compiled = None
+        else:
+            _compiled = expm_scaled_small if AVAILABLE else None
+    return _compiled
 
 _T16_COEF = np.array([[_C16[4 * j + k] for k in (1, 2, 3)] for j in range(4)])  # block j: c_{4j+1..4j+3}
 
@@ -152,8 +162,11 @@ def expm_scaled(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     X = np.asarray(X)
     if not np.issubdtype(X.dtype, np.inexact):
         X = X.astype(float)
-    if X.shape[-1] <= _TAYLOR_MAX_N and X.dtype == np.float64 and X.size and _compiled is not None:
-        return _compiled(X)
+    if (X.shape[-1] <= _TAYLOR_MAX_N and X.dtype == np.float64 and X.size
+            and X.size >= COMPILED_MIN_BATCH * X.shape[-1] ** 2):
+        kernel = _load_compiled()
+        if kernel is not None:
+            return kernel(X)
     batch = X.shape[:-2]
     norm = np.max(np.sum(np.abs(X), axis=-2), axis=-1) if X.size else np.zeros(batch)
     nmax = float(np.max(norm, initial=0.0))
