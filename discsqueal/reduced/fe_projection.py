@@ -37,14 +37,51 @@ from .polar import PolarGrid, PolarModeValues, contact_polar_grid, grid_sector_q
 COMPONENTS = ("value", "dx", "dy", "dxx", "dxy", "dyy")
 
 
-def fe_inertia_integrals(fe_modes: Any, indices: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
-    """:math:`W^{(1)}, W^{(2)}` of the selected FE modes by scikit-fem assembly."""
-    from skfem import BilinearForm
+def fe_inertia_integrals(fe_modes: Any, indices: Sequence[int], *, method: str = "fields") -> tuple[np.ndarray, np.ndarray]:
+    r""":math:`W^{(1)}, W^{(2)}` of the selected FE modes.
 
+    .. math::
+
+        W^{(1)}_{ab} = \int \rho h\, \Phi_a (x \partial_y - y \partial_x)\Phi_b\, dA, \qquad
+        W^{(2)}_{ab} = \int \rho h\, \Phi_a (x \partial_y - y \partial_x)^2 \Phi_b\, dA.
+
+    ``method="fields"`` (default): the modes are interpolated at the
+    quadrature points once and the integrals summed there, with
+    :math:`\rho h` evaluated once; ``"assembly"``: the earlier path, two
+    scikit-fem bilinear forms assembled on all DOFs and projected (the form
+    re-evaluates the thickness for each of the 21 x 21 local pairs).  They
+    agree to round-off.
+    """
     geometry = fe_modes.geometry
     rho = geometry.disc.material.density if geometry is not None else None
     if rho is None:
         raise ParameterError("fe_modes.geometry", None, "", "a DiscGeometry", "needed for rho h")
+    basis = fe_modes.basis
+    V = fe_modes.vectors[:, list(indices)]
+    if method == "assembly":
+        return _inertia_by_assembly(basis, geometry, rho, V)
+    if method != "fields":
+        raise ParameterError("method", method, "", "'fields' or 'assembly'")
+    X = np.asarray(basis.global_coordinates())
+    x, y = X[0], X[1]
+    wq = rho * geometry.thickness(x, y) * np.asarray(basis.dx)
+    m = V.shape[1]
+    val = np.empty((m,) + x.shape)
+    d1 = np.empty_like(val)
+    d2 = np.empty_like(val)
+    for j in range(m):
+        f = basis.interpolate(V[:, j])
+        gx, gy = f.grad[0], f.grad[1]
+        H = f.hess
+        val[j] = f.value
+        d1[j] = x * gy - y * gx
+        d2[j] = x * x * H[1, 1] - 2 * x * y * H[0, 1] + y * y * H[0, 0] - x * gx - y * gy
+    vw = (val * wq).reshape(m, -1)
+    return vw @ d1.reshape(m, -1).T, vw @ d2.reshape(m, -1).T
+
+
+def _inertia_by_assembly(basis: Any, geometry: Any, rho: float, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    from skfem import BilinearForm
 
     def rhoh(x: np.ndarray) -> np.ndarray:
         return rho * geometry.thickness(x[0], x[1])
@@ -61,8 +98,6 @@ def fe_inertia_integrals(fe_modes: Any, indices: Sequence[int]) -> tuple[np.ndar
         d2 = x * x * H[1, 1] - 2 * x * y * H[0, 1] + y * y * H[0, 0] - x * u.grad[0] - y * u.grad[1]
         return rhoh(w.x) * v * d2
 
-    basis = fe_modes.basis
-    V = fe_modes.vectors[:, list(indices)]
     A1 = w1.assemble(basis)
     A2 = w2.assemble(basis)
     return V.T @ (A1 @ V), V.T @ (A2 @ V)
