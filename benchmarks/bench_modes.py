@@ -73,12 +73,19 @@ def run_path(geometry, settings, band, method: str, clear_roots: bool) -> dict:
     return out
 
 
-def cli_seconds(disc: Path, cache_dir: str, extra: list[str]) -> float:
+def cli_seconds(disc: Path, cache_dir: str, extra: list[str]) -> str:
+    """Wall and CPU seconds of one ``discsqueal modes`` in a fresh interpreter."""
+    import resource
+
     env = dict(os.environ, DISCSQUEAL_CACHE_DIR=cache_dir, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-m", "discsqueal", "modes", str(disc), "--quiet", *extra], env=env, check=True,
                    stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    return f"{wall:.2f} s wall / {cpu:.2f} s CPU"
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -124,8 +131,8 @@ def main(argv: list[str] | None = None) -> None:
         first = cli_seconds(Path(a.disc), tmp, [])
         second = cli_seconds(Path(a.disc), tmp, [])
         nocache = cli_seconds(Path(a.disc), tmp, ["--no-cache"])
-    print(f"discsqueal modes {Path(a.disc).name} end to end (wall, fresh interpreter): first run {first:.1f} s, "
-          f"second run (FE cache hit) {second:.2f} s, --no-cache {nocache:.1f} s")
+    print(f"discsqueal modes {Path(a.disc).name} end to end (fresh interpreter): first run {first}, "
+          f"second run (FE cache hit) {second}, --no-cache {nocache}")
 
 
 if __name__ == "__main__":

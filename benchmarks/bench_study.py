@@ -12,10 +12,20 @@ Wall times on the shared 2-core machine vary with other load (the load
 average is printed).  Local workers get ``CPUs // workers`` BLAS threads
 each, Dask's nanny gives its workers 1.
 
+``--compare`` instead runs the old and the new FE path against each other
+(issue 13): in this process, one core, BLAS pinned, the same samples --
+baseline with the ARPACK eigensolver (``method="legacy"``), the inertia
+integrals by bilinear-form assembly and the analytic roots rescanned, new with
+the block solver, the quadrature-point integrals and the memoised roots --
+prints samples per minute of each, the ratio and the largest differences of
+the sampled numbers; then the new path on local worker processes (``--workers``,
+default 2; worker start-up included, paid once per study).
+
 Run::
 
     python benchmarks/bench_study.py               # 8 samples per run
     python benchmarks/bench_study.py --samples 16
+    python benchmarks/bench_study.py --compare --samples 16
 """
 
 from __future__ import annotations
@@ -49,11 +59,75 @@ def timed(study, executor, out: Path) -> tuple[float, object, object]:
     return time.perf_counter() - t0, res, c0
 
 
+def _legacy(on: bool) -> None:
+    """Switch the FE path of this process to the pre-issue-13 kernels (baseline) or back."""
+    from discsqueal.fem import analytic, eigen
+    from discsqueal.reduced import fe_projection
+
+    eigen.shift_invert_modes.__kwdefaults__["method"] = "legacy" if on else "block"
+    fe_projection.fe_inertia_integrals.__kwdefaults__["method"] = "assembly" if on else "fields"
+    if on:
+        analytic._ROOTS.clear()  # noqa: SLF001
+
+
+def _compare(study, workers: list[int]) -> None:
+    import numpy as np
+    from threadpoolctl import threadpool_limits
+
+    from discsqueal.fem import analytic
+    from discsqueal.study import LocalExecutor, run_study
+    from discsqueal.study.executors import SerialExecutor
+
+    n = study.samples
+    with tempfile.TemporaryDirectory() as tmp, threadpool_limits(limits=1, user_api="blas"):
+        run_study(study.with_(samples=1), SerialExecutor(), out=Path(tmp) / "warm", write=False)  # imports
+        rows = {}
+        for label, legacy in (("baseline", True), ("new", False)):
+            _legacy(legacy)
+            scan = analytic._lambda_roots
+            if legacy:  # rescan the roots on every call, as before the memo
+                analytic._lambda_roots = analytic._scan_roots  # noqa: SLF001
+            c0 = time.process_time()
+            res = run_study(study, SerialExecutor(), out=Path(tmp) / label, write=False)
+            rows[label] = (time.process_time() - c0, res)
+            analytic._lambda_roots = scan
+        _legacy(False)
+        par = []
+        for k in workers:
+            with LocalExecutor(workers=k) as ex:
+                t0 = time.perf_counter()
+                res = run_study(study, ex, out=Path(tmp) / f"local{k}", write=False)
+                par.append((k, time.perf_counter() - t0, res))
+    (cb, rb), (cn, rn) = rows["baseline"], rows["new"]
+    print(f"five-bolt tolerance study, {n} samples, {rn.fe_solves} FE solves; load average {os.getloadavg()[0]:.1f}")
+    print(f"one core, in process (CPU):  baseline {cb:.1f} s = {60 * n / cb:.1f} samples/min,  new {cn:.1f} s = "
+          f"{60 * n / cn:.1f} samples/min,  ratio new / baseline {cn / cb:.2f}")
+    diffs = {}
+    for a, b in zip(rb.records, rn.records):
+        for va, vb in zip(a["verdicts"], b["verdicts"]):
+            for key in ("f_low_hz", "split_percent", "floquet_exponent"):
+                if key in va and isinstance(va[key], float) and np.isfinite(va[key]):
+                    d = abs(vb[key] - va[key]) / max(abs(va[key]), 1e-300)
+                    diffs[key] = max(diffs.get(key, 0.0), d)
+        assert [v.get("verdict") for v in a["verdicts"]] == [v.get("verdict") for v in b["verdicts"]]
+    print("largest relative differences baseline / new: " + ", ".join(f"{k} {v:.1e}" for k, v in diffs.items())
+          + "; verdicts identical")
+    for k, dt, res in par:
+        print(f"local x {k} workers (wall, worker start-up included): {dt:.1f} s = {60 * n / dt:.1f} samples/min")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=8)
-    ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--workers", type=int, nargs="+", default=None)
+    ap.add_argument("--compare", action="store_true", help="old against new FE path (issue 13)")
     args = ap.parse_args(argv)
+    if args.compare:
+        from discsqueal.files.study import read_study
+
+        _compare(read_study(STUDY).with_(samples=args.samples), args.workers or [2])
+        return
+    args.workers = args.workers or [1, 2]
 
     from distributed import Client, LocalCluster
 

@@ -114,7 +114,8 @@ class FEStage:
 
 def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = None,
              band_hz: tuple[float, float] = (0.0, 15000.0), element: str = "argyris", m_max: int = 3,
-             progress: Progress | None = None, cache: Any = None, method: str = "block") -> FEStage:
+             progress: Progress | None = None, cache: Any = None, method: str = "block",
+             nominal: "FEStage | None" = None) -> FEStage:
     """Mesh ``geometry``, solve the plate modes in ``band_hz`` and identify them.
 
     Parameters
@@ -138,6 +139,14 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
         entry replaces the solve; a corrupt or foreign one is recomputed.
     method
         Eigensolver (:func:`~discsqueal.fem.eigen.shift_invert_modes`): ``"block"`` or ``"legacy"``.
+    nominal
+        The solved stage of a nearby geometry (a tolerance study's nominal
+        disc, same mesh settings, band and element): its mesh is morphed onto
+        ``geometry`` (:func:`~discsqueal.meshes.morph.morph_mesh`; same
+        topology and DOF numbering) and its modes start the eigensolver.  If
+        the morph does not apply, ``geometry`` is meshed anew.  The result is
+        a discretisation of the same geometry on another mesh: it agrees with
+        the remeshed solve within the FE (mesh) error.
     """
     check_choice("element", element, ELEMENTS)
     settings = mesh_settings or MeshSettings()
@@ -146,29 +155,41 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
         raise ParameterError("band_hz", [lo, hi], "Hz", "[low, high] with 0 <= low < high")
     say = progress or (lambda msg: None)
     gkey = geometry_key(geometry, settings, (lo, hi), element)
+    dm = start = None
+    if (nominal is not None and nominal.mesh is not None and nominal.element == element
+            and nominal.mesh_settings == settings and tuple(nominal.band_hz) == (lo, hi)):
+        from ..meshes.morph import morph_mesh
+
+        dm = morph_mesh(nominal.mesh, geometry)
+        if dm is not None:
+            start = nominal.fe_modes.vectors
     store = None
     if cache is not None and cache is not False:
         from .cache import cache_key, resolve_cache
 
         store = resolve_cache(cache)
-        ckey = cache_key(gkey, m_max)
+        ckey = cache_key(gkey if dm is None else f"{gkey}|morphed from {nominal.key}", m_max)
         hit = store.load(ckey, geometry, settings, (lo, hi), element)
         if hit is not None:
             say(f"FE modes in {lo:g}..{hi:g} Hz from the cache ({store.path(ckey).name})")
             return replace(hit, store=store)
     t0 = time.perf_counter()
-    say("meshing")
-    dm = mesh_disc(geometry, settings)
+    if dm is None:
+        say("meshing")
+        dm = mesh_disc(geometry, settings)
+        say(f"{dm.n_elements} triangles, {dm.sectors}-fold mesh symmetry; FE modes in {lo:g}..{hi:g} Hz")
+    else:
+        say(f"{dm.n_elements} triangles morphed from the nominal mesh; FE modes in {lo:g}..{hi:g} Hz")
     t1 = time.perf_counter()
-    say(f"{dm.n_elements} triangles, {dm.sectors}-fold mesh symmetry; FE modes in {lo:g}..{hi:g} Hz")
-    fm = solve_modes(dm, element=element, band_hz=(lo, hi), method=method)
+    fm = solve_modes(dm, element=element, band_hz=(lo, hi), method=method, start=start)
     t2 = time.perf_counter()
     if fm.n_modes == 0:
         raise ParameterError("band_hz", [lo, hi], "Hz", "a band containing at least one mode")
     table = identify_modes(fm, m_max=m_max)
     t3 = time.perf_counter()
     stage = FEStage(fe_modes=fm, table=table, key=gkey,
-                    timings={"mesh": round(t1 - t0, 3), "fe_modes": round(t2 - t1, 3), "identify": round(t3 - t2, 3)},
+                    timings={"mesh": round(t1 - t0, 3), "fe_modes": round(t2 - t1, 3), "identify": round(t3 - t2, 3),
+                             **({"morphed": 1} if start is not None else {})},
                     geometry=geometry, mesh_settings=settings, band_hz=(lo, hi), element=element, mesh=dm, store=store)
     if store is not None:
         try:

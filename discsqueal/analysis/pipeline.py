@@ -164,7 +164,7 @@ def _max_order(n: int) -> int:
 
 def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, float] = (0.0, 15000.0),
              element: str = "argyris", progress: Progress | None = None, top_hz: float | None = None,
-             cache: Any = None) -> FEStage:
+             cache: Any = None, nominal: FEStage | None = None) -> FEStage:
     """FE modes from 0 Hz to ``top_hz`` (default the top of the band +3 %), identified (:func:`~discsqueal.analysis.fe.solve_fe`).
 
     The solve always starts at 0 Hz, whatever the lower end of the analysis
@@ -173,13 +173,13 @@ def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, 
     the squeal-relevant doublets (docs/nmode.md).  ``analyse`` solves up to
     the largest cutoff of the mode-count ladder
     (:attr:`~discsqueal.analysis.conditions.AnalysisSettings.solve_top_hz`).
-    ``cache`` as in :func:`~discsqueal.analysis.fe.solve_fe`.
+    ``cache`` and ``nominal`` as in :func:`~discsqueal.analysis.fe.solve_fe`.
     """
     lo, hi = (float(x) for x in band_hz)
     top = hi * 1.03 if top_hz is None else float(top_hz)
     try:
         return solve_fe(geometry, mesh_settings=mesh_settings, band_hz=(0.0, top), element=element,
-                        progress=progress, cache=cache)
+                        progress=progress, cache=cache, nominal=nominal)
     except ParameterError as exc:
         if exc.name != "band_hz":
             raise

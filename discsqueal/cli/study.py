@@ -21,6 +21,8 @@ def add_parser(sub: Any) -> None:
     st.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster at this scheduler address")
     st.add_argument("--scheduler-file", metavar="PATH", help="run on the Dask cluster of this scheduler file")
     st.add_argument("--check", action="store_true", help="validate the study file and stop")
+    st.add_argument("--remesh", action="store_true",
+                    help="mesh every perturbed disc anew instead of morphing the nominal mesh (slower; same within the FE error)")
     st.add_argument("--json", action="store_true", help="print the statistics as one JSON object")
     st.add_argument("--quiet", action="store_true", help="no progress output")
     st.set_defaults(func=run)
@@ -38,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     bar = progress_bar("samples", args.quiet or args.json)
     with make_executor(workers=args.workers, scheduler=args.scheduler, scheduler_file=args.scheduler_file) as ex:
         res = run_study(study, ex, resume=args.resume, restart=args.restart, out=args.out, progress=bar,
-                        figures=write_study_figures)
+                        figures=write_study_figures, morph=not args.remesh)
     if args.json:
         print(dumps_json({**res.report.to_dict(), "files": res.files, "fe_solves": res.fe_solves,
                           "computed": res.computed, "resumed": res.resumed, "seconds": res.seconds}))

@@ -153,7 +153,7 @@ BLOCK_TOL = 1e-12
 
 
 def negative_pivots(lu: Any) -> int | None:
-    """Number of negative pivots of a symmetric-mode LU (the inertia of the factored matrix), or None.
+    r"""Number of negative pivots of a symmetric-mode LU (the inertia of the factored matrix), or None.
 
     With diagonal pivoting (``perm_r == perm_c``) the factors of the
     symmetric :math:`A` are :math:`P A P^T = L U`, :math:`U = D L^T`, and by
@@ -169,7 +169,8 @@ def negative_pivots(lu: Any) -> int | None:
 
 
 def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *, count: int | None,
-                  lowest: int | None, seed: int, tol: float = BLOCK_TOL) -> tuple[np.ndarray, np.ndarray] | None:
+                  lowest: int | None, seed: int, tol: float = BLOCK_TOL,
+                  start: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray] | None:
     r"""Block shift-invert Krylov with full M-reorthogonalisation and Rayleigh-Ritz on (K, M).
 
     The space :math:`\{X, T X, T^2 X, \dots\}`, :math:`T = (K - \sigma M)^{-1} M`,
@@ -178,6 +179,8 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
     eigenvalues below ``sigma`` (``count`` from the inertia), or the
     ``lowest`` smallest ones.  Returns (eigenvalues ascending, vectors), or
     None if the space ran out before they converged (the caller falls back).
+    ``start``: a starting block (e.g. the modes of a nearby problem on the
+    same DOFs), used instead of the random one; its width sets the block size.
     """
     n = Ks.shape[0]
     want = count if count is not None else lowest
@@ -186,7 +189,7 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
     Kc, Mc = Ks.tocsr(), Ms.tocsr()
     knorm = float(abs(Kc).sum(axis=1).max())
     mnorm = float(abs(Mc).sum(axis=1).max())
-    p = int(min(8, max(1, n // 4)))
+    p = int(min(8, max(1, n // 4))) if start is None else int(min(max(1, start.shape[1]), max(1, n // 4)))
     max_dim = int(min(n - 1, max(10 * want + 4 * p, 12 * p)))
     Q = np.empty((n, max_dim))
     MQ = np.empty((n, max_dim))
@@ -194,9 +197,13 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
     A = np.zeros((max_dim, max_dim))
     B = np.zeros((max_dim, max_dim))
     rng = np.random.default_rng(seed)
-    X = lu.solve(np.asfortranarray(Mc @ rng.standard_normal((n, p))))  # one smoothing step: no high modes
+    if start is None:
+        X = lu.solve(np.asfortranarray(Mc @ rng.standard_normal((n, p))))  # one smoothing step: no high modes
+        check = 3 * want + p
+    else:
+        X = np.array(start[:, :p], dtype=float)
+        check = 2 * p
     k = 0
-    check = 3 * want + p
     previous = None
     while k + p <= max_dim:
         for _ in range(2):  # classical Gram-Schmidt, twice, in the M inner product
@@ -226,7 +233,7 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
             settled = (previous is not None and m >= want and previous.size == m
                        and np.all(np.abs(th[:m] - previous) <= 1e-10 * np.abs(th[:m])))
             previous = th[:m].copy()
-            if (settled or k + p > max_dim) and m >= want and m < k:
+            if (settled or start is not None or k + p > max_dim) and m >= want and m < k:
                 Yw = Y[:, :m]
                 V = Q[:, :k] @ Yw
                 R = KQ[:, :k] @ Yw - (MQ[:, :k] @ Yw) * th[:m]
@@ -254,6 +261,7 @@ def shift_invert_modes(
     seed: int = 0,
     on_stage: Callable[[str], None] | None = None,
     method: str = "block",
+    start: np.ndarray | None = None,
 ) -> EigenSolution:
     r"""Lowest ``n_modes`` or all modes with ``band[0] <= omega <= band[1]`` (rad/s).
 
@@ -288,6 +296,9 @@ def shift_invert_modes(
         Called with ``"factorisation"`` and ``"eigensolve"``.
     method
         ``"block"`` or ``"legacy"``.
+    start
+        Block method: starting vectors on the DOFs of K (columns), e.g. the
+        modes of the nominal disc on a morphed mesh; the random start otherwise.
     """
     check_choice("method", method, METHODS)
     if method == "legacy":
@@ -311,7 +322,9 @@ def shift_invert_modes(
     stage("eigensolve")
     if band is not None:
         count = negative_pivots(lu)
-        out = None if count is None else _block_krylov(Ks, Ms, lu, shift, count=count, lowest=None, seed=seed)
+        Y0 = None if start is None else np.asarray(start, dtype=float) / np.asarray(S.diagonal())[:, None]
+        out = None if count is None else _block_krylov(Ks, Ms, lu, shift, count=count, lowest=None, seed=seed,
+                                                       start=Y0)
     else:
         out = _block_krylov(Ks, Ms, lu, shift, count=None, lowest=k, seed=seed)
     if out is None:
@@ -429,6 +442,7 @@ def solve_modes(
     progress: ProgressCallback | bool | None = None,
     system: PlateSystem | None = None,
     method: str = "block",
+    start: np.ndarray | None = None,
 ) -> FEModes:
     r"""Assemble the plate on ``disc_mesh`` and compute its modes.
 
@@ -454,6 +468,9 @@ def solve_modes(
         Reuse an already assembled :class:`~discsqueal.fem.plate.PlateSystem`.
     method
         Eigensolver of :func:`shift_invert_modes`: ``"block"`` (default) or ``"legacy"``.
+    start
+        Starting vectors on all ``ndofs`` DOFs (columns), e.g. the nominal
+        disc's modes on a morphed mesh of the same topology.
 
     Returns
     -------
@@ -463,10 +480,10 @@ def solve_modes(
         raise ParameterError("n_modes/band_hz", (n_modes, band_hz), "", "at most one of n_modes and band_hz")
     if n_modes is None and band_hz is None:
         n_modes = 20
-    start, close = _reporter(progress)
+    begin, close = _reporter(progress)
     try:
         limits = _one_blas_thread()
-        start("assembly")
+        begin("assembly")
         ps = system if system is not None else assemble_plate(disc_mesh, element)
         Kr, Mr = ps.reduced()
         band = None if band_hz is None else (2 * math.pi * band_hz[0], 2 * math.pi * band_hz[1])
@@ -477,7 +494,9 @@ def solve_modes(
             # frequency scale D / (rho h b^4), a few per cent of the first elastic
             # eigenvalue, so that the rigid modes do not swamp the operator
             sigma = -disc.flexural_rigidity / (disc.mass_per_area * disc.outer_radius**4)
-        sol = shift_invert_modes(Kr, Mr, n_modes=n_modes, band=band, sigma=sigma, on_stage=start, method=method)
+        q0 = None if start is None else ps.P.T @ np.asarray(start)
+        sol = shift_invert_modes(Kr, Mr, n_modes=n_modes, band=band, sigma=sigma, on_stage=begin, method=method,
+                                 start=q0)
     finally:
         if limits is not None:
             limits.unregister()

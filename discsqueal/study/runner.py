@@ -53,14 +53,34 @@ class Task:
     geometry: DiscGeometry
     mesh: MeshSettings | None
     variants: tuple[tuple[int, Conditions], ...]
+    nominal: DiscGeometry | None = None  # morph the nominal disc's mesh onto this geometry (None: mesh anew)
 
 
 def _error(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
 
 
+_NOMINAL: dict[str, Any] = {}  # the nominal FE stage of each study, solved once per worker process
+
+
+def _nominal(task: Task, st: Any) -> Any:
+    from ..analysis.fe import geometry_key
+    from ..analysis.pipeline import fe_stage
+
+    key = geometry_key(task.nominal, task.mesh, st.band_hz, st.element)
+    if key not in _NOMINAL:
+        _NOMINAL.clear()
+        _NOMINAL[key] = fe_stage(task.nominal, mesh_settings=task.mesh, band_hz=st.band_hz, element=st.element)
+    return _NOMINAL[key]
+
+
 def _fe(task: Task) -> tuple[Any, int]:
-    """The FE stage of ``task`` from this process's cache, or solved (returns the stage and 0 or 1 solves)."""
+    """The FE stage of ``task`` from this process's cache, or solved (returns the stage and 0 or 1 solves).
+
+    With ``task.nominal`` the nominal disc is solved once per process and its
+    mesh morphed onto the task's geometry, its modes starting the eigensolver
+    (:func:`~discsqueal.analysis.fe.solve_fe` ``nominal=``).
+    """
     from ..analysis.pipeline import fe_stage
 
     with _FE_LOCK:
@@ -68,7 +88,9 @@ def _fe(task: Task) -> tuple[Any, int]:
             _FE_CACHE.move_to_end(task.key)
             return _FE_CACHE[task.key], 0
         st = task.variants[0][1].analysis
-        stage = fe_stage(task.geometry, mesh_settings=task.mesh, band_hz=st.band_hz, element=st.element)
+        nominal = _nominal(task, st) if task.nominal is not None else None
+        stage = fe_stage(task.geometry, mesh_settings=task.mesh, band_hz=st.band_hz, element=st.element,
+                         nominal=nominal)
         _FE_CACHE[task.key] = stage
         while len(_FE_CACHE) > FE_CACHE_SIZE:
             _FE_CACHE.popitem(last=False)
@@ -152,8 +174,11 @@ def default_out(study: Study) -> Path:
     return Path(study.out) if study.out else Path(f"{Path(study.source).stem}_study")
 
 
-def plan(study: Study) -> tuple[list[dict[str, float]], dict[int, dict[str, Any]], list[Task]]:
-    """Draws per replicate, records of samples that fail before any FE work, and the tasks of the others."""
+def plan(study: Study, morph: bool = True) -> tuple[list[dict[str, float]], dict[int, dict[str, Any]], list[Task]]:
+    """Draws per replicate, records of samples that fail before any FE work, and the tasks of the others.
+
+    With ``morph`` every geometry other than the nominal one is solved on the nominal mesh morphed onto it.
+    """
     from ..analysis.fe import geometry_key
 
     R = study.samples
@@ -183,13 +208,15 @@ def plan(study: Study) -> tuple[list[dict[str, float]], dict[int, dict[str, Any]
             key = geometry_key(geom, study.mesh, st.band_hz, st.element)
             geo_of[key] = geom
             groups.setdefault(key, []).append((i, cond))
-    tasks = [Task(key=k, geometry=geo_of[k], mesh=study.mesh, variants=tuple(v)) for k, v in groups.items()]
+    tasks = [Task(key=k, geometry=geo_of[k], mesh=study.mesh, variants=tuple(v),
+                  nominal=study.geometry if morph and geo_of[k] != study.geometry else None)
+             for k, v in groups.items()]
     return draws, early, tasks
 
 
 def run_study(study: Study, executor: Any = None, *, resume: bool = False, restart: bool = False,
               out: str | Path | None = None, progress: Progress | None = None, write: bool = True,
-              figures: Any = None) -> StudyResult:
+              figures: Any = None, morph: bool = True) -> StudyResult:
     """Run (or resume) a study and write its results.
 
     Parameters
@@ -212,6 +239,12 @@ def run_study(study: Study, executor: Any = None, *, resume: bool = False, resta
     figures
         Writer of the figures (the CLI passes
         :func:`discsqueal.plotting.write_study_figures`); None: no figures.
+    morph
+        Solve perturbed geometries on the nominal disc's mesh morphed onto
+        them, the nominal modes starting the eigensolver (default; the nominal
+        disc is solved once per worker process and not counted in
+        ``fe_solves``); False meshes every geometry anew.  The two agree
+        within the FE (mesh) error.
 
     Raises
     ------
@@ -229,14 +262,14 @@ def run_study(study: Study, executor: Any = None, *, resume: bool = False, resta
     own = executor is None
     ex = LocalExecutor() if own else executor
     try:
-        draws, early, tasks = plan(study)
+        draws, early, tasks = plan(study, morph=morph)
         for i, rec in early.items():
             if i not in done:
                 journal.append(rec)
                 done[i] = rec
                 computed += 1
-        tasks = [t for t in (Task(t.key, t.geometry, t.mesh, tuple(v for v in t.variants if v[0] not in done)) for t in tasks)
-                 if t.variants]
+        tasks = [t for t in (Task(t.key, t.geometry, t.mesh, tuple(v for v in t.variants if v[0] not in done), t.nominal)
+                             for t in tasks) if t.variants]
         total = study.n_samples
         lost: list[str] = []
         if progress:
