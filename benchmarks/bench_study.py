@@ -14,9 +14,11 @@ each, Dask's nanny gives its workers 1.
 
 ``--compare`` instead runs the old and the new FE path against each other
 (issue 13): in this process, one core, BLAS pinned, the same samples --
-baseline with the ARPACK eigensolver (``method="legacy"``), the inertia
-integrals by bilinear-form assembly and the analytic roots rescanned, new with
-the block solver, the quadrature-point integrals and the memoised roots --
+baseline with every disc meshed anew, the ARPACK eigensolver
+(``method="legacy"``), the inertia integrals by bilinear-form assembly and the
+analytic roots rescanned, new with the nominal mesh morphed onto each disc and
+the nominal modes as the starting block, the block solver, the quadrature-point
+integrals and the memoised roots --
 prints samples per minute of each, the ratio and the largest differences of
 the sampled numbers; then the new path on local worker processes (``--workers``,
 default 2; worker start-up included, paid once per study).
@@ -88,7 +90,7 @@ def _compare(study, workers: list[int]) -> None:
             if legacy:  # rescan the roots on every call, as before the memo
                 analytic._lambda_roots = analytic._scan_roots  # noqa: SLF001
             c0 = time.process_time()
-            res = run_study(study, SerialExecutor(), out=Path(tmp) / label, write=False)
+            res = run_study(study, SerialExecutor(), out=Path(tmp) / label, write=False, morph=not legacy)
             rows[label] = (time.process_time() - c0, res)
             analytic._lambda_roots = scan
         _legacy(False)
@@ -103,15 +105,20 @@ def _compare(study, workers: list[int]) -> None:
     print(f"one core, in process (CPU):  baseline {cb:.1f} s = {60 * n / cb:.1f} samples/min,  new {cn:.1f} s = "
           f"{60 * n / cn:.1f} samples/min,  ratio new / baseline {cn / cb:.2f}")
     diffs = {}
+    same = total = 0
     for a, b in zip(rb.records, rn.records):
+        va_, vb_ = [v.get("verdict") for v in a["verdicts"]], [v.get("verdict") for v in b["verdicts"]]
+        same += sum(x == y for x, y in zip(va_, vb_))
+        total += len(va_)
         for va, vb in zip(a["verdicts"], b["verdicts"]):
             for key in ("f_low_hz", "split_percent", "floquet_exponent"):
                 if key in va and isinstance(va[key], float) and np.isfinite(va[key]):
                     d = abs(vb[key] - va[key]) / max(abs(va[key]), 1e-300)
                     diffs[key] = max(diffs.get(key, 0.0), d)
-        assert [v.get("verdict") for v in a["verdicts"]] == [v.get("verdict") for v in b["verdicts"]]
-    print("largest relative differences baseline / new: " + ", ".join(f"{k} {v:.1e}" for k, v in diffs.items())
-          + "; verdicts identical")
+    print("largest relative differences baseline (meshed anew) / new (morphed): "
+          + ", ".join(f"{k} {v:.1e}" for k, v in diffs.items()) + f"; verdicts equal in {same} of {total} doublets")
+    print("  (the baseline meshes every disc anew, the new path morphs the nominal mesh: they agree within the FE "
+          "error, tests/test_morph.py)")
     for k, dt, res in par:
         print(f"local x {k} workers (wall, worker start-up included): {dt:.1f} s = {60 * n / dt:.1f} samples/min")
 
