@@ -294,6 +294,18 @@ class AnalyticMode:
         k = check_int("derivative", derivative, 0, 3)
         return _radial(self.disc, self.n, self.beta, self._scaled, r, k)
 
+    def radial_derivatives(self, r: np.ndarray | float, up_to: int = 2) -> tuple[np.ndarray, ...]:
+        """``(R_n, dR_n/dr, ..., d^k R_n/dr^k)`` at radii ``r`` for ``k = up_to`` (one Bessel evaluation for all)."""
+        k = check_int("up_to", up_to, 0, 3)
+        a, b = self.disc.inner_radius, self.disc.outer_radius
+        rr = np.asarray(r, dtype=float)
+        outside = (rr < a - 1e-12 * b) | (rr > b + 1e-12 * b)
+        if np.any(outside):
+            raise ParameterError("r", float(rr[outside].flat[0]), "m", f"[{a:.6g}, {b:.6g}]", "radius on the disc")
+        s = np.clip(rr, a, b) / b
+        basis = bessel_basis(self.n, self.beta * b, s, a / b, k)
+        return tuple(basis[j] @ self._scaled / b**j for j in range(k + 1))
+
     def shape(
         self,
         r: np.ndarray | float,

@@ -112,13 +112,21 @@ def _zero() -> PairMatrices:
 def _fields(mode: AnalyticMode, r: np.ndarray, th: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Values (2, ...) and curvatures (2, 3, ...) [k_rr, k_tt, k_rt] of cos and sin parts."""
     vals, curv = [], []
+    R = mode.radial_derivatives(r, 2)  # one Bessel evaluation for R, R', R'' (cos and sin share them)
+    n = float(mode.n)
+    th = np.asarray(th, dtype=float)
+
+    def part(dr: int, dphi: int, kind: str) -> np.ndarray:  # as AnalyticMode.shape
+        arg = mode.n * th + (dphi + (3 if kind == "sin" else 0)) * math.pi / 2
+        return R[dr] * (n**dphi) * np.cos(arg)
+
     for kind in ("cos", "sin"):
-        w = mode.shape(r, th, kind)
-        wr = mode.shape(r, th, kind, dr=1)
-        wrr = mode.shape(r, th, kind, dr=2)
-        wt = mode.shape(r, th, kind, dphi=1)
-        wtt = mode.shape(r, th, kind, dphi=2)
-        wrt = mode.shape(r, th, kind, dr=1, dphi=1)
+        w = part(0, 0, kind)
+        wr = part(1, 0, kind)
+        wrr = part(2, 0, kind)
+        wt = part(0, 1, kind)
+        wtt = part(0, 2, kind)
+        wrt = part(1, 1, kind)
         vals.append(w)
         curv.append(np.stack([wrr, wr / r + wtt / r**2, wrt / r - wt / r**2]))
     return np.stack(vals), np.stack(curv)

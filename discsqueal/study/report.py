@@ -44,11 +44,11 @@ _UNITS = {"f_low_hz": "Hz", "f_high_hz": "Hz", "split_percent": "%", "orientatio
 
 def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
     """Wilson score interval of a binomial proportion ``k / n`` (``(nan, nan)`` for ``n = 0``)."""
-    from scipy.stats import norm
+    from scipy.special import ndtri  # the normal quantile (scipy.stats, 1.5 s to import, is not needed)
 
     if n == 0:
         return math.nan, math.nan
-    z = float(norm.ppf(0.5 + confidence / 2))
+    z = float(ndtri(0.5 + confidence / 2))
     p = k / n
     den = 1 + z * z / n
     c = (p + z * z / (2 * n)) / den
@@ -161,14 +161,21 @@ def sample_arrays(records: tuple[dict[str, Any], ...], doublets: tuple[tuple[int
     return out
 
 
-def _spearman(x: np.ndarray, y: np.ndarray) -> float:
-    from scipy.stats import spearmanr
+def _ranks(x: np.ndarray) -> np.ndarray:
+    """Ranks 1..n, ties given their average rank (as ``scipy.stats.rankdata``)."""
+    _, inv, counts = np.unique(x, return_inverse=True, return_counts=True)
+    return (np.cumsum(counts) - 0.5 * (counts - 1))[inv]
 
+
+def _spearman(x: np.ndarray, y: np.ndarray) -> float:
+    """Spearman's rank correlation: Pearson's of the (average-tie) ranks."""
     if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
         return math.nan
+    rx, ry = _ranks(np.asarray(x, float)), _ranks(np.asarray(y, float))
+    rx, ry = rx - rx.mean(), ry - ry.mean()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return float(spearmanr(x, y).statistic)
+        return float(np.clip((rx @ ry) / math.sqrt((rx @ rx) * (ry @ ry)), -1.0, 1.0))
 
 
 def _quantiles(x: np.ndarray) -> tuple[float, ...]:
