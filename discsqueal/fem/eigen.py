@@ -151,6 +151,11 @@ METHODS: tuple[str, ...] = ("block", "legacy")
 #: ``|K x - lam M x| / ((|K|_1 + |lam| |M|_1) |x|)`` of every wanted pair.
 BLOCK_TOL = 1e-12
 
+#: Columns per block of the block solver (random start).  SuperLU's multi-column solve is cheaper
+#: per column than single solves, smaller blocks converge in fewer columns; 4 was fastest on the
+#: five-bolt disc (2-12 tried; >= 2 for the exactly degenerate doublets).
+BLOCK_SIZE = 4
+
 
 def negative_pivots(lu: Any) -> int | None:
     r"""Number of negative pivots of a symmetric-mode LU (the inertia of the factored matrix), or None.
@@ -189,7 +194,7 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
     Kc, Mc = Ks.tocsr(), Ms.tocsr()
     knorm = float(abs(Kc).sum(axis=1).max())
     mnorm = float(abs(Mc).sum(axis=1).max())
-    p = int(min(8, max(1, n // 4))) if start is None else int(min(max(1, start.shape[1]), max(1, n // 4)))
+    p = int(min(BLOCK_SIZE, max(1, n // 4))) if start is None else int(min(max(1, start.shape[1]), max(1, n // 4)))
     max_dim = int(min(n - 1, max(10 * want + 4 * p, 12 * p)))
     Q = np.empty((n, max_dim))
     MQ = np.empty((n, max_dim))
