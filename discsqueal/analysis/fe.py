@@ -12,7 +12,7 @@ from __future__ import annotations
 import hashlib
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 from ..errors import ParameterError, check_choice
@@ -141,6 +141,10 @@ class FEStage:
         modes name theirs, ``fe_modes.element = "argyris+P2"``).
     cache
         Derived data (mesh-error estimate, polar tabulations), filled on demand.
+    store
+        The on-disk :class:`~discsqueal.analysis.cache.FECache` the stage was
+        read from or written to (None: not cached); the mesh-error estimate's
+        coarser solve uses it too.
     """
 
     fe_modes: FEModes
@@ -154,6 +158,7 @@ class FEStage:
     mesh: DiscMesh | None = None
     cache: dict = field(default_factory=dict)
     plate_theory: str = "kirchhoff"
+    store: Any = None
 
     def mesh_errors(self) -> Any:
         """Mesh-error estimate of every frequency and split (:func:`~discsqueal.analysis.mesh_errors.mesh_errors`, cached)."""
@@ -180,7 +185,8 @@ class FEStage:
 
 def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = None,
              band_hz: tuple[float, float] = (0.0, 15000.0), element: str = "argyris", m_max: int = 3,
-             progress: Progress | None = None, plate_theory: str = "kirchhoff") -> FEStage:
+             progress: Progress | None = None, plate_theory: str = "kirchhoff", cache: Any = None,
+             method: str = "block", nominal: "FEStage | None" = None) -> FEStage:
     """Mesh ``geometry``, solve the plate modes in ``band_hz`` and identify them.
 
     Parameters
@@ -201,6 +207,21 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
         ``"kirchhoff"`` (default: :func:`~discsqueal.fem.eigen.solve_modes`) or
         ``"mindlin"`` (:func:`~discsqueal.fem.mindlin.solve_mindlin_modes`: Argyris
         w + P2 shear strain, kappa = pi^2/12; docs/thick_plates.md).
+    cache
+        On-disk cache (:func:`~discsqueal.analysis.cache.resolve_cache`): None
+        or False (default) solves; True uses the user cache directory; a
+        directory or an :class:`~discsqueal.analysis.cache.FECache`.  A valid
+        entry replaces the solve; a corrupt or foreign one is recomputed.
+    method
+        Eigensolver (:func:`~discsqueal.fem.eigen.shift_invert_modes`): ``"block"`` or ``"legacy"``.
+    nominal
+        The solved stage of a nearby geometry (a tolerance study's nominal
+        disc, same mesh settings, band and element): its mesh is morphed onto
+        ``geometry`` (:func:`~discsqueal.meshes.morph.morph_mesh`; same
+        topology and DOF numbering) and its modes start the eigensolver.  If
+        the morph does not apply, ``geometry`` is meshed anew.  The result is
+        a discretisation of the same geometry on another mesh: it agrees with
+        the remeshed solve within the FE (mesh) error.
     """
     check_choice("element", element, ELEMENTS)
     check_choice("plate_theory", plate_theory, PLATE_THEORIES)
@@ -211,21 +232,51 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
     if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 <= lo < hi):
         raise ParameterError("band_hz", [lo, hi], "Hz", "[low, high] with 0 <= low < high")
     say = progress or (lambda msg: None)
+    gkey = geometry_key(geometry, settings, (lo, hi), element, plate_theory)
+    dm = start = None
+    kirchhoff = plate_theory == "kirchhoff"  # the cache and the morphed warm start hold Kirchhoff FE modes only
+    if (kirchhoff and nominal is not None and nominal.mesh is not None and nominal.element == element
+            and nominal.mesh_settings == settings and tuple(nominal.band_hz) == (lo, hi)):
+        from ..meshes.morph import morph_mesh
+
+        dm = morph_mesh(nominal.mesh, geometry)
+        if dm is not None:
+            start = nominal.fe_modes.vectors
+    store = None
+    if kirchhoff and cache is not None and cache is not False:
+        from .cache import cache_key, resolve_cache
+
+        store = resolve_cache(cache)
+        ckey = cache_key(gkey if dm is None else f"{gkey}|morphed from {nominal.key}", m_max)
+        hit = store.load(ckey, geometry, settings, (lo, hi), element)
+        if hit is not None:
+            say(f"FE modes in {lo:g}..{hi:g} Hz from the cache ({store.path(ckey).name})")
+            return replace(hit, store=store)
     t0 = time.perf_counter()
-    say("meshing")
-    dm = mesh_disc(geometry, settings)
+    if dm is None:
+        say("meshing")
+        dm = mesh_disc(geometry, settings)
+        say(f"{dm.n_elements} triangles, {dm.sectors}-fold mesh symmetry; {plate_theory} FE modes in {lo:g}..{hi:g} Hz")
+    else:
+        say(f"{dm.n_elements} triangles morphed from the nominal mesh; FE modes in {lo:g}..{hi:g} Hz")
     t1 = time.perf_counter()
-    say(f"{dm.n_elements} triangles, {dm.sectors}-fold mesh symmetry; {plate_theory} FE modes in {lo:g}..{hi:g} Hz")
     if plate_theory == "mindlin":
         fm = solve_mindlin_modes(dm, band_hz=(lo, hi))
     else:
-        fm = solve_modes(dm, element=element, band_hz=(lo, hi))
+        fm = solve_modes(dm, element=element, band_hz=(lo, hi), method=method, start=start)
     t2 = time.perf_counter()
     if fm.n_modes == 0:
         raise ParameterError("band_hz", [lo, hi], "Hz", "a band containing at least one mode")
     table = identify_modes(fm, m_max=m_max)
     t3 = time.perf_counter()
-    return FEStage(fe_modes=fm, table=table, key=geometry_key(geometry, settings, (lo, hi), element, plate_theory),
-                   timings={"mesh": round(t1 - t0, 3), "fe_modes": round(t2 - t1, 3), "identify": round(t3 - t2, 3)},
-                   geometry=geometry, mesh_settings=settings, band_hz=(lo, hi), element=element, mesh=dm,
-                   plate_theory=plate_theory)
+    stage = FEStage(fe_modes=fm, table=table, key=gkey,
+                    timings={"mesh": round(t1 - t0, 3), "fe_modes": round(t2 - t1, 3), "identify": round(t3 - t2, 3),
+                             **({"morphed": 1} if start is not None else {})},
+                    geometry=geometry, mesh_settings=settings, band_hz=(lo, hi), element=element, mesh=dm, store=store,
+                    plate_theory=plate_theory)
+    if store is not None:
+        try:
+            store.store(ckey, stage)
+        except OSError as exc:  # a full or read-only cache directory costs the next run a solve, nothing else
+            say(f"FE cache not written ({type(exc).__name__}: {exc})")
+    return stage

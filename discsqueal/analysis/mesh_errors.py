@@ -172,5 +172,5 @@ def mesh_errors(stage: Any) -> MeshErrors:
 
     settings = coarser(stage.mesh_settings)
     coarse = solve_fe(stage.geometry, mesh_settings=settings, band_hz=stage.band_hz, element=stage.element,
-                      plate_theory=getattr(stage, "plate_theory", "kirchhoff"))
+                      plate_theory=getattr(stage, "plate_theory", "kirchhoff"), cache=getattr(stage, "store", None))
     return replace(compare_tables(stage.table, coarse.table), coarse_settings=settings)

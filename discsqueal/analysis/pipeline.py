@@ -173,7 +173,7 @@ def _max_order(n: int) -> int:
 
 def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, float] = (0.0, 15000.0),
              element: str = "argyris", progress: Progress | None = None, top_hz: float | None = None,
-             plate_theory: str = "kirchhoff") -> FEStage:
+             plate_theory: str = "kirchhoff", cache: Any = None, nominal: FEStage | None = None) -> FEStage:
     """FE modes from 0 Hz to ``top_hz`` (default the top of the band +3 %), identified (:func:`~discsqueal.analysis.fe.solve_fe`).
 
     The solve always starts at 0 Hz, whatever the lower end of the analysis
@@ -182,12 +182,13 @@ def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, 
     the squeal-relevant doublets (docs/nmode.md).  ``analyse`` solves up to
     the largest cutoff of the mode-count ladder
     (:attr:`~discsqueal.analysis.conditions.AnalysisSettings.solve_top_hz`).
+    ``cache`` and ``nominal`` as in :func:`~discsqueal.analysis.fe.solve_fe`.
     """
     lo, hi = (float(x) for x in band_hz)
     top = hi * 1.03 if top_hz is None else float(top_hz)
     try:
         return solve_fe(geometry, mesh_settings=mesh_settings, band_hz=(0.0, top), element=element,
-                        progress=progress, plate_theory=plate_theory)
+                        progress=progress, plate_theory=plate_theory, cache=cache, nominal=nominal)
     except ParameterError as exc:
         if exc.name != "band_hz":
             raise
@@ -196,7 +197,7 @@ def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, 
 
 
 def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None, progress: Progress | None = None,
-            fe: FEStage | None = None, plate_theory: str | None = None) -> AnalysisResult:
+            fe: FEStage | None = None, plate_theory: str | None = None, cache: Any = None) -> AnalysisResult:
     """Run the pipeline for ``geometry`` under ``conditions``.
 
     Parameters
@@ -219,6 +220,9 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         Bessel modes); default: that of ``fe`` when given, else
         :data:`ANALYSE_PLATE_THEORY` (Mindlin).  A Kirchhoff run on a disc whose
         Mindlin correction in the band exceeds 2 % says so in :attr:`AnalysisResult.notes`.
+    cache
+        On-disk FE cache for the FE stage and its mesh-error estimate
+        (:func:`~discsqueal.analysis.fe.solve_fe`; default None: none).
     """
     say = progress or (lambda msg: None)
     st = conditions.analysis
@@ -237,7 +241,7 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         raise ParameterError("plate_theory", plate_theory, "", repr(fe.plate_theory), "the theory of the given FE stage")
     if fe is None:
         fe = fe_stage(geometry, mesh_settings=mesh_settings, band_hz=st.band_hz, element=st.element, progress=say,
-                      top_hz=st.solve_top_hz if st.n_mode else None, plate_theory=plate_theory)
+                      top_hz=st.solve_top_hz if st.n_mode else None, plate_theory=plate_theory, cache=cache)
     timings.update(fe.timings)
     fm, table = fe.fe_modes, fe.table
     lo, hi = st.band_hz

@@ -23,6 +23,7 @@ def add_parser(sub: Any) -> None:
     add_plate_theory_option(a, "mindlin", "")
     add_report_option(a)
     add_allow_large(a)
+    a.add_argument("--no-cache", action="store_true", help="solve the FE modes even if the FE cache holds them")
     a.set_defaults(func=run)
 
 
@@ -95,8 +96,10 @@ def run(args: argparse.Namespace) -> int:
 
         st = cond.analysis
         fe = fe_stage(df.geometry, mesh_settings=df.mesh, band_hz=st.band_hz, element=st.element,
-                      progress=emit, top_hz=st.solve_top_hz if st.n_mode else None, plate_theory=theory)
-    res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=emit, fe=fe, plate_theory=theory)
+                      progress=emit, top_hz=st.solve_top_hz if st.n_mode else None, plate_theory=theory,
+                      cache=not args.no_cache)
+    res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=emit, fe=fe, plate_theory=theory,
+                  cache=not args.no_cache)
     out = Path(args.out)
     stem = Path(args.disc).stem
     nc = write_netcdf(out / f"{stem}.nc", res.to_xarray())

@@ -31,6 +31,7 @@ def add_parser(sub: Any) -> None:
     m.add_argument("--quiet", action="store_true", help="no progress output")
     add_plate_theory_option(m, "mindlin", "; kirchhoff for the preset's analytic modes")
     add_allow_large(m)
+    m.add_argument("--no-cache", action="store_true", help="FE: solve even if the FE cache holds the modes")
     m.set_defaults(func=run)
 
 
@@ -116,7 +117,7 @@ def _fe(args: argparse.Namespace) -> int:
     check_fe(df.geometry, df.mesh, band[1], element, source=str(args.disc))
     t0 = time.perf_counter()
     stage = solve_fe(df.geometry, mesh_settings=df.mesh, band_hz=band, element=element, m_max=max(3, m_max + 1),
-                     progress=emit, plate_theory=theory)
+                     progress=emit, plate_theory=theory, cache=not args.no_cache)
     errors = None
     if not args.no_mesh_error:
         if emit:

@@ -137,7 +137,29 @@ def _is_root(disc: AnnularDisc, n: int, lam: float, step: float, rtol: float) ->
     return bool(s0 <= rtol and s0 <= 1e-3 * min(left, right))
 
 
+#: Roots already found, per (disc, n, per_spacing, rtol): the root scan is deterministic and
+#: its first roots do not depend on how many are asked for, so a longer list answers shorter requests.
+_ROOTS: dict = {}
+
+
 def _lambda_roots(disc: AnnularDisc, n: int, count: int, *, per_spacing: int = 40, rtol: float = 1e-7) -> np.ndarray:
+    """First ``count`` positive roots ``lambda = beta b`` of the frequency determinant (memoised)."""
+    try:
+        key = (disc, int(n), int(per_spacing), float(rtol))
+        hash(key)
+    except TypeError:  # pragma: no cover - an unhashable disc-like object
+        return _scan_roots(disc, n, count, per_spacing=per_spacing, rtol=rtol)
+    have = _ROOTS.get(key)
+    if have is None or have.size < count:
+        have = _scan_roots(disc, n, count, per_spacing=per_spacing, rtol=rtol)
+        have.setflags(write=False)
+        if len(_ROOTS) > 512:
+            _ROOTS.clear()
+        _ROOTS[key] = have
+    return have[:count].copy()
+
+
+def _scan_roots(disc: AnnularDisc, n: int, count: int, *, per_spacing: int = 40, rtol: float = 1e-7) -> np.ndarray:
     """First ``count`` positive roots ``lambda = beta b`` of the frequency determinant."""
     alpha = disc.inner_radius / disc.outer_radius
     spacing = math.pi / (1.0 - alpha)  # asymptotic root spacing in lambda
@@ -271,6 +293,18 @@ class AnalyticMode:
         """
         k = check_int("derivative", derivative, 0, 3)
         return _radial(self.disc, self.n, self.beta, self._scaled, r, k)
+
+    def radial_derivatives(self, r: np.ndarray | float, up_to: int = 2) -> tuple[np.ndarray, ...]:
+        """``(R_n, dR_n/dr, ..., d^k R_n/dr^k)`` at radii ``r`` for ``k = up_to`` (one Bessel evaluation for all)."""
+        k = check_int("up_to", up_to, 0, 3)
+        a, b = self.disc.inner_radius, self.disc.outer_radius
+        rr = np.asarray(r, dtype=float)
+        outside = (rr < a - 1e-12 * b) | (rr > b + 1e-12 * b)
+        if np.any(outside):
+            raise ParameterError("r", float(rr[outside].flat[0]), "m", f"[{a:.6g}, {b:.6g}]", "radius on the disc")
+        s = np.clip(rr, a, b) / b
+        basis = bessel_basis(self.n, self.beta * b, s, a / b, k)
+        return tuple(basis[j] @ self._scaled / b**j for j in range(k + 1))
 
     def shape(
         self,
