@@ -30,7 +30,8 @@ class AnalysisSettings:
     readings
         :class:`~discsqueal.reduced.readings.ModelReadings` (default: the ``derived`` preset).
     floquet
-        :class:`~discsqueal.floquet.settings.FloquetSettings`.
+        :class:`~discsqueal.floquet.settings.FloquetSettings` (default ``method="hill"``, converged and checked;
+        ``FloquetSettings()`` is the paper's piecewise k = 720).
     critical_friction
         Also find the critical friction coefficient of each doublet.
     friction_max
@@ -50,7 +51,7 @@ class AnalysisSettings:
 
     band_hz: tuple[float, float] = (0.0, 15000.0)
     readings: ModelReadings = field(default_factory=lambda: READINGS_PRESETS["derived"])
-    floquet: FloquetSettings = field(default_factory=FloquetSettings)
+    floquet: FloquetSettings = field(default_factory=lambda: FloquetSettings(method="hill"))
     critical_friction: bool = True
     friction_max: float = 1.0
     n_mode: bool = True

@@ -68,6 +68,8 @@ Progress = Callable[[str], None]
 #: 5 revolutions at 3 rad/s); near a doublet's crossing the exponent changes by
 #: about 400 1/s per unit mu, so the floor shifts mu_cr by about 2.5e-4.
 NOISE_FLOOR = 0.1
+#: Absolute error (1/s) of a Hill spectrum that is good enough for the N-mode search (a tenth of the floor).
+HILL_ATOL = 0.1 * NOISE_FLOOR
 
 
 def _group_of(model: ReducedModel, group: str | Sequence[int]) -> tuple[dict[str, list[int]], str]:
@@ -134,7 +136,7 @@ def _group_exponent_error(model: ReducedModel, group: str | Sequence[int], frict
     """:func:`group_exponent` and the error bound of that exponent (NaN where the spectrum has none)."""
     groups, name = _group_of(model, group)
     ps = periodic_system(model, friction=float(friction), omegas=omegas, readings=readings)
-    spec = floquet_spectrum(ps, settings, periods=periods)
+    spec = floquet_spectrum(ps, settings, periods=periods, atol=HILL_ATOL)
     return group_exponents(spec, groups)[name], group_errors(spec, groups)[name]
 
 

@@ -223,7 +223,7 @@ class _GroupExponents:
         key = float(mu)
         if key not in self.cache:
             ps = periodic_system(self.model, friction=key, readings=self.readings, damping=self.damping)
-            spec = floquet_spectrum(ps, self.settings)
+            spec = floquet_spectrum(ps, self.settings, atol=0.1 * NOISE_FLOOR)
             self.cache[key] = group_exponents(spec, self.groups)
             self.errors[key] = group_errors(spec, self.groups)
         return self.cache[key]

@@ -228,6 +228,20 @@ def _choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]])
     return out
 
 
+def _tail(k: np.ndarray, B: np.ndarray, omega: float, K: int) -> np.ndarray:
+    r"""Second-order effect of the harmonics the truncation drops, :math:`\sum_{|k|>2K}\|B_k\|^2/(|k|\omega)`, shape ``batch``.
+
+    Harmonics beyond 2K couple no two kept copies; each shifts an exponent
+    by about :math:`\|B_k\|^2/(|k|\omega)` (a perturbed FE mode set carries
+    small harmonics far out, which the K versus K + 4 difference misses).
+    """
+    far = np.abs(k) > 2 * (K + EXTRA_HARMONICS)
+    if not np.any(far):
+        return np.zeros(B.shape[:-3])
+    nrm = np.sum(np.abs(B[..., far, :, :]) ** 2, axis=(-2, -1))
+    return np.sum(nrm / (np.abs(k[far]) * omega), axis=-1)
+
+
 def _hill_matrix(k: np.ndarray, B: np.ndarray, omega: float, K: int) -> np.ndarray:
     """Hill matrices ``batch + (M, M)``, M = N(2K+1)."""
     ns = B.shape[-1]
@@ -407,7 +421,7 @@ def hill_exponents(
             errs = np.broadcast_to(floor, lam.shape).copy()
         else:
             lam2, _, _ = _solve(k, B, omega, K + EXTRA_HARMONICS, False)
-            errs = np.abs(lam.real - lam2.real) + floor
+            errs = np.abs(lam.real - lam2.real) + floor + _tail(k, B, omega, K)[..., None]
         errs = np.where(np.isfinite(errs), errs, np.inf)
     return HillExponents(exponents=lam, errors=errs, vectors=vec, harmonics=K_used, fundamental=float(omega),
                          pairs=tuple(pairs), centred=cen)

@@ -132,7 +132,7 @@ class FloquetSpectrum:
 
 
 def floquet_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: FloquetSettings = PAPER_METHOD, *,
-                     periods: int = 1, block: int = 8) -> FloquetSpectrum:
+                     periods: int = 1, block: int = 8, atol: float = 0.0) -> FloquetSpectrum:
     r"""All Floquet exponents of one (unbatched) system by multiple shooting (:mod:`.shooting`).
 
     The step propagators of ``settings`` over the minimal period are grouped
@@ -152,13 +152,16 @@ def floquet_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: Floquet
     periods, block
         Unused (accepted for the QR iteration's signature, see
         :func:`floquet_spectrum_qr`).
+    atol
+        ``method="hill"`` only: absolute error (1/s) that is good enough
+        (:func:`hill_spectrum`).
     """
     if not isinstance(system, (PeriodicSystem, PiecewiseSystem)) or system.batch_shape != ():
         raise ParameterError("system", getattr(system, "batch_shape", None), "", "one unbatched PeriodicSystem")
     if not isinstance(settings, FloquetSettings):
         raise ParameterError("settings", type(settings).__name__, "", "a FloquetSettings")
     if settings.method == "hill" and isinstance(system, PeriodicSystem):
-        return hill_spectrum(system, settings)
+        return hill_spectrum(system, settings, atol=atol)
     E, ls, sys_min, _ = step_propagators(system, settings)
     F, lF, per = group_factors(E, ls)
     pe = product_eigen(F, lF, factor_eps=np.finfo(float).eps * per)
@@ -176,13 +179,14 @@ def floquet_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: Floquet
 HILL_MAX_SIZE = 600
 
 
-def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings) -> FloquetSpectrum:
+def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings, *, atol: float = 0.0) -> FloquetSpectrum:
     r"""All Floquet exponents of one system by Hill's method (:mod:`.hill`), with the K versus K + 4 error.
 
-    The truncation starts at ``min(4, settings.harmonics)`` harmonics and is
-    raised (to ``settings.harmonics``, then doubled up to
-    ``settings.max_harmonics``) while an exponent is not resolved (error above
-    ``max(1e-6 |exponent|, round-off)``) and the Hill matrix at K + 4 has at
+    The truncation starts at ``min(2, settings.harmonics)`` harmonics and is
+    raised (4, ``settings.harmonics``, then doubled up to
+    ``settings.max_harmonics``) while an exponent is not good enough (error
+    above ``max(1e-6 |exponent|, round-off, atol)``; ``resolved`` keeps the
+    strict rule without ``atol``) and the Hill matrix at K + 4 has at
     most :data:`HILL_MAX_SIZE` rows.  A system whose transformed matrix is
     constant (axisymmetric disc, equal doublet frequencies) is exact at K = 0.
     Still unresolved, the spectrum is computed by multiple shooting with
@@ -196,18 +200,18 @@ def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings) -> FloquetS
     thr = float(np.asarray(roundoff_threshold(system)))
     ns = system.state_size
     K = settings.harmonics
-    ladder = [min(4, K), K] + [K * 2**i for i in range(1, 8) if K * 2**i <= settings.max_harmonics]
-    ladder = sorted({k for k in ladder if ns * (2 * (k + EXTRA_HARMONICS) + 1) <= HILL_MAX_SIZE} | {min(4, K)})
+    ladder = [min(2, K), min(4, K), K] + [K * 2**i for i in range(1, 8) if K * 2**i <= settings.max_harmonics]
+    ladder = sorted({k for k in ladder if ns * (2 * (k + EXTRA_HARMONICS) + 1) <= HILL_MAX_SIZE} | {min(2, K)})
 
-    def ok(h):  # noqa: ANN001, ANN202
-        return h.errors <= np.maximum(SPECTRUM_RTOL * np.abs(h.exponents.real), thr)
+    def ok(h, tol=0.0):  # noqa: ANN001, ANN202
+        return h.errors <= np.maximum(np.maximum(SPECTRUM_RTOL * np.abs(h.exponents.real), thr), tol)
 
     h = None
     for k in ladder:
         h = hill_exponents(system, k, vectors=True)
-        if h.harmonics == 0 or np.all(ok(h)):
+        if h.harmonics == 0 or np.all(ok(h, atol)):
             break
-    if not (h.harmonics == 0 or np.all(ok(h))):
+    if not (h.harmonics == 0 or np.all(ok(h, atol))):
         return floquet_spectrum(system, settings.with_(method=HILL_FALLBACK))
     T = float(system.revolution_period)
     lm = h.exponents * T
