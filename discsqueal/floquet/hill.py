@@ -53,7 +53,7 @@ import numpy as np
 from ..errors import ParameterError, check_int
 from ..reduced.periodic import PeriodicSystem
 
-__all__ = ["DEFAULT_HARMONICS", "EXTRA_HARMONICS", "HillExponents", "frame_pairs", "hill_exponents",
+__all__ = ["DEFAULT_HARMONICS", "EXTRA_HARMONICS", "HillExponents", "choose_frame", "frame_pairs", "hill_exponents",
            "rotated_fourier"]
 
 #: Default truncation K (harmonics of the minimal period on each side of 0).
@@ -199,7 +199,7 @@ def rotated_fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]
     return ka // p, Fa, p * Omega
 
 
-def _choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]) -> list[tuple[int, int, int]]:
+def choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]) -> list[tuple[int, int, int]]:
     """Per pair, body frame or rotating frame of either sense, whichever leaves the least time variation.
 
     The measure is the norm of the non-constant Fourier coefficients of the
@@ -402,7 +402,7 @@ def hill_exponents(
     if isinstance(frame, str):
         if frame not in ("auto", "body"):
             raise ParameterError("frame", frame, "", "'auto', 'body' or a list of (i, j, n) pairs")
-        pairs = [] if frame == "body" else _choose_frame(system, frame_pairs(system.labels, system.n_modes))
+        pairs = [] if frame == "body" else choose_frame(system, frame_pairs(system.labels, system.n_modes))
     else:
         pairs = [(int(i), int(j), int(n)) for i, j, n in frame]
         m = system.n_modes

@@ -182,36 +182,46 @@ HILL_MAX_SIZE = 600
 def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings, *, atol: float = 0.0) -> FloquetSpectrum:
     r"""All Floquet exponents of one system by Hill's method (:mod:`.hill`), with the K versus K + 4 error.
 
-    The truncation starts at ``min(2, settings.harmonics)`` harmonics and is
-    raised (4, ``settings.harmonics``, then doubled up to
-    ``settings.max_harmonics``) while an exponent is not good enough (error
+    The truncation starts at ``settings.harmonics`` and is doubled up to
+    ``settings.max_harmonics`` while an exponent is not good enough (error
     above ``max(1e-6 |exponent|, round-off, atol)``; ``resolved`` keeps the
-    strict rule without ``atol``) and the Hill matrix at K + 4 has at
-    most :data:`HILL_MAX_SIZE` rows.  A system whose transformed matrix is
+    strict rule without ``atol``); a truncation is used only if 2K reaches the
+    highest harmonic of the rotated system (a far harmonic can couple
+    near-resonant copies of two modes, which K versus K + 4 does not see: a
+    14-mode FE model of the five-bolt disc was off by 3e-3 1/s at K = 2..8
+    with estimates of 5e-5) and the Hill matrix at K + 4 has at most
+    :data:`HILL_MAX_SIZE` rows.  A system whose transformed matrix is
     constant (axisymmetric disc, equal doublet frequencies) is exact at K = 0.
     Still unresolved, the spectrum is computed by multiple shooting with
     :data:`~discsqueal.floquet.settings.HILL_FALLBACK` at ``settings.steps``
     (its ``method`` then says so).  ``vectors`` are the Floquet modes at
     t = 0 and ``log_multipliers`` are over the revolution.
     """
-    from .hill import EXTRA_HARMONICS, hill_exponents
+    from .hill import EXTRA_HARMONICS, choose_frame, frame_pairs, hill_exponents, rotated_fourier
     from .settings import HILL_FALLBACK
 
     thr = float(np.asarray(roundoff_threshold(system)))
     ns = system.state_size
+    pairs = choose_frame(system, frame_pairs(system.labels, system.n_modes))
+    kh, _, _ = rotated_fourier(system, pairs)
+    kmax = int(np.max(np.abs(kh)))
     K = settings.harmonics
-    ladder = [min(2, K), min(4, K), K] + [K * 2**i for i in range(1, 8) if K * 2**i <= settings.max_harmonics]
-    ladder = sorted({k for k in ladder if ns * (2 * (k + EXTRA_HARMONICS) + 1) <= HILL_MAX_SIZE} | {min(2, K)})
+    # every harmonic of the (rotated) system must couple the kept copies: 2K >= the highest one (a far
+    # harmonic can couple near-resonant copies of two modes, which K versus K + 4 would not see)
+    ladder = [K * 2**i for i in range(0, 8) if i == 0 or K * 2**i <= settings.max_harmonics]
+    ladder = [k for k in ladder if 2 * k >= kmax and ns * (2 * (k + EXTRA_HARMONICS) + 1) <= HILL_MAX_SIZE]
+    if kmax == 0:
+        ladder = [0]
 
     def ok(h, tol=0.0):  # noqa: ANN001, ANN202
         return h.errors <= np.maximum(np.maximum(SPECTRUM_RTOL * np.abs(h.exponents.real), thr), tol)
 
     h = None
     for k in ladder:
-        h = hill_exponents(system, k, vectors=True)
+        h = hill_exponents(system, k, vectors=True, frame=pairs)
         if h.harmonics == 0 or np.all(ok(h, atol)):
             break
-    if not (h.harmonics == 0 or np.all(ok(h, atol))):
+    if h is None or not (h.harmonics == 0 or np.all(ok(h, atol))):
         return floquet_spectrum(system, settings.with_(method=HILL_FALLBACK))
     T = float(system.revolution_period)
     lm = h.exponents * T
