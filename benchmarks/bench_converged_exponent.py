@@ -62,6 +62,7 @@ def main() -> None:
     ap.add_argument("--sample", type=int, default=20, help="map points timed with the naive loop")
     ap.add_argument("--split", type=float, default=0.5)
     ap.add_argument("--mu", type=float, default=0.3)
+    ap.add_argument("--skip-reference", action="store_true", help="no DOP853 (costs only: Hill against the naive loop)")
     args = ap.parse_args()
     system = seo_kang_2025()
 
@@ -74,7 +75,8 @@ def main() -> None:
         model = doublet_reduced_model(system, n)
         ps = doublet_system(system, n, args.split, readings=PAPER, friction=args.mu, model=model)
         T = ps.revolution_period
-        ref = float(np.max(log_multipliers(reference_monodromy(ps, args.rtol)).real) / T)
+        ref = (float("nan") if args.skip_reference
+               else float(np.max(log_multipliers(reference_monodromy(ps, args.rtol)).real) / T))
         th, res = best_time(lambda: floquet_analysis(
             doublet_system(system, n, args.split, readings=PAPER, friction=args.mu, model=model), HILL,
             error_estimate=True))
@@ -82,9 +84,9 @@ def main() -> None:
             doublet_system(system, n, args.split, readings=PAPER, friction=args.mu, model=model)), repeat=2)
         x = float(res.floquet_exponent)
         rel = abs(x - ref) / abs(ref)
-        worst = max(worst, rel)
+        worst = max(worst, rel) if np.isfinite(rel) else worst
         ratios.append(tn / th)
-        print(f"    {n:>2} {ref:>20.12f} {x:>20.12f} {rel:>10.1e} {float(res.error_estimate) / abs(ref):>9.1e} "
+        print(f"    {n:>2} {ref:>20.12f} {x:>20.12f} {rel:>10.1e} {float(res.error_estimate) / abs(x):>9.1e} "
               f"{int(res.harmonics_used):>3} {th * 1e3:>8.1f} {tn * 1e3:>9.1f} {tn / th:>7.1f}", flush=True)
     print(f"    worst relative error {worst:.1e} ({'<= 1e-6: reached' if worst <= 1e-6 else 'NOT reached'}); "
           f"one point: Hill {min(ratios):.0f}x to {max(ratios):.0f}x cheaper than the naive k = 720 loop")
