@@ -177,6 +177,8 @@ def floquet_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: Floquet
 #: Largest Hill matrix (rows, at K + 4) that :func:`hill_spectrum` raises the harmonics to before it falls
 #: back to time stepping (an eigen-decomposition of 600 complex rows takes about a second).
 HILL_MAX_SIZE = 600
+#: What :func:`hill_spectrum` falls back to: the time-stepping N-mode path (piecewise at ``settings.steps``).
+HILL_SPECTRUM_FALLBACK = "piecewise"
 
 
 def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings, *, atol: float = 0.0) -> FloquetSpectrum:
@@ -192,14 +194,12 @@ def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings, *, atol: fl
     with estimates of 5e-5) and the Hill matrix at K + 4 has at most
     :data:`HILL_MAX_SIZE` rows.  A system whose transformed matrix is
     constant (axisymmetric disc, equal doublet frequencies) is exact at K = 0.
-    Still unresolved, the spectrum is computed by multiple shooting with
-    :data:`~discsqueal.floquet.settings.HILL_FALLBACK` at ``settings.steps``
-    (its ``method`` then says so).  ``vectors`` are the Floquet modes at
+    Otherwise the spectrum is computed by multiple shooting with
+    :data:`HILL_SPECTRUM_FALLBACK` at ``settings.steps`` (its ``method``
+    then says ``"shooting"``).  ``vectors`` are the Floquet modes at
     t = 0 and ``log_multipliers`` are over the revolution.
     """
     from .hill import EXTRA_HARMONICS, choose_frame, frame_pairs, hill_exponents, rotated_fourier
-    from .settings import HILL_FALLBACK
-
     thr = float(np.asarray(roundoff_threshold(system)))
     ns = system.state_size
     pairs = choose_frame(system, frame_pairs(system.labels, system.n_modes))
@@ -222,7 +222,8 @@ def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings, *, atol: fl
         if h.harmonics == 0 or np.all(ok(h, atol)):
             break
     if h is None or not (h.harmonics == 0 or np.all(ok(h, atol))):
-        return floquet_spectrum(system, settings.with_(method=HILL_FALLBACK))
+        # today's N-mode path: multiple shooting of the piecewise (k = steps) propagators
+        return floquet_spectrum(system, settings.with_(method=HILL_SPECTRUM_FALLBACK))
     T = float(system.revolution_period)
     lm = h.exponents * T
     lm = lm.real + 1j * np.angle(np.exp(1j * lm.imag))
