@@ -215,13 +215,16 @@ def choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]) 
     for i, j, n in pairs:
         idx = [i, j, i + m, j + m]
         Ab = A[..., idx, :][..., idx]
+        # rotating frames first: a pair whose own block is time-invariant either way (no split and
+        # sin(n theta_c) = 0, e.g. n = 9 under a 40 deg pad) still needs the rotation for its couplings;
+        # another choice must halve the time variation to be taken
         best, score = None, math.inf
-        for sn in (0, n, -n):
+        for sn in (-n, n, 0):
             B = _transform(Ab, t, 2, [(0, 1, sn)] if sn else [], Omega)
             F = np.fft.fft(B, axis=-3) / t.size
             F[..., 0, :, :] = 0.0
             r = float(np.sqrt(np.sum(np.abs(F) ** 2)))
-            if r < score * (1.0 - 1e-9):
+            if best is None or r < 0.5 * score:
                 best, score = sn, r
         if best:
             out.append((i, j, best))
