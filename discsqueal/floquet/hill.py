@@ -53,7 +53,7 @@ import numpy as np
 from ..errors import ParameterError, check_int
 from ..reduced.periodic import PeriodicSystem
 
-__all__ = ["DEFAULT_HARMONICS", "EXTRA_HARMONICS", "HillExponents", "frame_pairs", "hill_exponents",
+__all__ = ["DEFAULT_HARMONICS", "EXTRA_HARMONICS", "HillExponents", "choose_frame", "frame_pairs", "hill_exponents",
            "rotated_fourier"]
 
 #: Default truncation K (harmonics of the minimal period on each side of 0).
@@ -199,7 +199,7 @@ def rotated_fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]
     return ka // p, Fa, p * Omega
 
 
-def _choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]) -> list[tuple[int, int, int]]:
+def choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]) -> list[tuple[int, int, int]]:
     """Per pair, body frame or rotating frame of either sense, whichever leaves the least time variation.
 
     The measure is the norm of the non-constant Fourier coefficients of the
@@ -215,17 +215,34 @@ def _choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]])
     for i, j, n in pairs:
         idx = [i, j, i + m, j + m]
         Ab = A[..., idx, :][..., idx]
+        # rotating frames first: a pair whose own block is time-invariant either way (no split and
+        # sin(n theta_c) = 0, e.g. n = 9 under a 40 deg pad) still needs the rotation for its couplings;
+        # another choice must halve the time variation to be taken
         best, score = None, math.inf
-        for sn in (0, n, -n):
+        for sn in (-n, n, 0):
             B = _transform(Ab, t, 2, [(0, 1, sn)] if sn else [], Omega)
             F = np.fft.fft(B, axis=-3) / t.size
             F[..., 0, :, :] = 0.0
             r = float(np.sqrt(np.sum(np.abs(F) ** 2)))
-            if r < score * (1.0 - 1e-9):
+            if best is None or r < 0.5 * score:
                 best, score = sn, r
         if best:
             out.append((i, j, best))
     return out
+
+
+def _tail(k: np.ndarray, B: np.ndarray, omega: float, K: int) -> np.ndarray:
+    r"""Second-order effect of the harmonics the truncation drops, :math:`\sum_{|k|>2K}\|B_k\|^2/(|k|\omega)`, shape ``batch``.
+
+    Harmonics beyond 2K couple no two kept copies; each shifts an exponent
+    by about :math:`\|B_k\|^2/(|k|\omega)` (a perturbed FE mode set carries
+    small harmonics far out, which the K versus K + 4 difference misses).
+    """
+    far = np.abs(k) > 2 * (K + EXTRA_HARMONICS)
+    if not np.any(far):
+        return np.zeros(B.shape[:-3])
+    nrm = np.sum(np.abs(B[..., far, :, :]) ** 2, axis=(-2, -1))
+    return np.sum(nrm / (np.abs(k[far]) * omega), axis=-1)
 
 
 def _hill_matrix(k: np.ndarray, B: np.ndarray, omega: float, K: int) -> np.ndarray:
@@ -388,7 +405,7 @@ def hill_exponents(
     if isinstance(frame, str):
         if frame not in ("auto", "body"):
             raise ParameterError("frame", frame, "", "'auto', 'body' or a list of (i, j, n) pairs")
-        pairs = [] if frame == "body" else _choose_frame(system, frame_pairs(system.labels, system.n_modes))
+        pairs = [] if frame == "body" else choose_frame(system, frame_pairs(system.labels, system.n_modes))
     else:
         pairs = [(int(i), int(j), int(n)) for i, j, n in frame]
         m = system.n_modes
@@ -407,7 +424,7 @@ def hill_exponents(
             errs = np.broadcast_to(floor, lam.shape).copy()
         else:
             lam2, _, _ = _solve(k, B, omega, K + EXTRA_HARMONICS, False)
-            errs = np.abs(lam.real - lam2.real) + floor
+            errs = np.abs(lam.real - lam2.real) + floor + _tail(k, B, omega, K)[..., None]
         errs = np.where(np.isfinite(errs), errs, np.inf)
     return HillExponents(exponents=lam, errors=errs, vectors=vec, harmonics=K_used, fundamental=float(omega),
                          pairs=tuple(pairs), centred=cen)

@@ -132,7 +132,7 @@ class FloquetSpectrum:
 
 
 def floquet_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: FloquetSettings = PAPER_METHOD, *,
-                     periods: int = 1, block: int = 8) -> FloquetSpectrum:
+                     periods: int = 1, block: int = 8, atol: float = 0.0) -> FloquetSpectrum:
     r"""All Floquet exponents of one (unbatched) system by multiple shooting (:mod:`.shooting`).
 
     The step propagators of ``settings`` over the minimal period are grouped
@@ -152,13 +152,16 @@ def floquet_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: Floquet
     periods, block
         Unused (accepted for the QR iteration's signature, see
         :func:`floquet_spectrum_qr`).
+    atol
+        ``method="hill"`` only: absolute error (1/s) that is good enough
+        (:func:`hill_spectrum`).
     """
     if not isinstance(system, (PeriodicSystem, PiecewiseSystem)) or system.batch_shape != ():
         raise ParameterError("system", getattr(system, "batch_shape", None), "", "one unbatched PeriodicSystem")
     if not isinstance(settings, FloquetSettings):
         raise ParameterError("settings", type(settings).__name__, "", "a FloquetSettings")
     if settings.method == "hill" and isinstance(system, PeriodicSystem):
-        return hill_spectrum(system, settings)
+        return hill_spectrum(system, settings, atol=atol)
     E, ls, sys_min, _ = step_propagators(system, settings)
     F, lF, per = group_factors(E, ls)
     pe = product_eigen(F, lF, factor_eps=np.finfo(float).eps * per)
@@ -174,41 +177,53 @@ def floquet_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: Floquet
 #: Largest Hill matrix (rows, at K + 4) that :func:`hill_spectrum` raises the harmonics to before it falls
 #: back to time stepping (an eigen-decomposition of 600 complex rows takes about a second).
 HILL_MAX_SIZE = 600
+#: What :func:`hill_spectrum` falls back to: the time-stepping N-mode path (piecewise at ``settings.steps``).
+HILL_SPECTRUM_FALLBACK = "piecewise"
 
 
-def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings) -> FloquetSpectrum:
+def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings, *, atol: float = 0.0) -> FloquetSpectrum:
     r"""All Floquet exponents of one system by Hill's method (:mod:`.hill`), with the K versus K + 4 error.
 
-    The truncation starts at ``min(4, settings.harmonics)`` harmonics and is
-    raised (to ``settings.harmonics``, then doubled up to
-    ``settings.max_harmonics``) while an exponent is not resolved (error above
-    ``max(1e-6 |exponent|, round-off)``) and the Hill matrix at K + 4 has at
-    most :data:`HILL_MAX_SIZE` rows.  A system whose transformed matrix is
+    The truncation starts at ``settings.harmonics`` and is doubled up to
+    ``settings.max_harmonics`` while an exponent is not good enough (error
+    above ``max(1e-6 |exponent|, round-off, atol)``; ``resolved`` keeps the
+    strict rule without ``atol``); a truncation is used only if 2K reaches the
+    highest harmonic of the rotated system (a far harmonic can couple
+    near-resonant copies of two modes, which K versus K + 4 does not see: a
+    14-mode FE model of the five-bolt disc was off by 3e-3 1/s at K = 2..8
+    with estimates of 5e-5) and the Hill matrix at K + 4 has at most
+    :data:`HILL_MAX_SIZE` rows.  A system whose transformed matrix is
     constant (axisymmetric disc, equal doublet frequencies) is exact at K = 0.
-    Still unresolved, the spectrum is computed by multiple shooting with
-    :data:`~discsqueal.floquet.settings.HILL_FALLBACK` at ``settings.steps``
-    (its ``method`` then says so).  ``vectors`` are the Floquet modes at
+    Otherwise the spectrum is computed by multiple shooting with
+    :data:`HILL_SPECTRUM_FALLBACK` at ``settings.steps`` (its ``method``
+    then says ``"shooting"``).  ``vectors`` are the Floquet modes at
     t = 0 and ``log_multipliers`` are over the revolution.
     """
-    from .hill import EXTRA_HARMONICS, hill_exponents
-    from .settings import HILL_FALLBACK
-
+    from .hill import EXTRA_HARMONICS, choose_frame, frame_pairs, hill_exponents, rotated_fourier
     thr = float(np.asarray(roundoff_threshold(system)))
     ns = system.state_size
+    pairs = choose_frame(system, frame_pairs(system.labels, system.n_modes))
+    kh, _, _ = rotated_fourier(system, pairs)
+    kmax = int(np.max(np.abs(kh)))
     K = settings.harmonics
-    ladder = [min(4, K), K] + [K * 2**i for i in range(1, 8) if K * 2**i <= settings.max_harmonics]
-    ladder = sorted({k for k in ladder if ns * (2 * (k + EXTRA_HARMONICS) + 1) <= HILL_MAX_SIZE} | {min(4, K)})
+    # every harmonic of the (rotated) system must couple the kept copies: 2K >= the highest one (a far
+    # harmonic can couple near-resonant copies of two modes, which K versus K + 4 would not see)
+    ladder = [K * 2**i for i in range(0, 8) if i == 0 or K * 2**i <= settings.max_harmonics]
+    ladder = [k for k in ladder if 2 * k >= kmax and ns * (2 * (k + EXTRA_HARMONICS) + 1) <= HILL_MAX_SIZE]
+    if kmax == 0:
+        ladder = [0]
 
-    def ok(h):  # noqa: ANN001, ANN202
-        return h.errors <= np.maximum(SPECTRUM_RTOL * np.abs(h.exponents.real), thr)
+    def ok(h, tol=0.0):  # noqa: ANN001, ANN202
+        return h.errors <= np.maximum(np.maximum(SPECTRUM_RTOL * np.abs(h.exponents.real), thr), tol)
 
     h = None
     for k in ladder:
-        h = hill_exponents(system, k, vectors=True)
-        if h.harmonics == 0 or np.all(ok(h)):
+        h = hill_exponents(system, k, vectors=True, frame=pairs)
+        if h.harmonics == 0 or np.all(ok(h, atol)):
             break
-    if not (h.harmonics == 0 or np.all(ok(h))):
-        return floquet_spectrum(system, settings.with_(method=HILL_FALLBACK))
+    if h is None or not (h.harmonics == 0 or np.all(ok(h, atol))):
+        # today's N-mode path: multiple shooting of the piecewise (k = steps) propagators
+        return floquet_spectrum(system, settings.with_(method=HILL_SPECTRUM_FALLBACK))
     T = float(system.revolution_period)
     lm = h.exponents * T
     lm = lm.real + 1j * np.angle(np.exp(1j * lm.imag))
