@@ -96,3 +96,18 @@ def test_reproduce_quick(capsys, tmp_path):
     mins = {r["n"]: r["split_at_min"] for r in s["fig4"]["paper"]}
     assert 0.5 <= mins[4] <= 0.8  # paper: near 0.7 %
     assert all(x < 0 for x in s["n1_3_max_exponent_mu05"]["paper"])
+
+
+def test_every_command_help_renders(capsys):
+    """``--help`` of every command prints (a ``%`` in a help text once crashed ``map --help``)."""
+    from discsqueal.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(getattr(a, "choices", None), dict))
+    for name in sub.choices:
+        try:
+            code = main([name, "--help"])
+        except SystemExit as ex:
+            code = ex.code
+        assert code == 0, name
+        assert "usage: discsqueal " + name in capsys.readouterr().out

@@ -36,7 +36,7 @@ def add_parsers(sub: Any) -> None:
 
     mp = sub.add_parser("map", help="stability map of one doublet over two parameters")
     mp.add_argument("--n", type=int, required=True)
-    names = ", ".join(f"{v} [{QUANTITIES[v].unit}]" if QUANTITIES[v].unit else v for v in VARIABLE)
+    names = ", ".join(f"{v} [{QUANTITIES[v].unit}]" if QUANTITIES[v].unit else v for v in VARIABLE).replace("%", "%%")
     mp.add_argument("--x", default="split:0:1:41", help=f"NAME:START:STOP:COUNT, NAME one of {names}")
     mp.add_argument("--y", default="friction:0:1:41")
     mp.add_argument("--out", default="out", help="output folder (netCDF + PNG)")
