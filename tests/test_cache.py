@@ -140,7 +140,7 @@ def test_cli_second_run_reads_the_cache(tmp_path, monkeypatch):
     disc.write_text((EXAMPLES / "ring_holes.toml").read_text(encoding="utf-8")
                     + "\n[mesh]\nsize_mm = 40\nboundary_size_mm = 8\nhole_boundary_size_mm = 4\ngrading = 0.5\n",
                     encoding="utf-8")
-    args = [str(disc), "--n-max", "4"]
+    args = [str(disc), "--n-max", "4", "--plate-theory", "kirchhoff"]  # the cache holds Kirchhoff FE stages (Mindlin: not yet)
     code, first, _ = _modes(args + ["--json"])
     assert code == 0 and len(list((tmp_path / "cache").glob("fe-*.npz"))) == 2  # the stage and its coarser solve
     code, again, _ = _modes(args + ["--json"])

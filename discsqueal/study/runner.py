@@ -307,7 +307,7 @@ def run_study(study: Study, executor: Any = None, *, resume: bool = False, resta
     folder = check_output_folder(Path(out) if out is not None else default_out(study))
     with FolderLock(folder):  # two runs on one folder would interleave their journals
         return _run_locked(study, executor, folder, resume=resume, restart=restart, progress=progress, write=write,
-                           figures=figures, t0=t0)
+                           figures=figures, t0=t0, morph=morph)
 
 
 #: The files a study writes into its folder besides the journal.
@@ -315,7 +315,7 @@ RESULT_FILES = ("samples.nc", "summary.json") + tuple(f"{f}.png" for f in FIGURE
 
 
 def _run_locked(study: Study, executor: Any, folder: Path, *, resume: bool, restart: bool, progress: Progress | None,
-                write: bool, figures: Any, t0: float) -> StudyResult:
+                write: bool, figures: Any, t0: float, morph: bool = True) -> StudyResult:
     from .executors import LocalExecutor
     from .report import summarize, write_outputs
 
