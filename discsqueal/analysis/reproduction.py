@@ -8,7 +8,7 @@ writes it into DIR:
 ``fig3_convergence.png``  spectral radius versus steps per revolution (4 cases)
 ``fig4_n{n}.png``         (split, mu) maps with the root-found boundary, n = 4..7
 ``fig4_boundaries.png``   critical mu versus split, both readings presets
-``fig4_nmode.png``        critical mu versus split, N-mode model (26 modes) beside the 2x2, n = 4..6
+``fig4_nmode.png``        with ``--nmode``: critical mu versus split, N-mode model (9 modes) beside the 2x2, n = 4, 5
 ``fig5_n{n}.png``         (split, contact angle) maps at mu = 0.5
 ``fig6_n{n}.png``         (split, contact stiffness) maps at mu = 0.5
 ``maps.nc``               every map and boundary, labelled (xarray/netCDF)
@@ -136,8 +136,14 @@ def _min_text(x: np.ndarray) -> str:
 
 
 def reproduce_paper(*, quick: bool = False, progress: Callable[[str], None] | None = None,
-                    settings: FloquetSettings = PAPER_METHOD) -> Reproduction:
-    """Table 2, Fig. 3 and Figs. 4-6 of the paper with the ``paper`` readings (boundaries also ``derived``)."""
+                    settings: FloquetSettings = PAPER_METHOD, nmode: bool = False) -> Reproduction:
+    """Table 2, Fig. 3 and Figs. 4-6 of the paper with the ``paper`` readings (boundaries also ``derived``).
+
+    ``nmode=True`` adds Fig. 4 as the N-mode model draws it (:func:`_nmode_fig4`): a split
+    doublet makes the analytic N-mode system time-periodic, so each critical friction
+    is a full-spectrum search (about 2 CPU minutes per point for 9 modes on this
+    machine); off by default.
+    """
     say = progress or (lambda msg: None)
     system = seo_kang_2025()
     g = 9 if quick else 41
@@ -183,7 +189,7 @@ def reproduce_paper(*, quick: bool = False, progress: Callable[[str], None] | No
 
         lines.append(f"Fig. 4: n={n}: {said(rec_p, 'paper')}, {said(rec_d, 'derived')}; {claim}")
 
-    nmode = _nmode_fig4(system, quick, lines, summary, say)
+    nmode_curves = _nmode_fig4(system, quick, lines, summary, say) if nmode else []
 
     low = {}
     for name, rd in (("paper", PAPER), ("derived", DERIVED)):
@@ -210,14 +216,14 @@ def reproduce_paper(*, quick: bool = False, progress: Callable[[str], None] | No
         say(f"fig5/6 n={n} done")
     summary["lines"] = lines
     return Reproduction(quick=quick, table2=rows, fig3=conv, maps=maps, boundaries=bounds, summary=summary,
-                        nmode_boundaries=nmode)
+                        nmode_boundaries=nmode_curves)
 
 
 def _nmode_fig4(system: Any, quick: bool, lines: list[str], summary: dict[str, Any],
                 say: Callable[[str], None]) -> list[NModeBoundary]:
-    """Fig. 4 as the N-mode model draws it: n = 4..6, paper readings, 26 modes (quick: 4 modes, 3 splits)."""
-    splits = np.linspace(0.0, 1.0, 3 if quick else 11)
-    modes, doublets = (4, (4, 5)) if quick else (26, (4, 5, 6))
+    """Fig. 4 as the N-mode model draws it: n = 4, 5, paper readings, 9 modes, 6 splits (quick: 4 modes, 3 splits)."""
+    splits = np.linspace(0.0, 1.0, 3 if quick else 6)
+    modes, doublets = (4, (4,)) if quick else (9, (4, 5))
     out = []
     for n in doublets:
         b = nmode_critical_boundary(system, n, splits, modes=modes, readings=PAPER, settings=NMODE_SETTINGS, xtol=1e-3)

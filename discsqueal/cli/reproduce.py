@@ -22,6 +22,8 @@ def add_parser(sub: Any) -> None:
     r = sub.add_parser("reproduce", help="the paper's Table 2, Fig. 3 and Figs. 4-6 into a folder")
     r.add_argument("--out", default="reproduction")
     r.add_argument("--quick", action="store_true", help="coarse grids (seconds, for tests)")
+    r.add_argument("--nmode", action="store_true",
+                   help="also Fig. 4 from the 9-mode model beside the 2x2 (fig4_nmode.png; slow: about 2 CPU minutes per point)")
     r.add_argument("--json", action="store_true")
     r.add_argument("--quiet", action="store_true")
     add_report_option(r)
@@ -37,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
 
     check_output_folder(args.out)  # before the computing, not after it
     quiet = args.quiet or args.json
-    rep = reproduce_paper(quick=args.quick, progress=say("reproduce", quiet))
+    rep = reproduce_paper(quick=args.quick, progress=say("reproduce", quiet), nmode=args.nmode)
     out = Path(args.out)
     write_reproduction(rep, out)
     if report is not None:
