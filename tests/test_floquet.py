@@ -254,4 +254,4 @@ def test_settings_handed_over_whole():
 
 
 def test_methods_listed():
-    assert set(METHODS) == {"piecewise", "magnus4", "magnus6", "interaction"}
+    assert set(METHODS) == {"piecewise", "magnus4", "magnus6", "interaction", "hill"}

@@ -266,8 +266,11 @@ def test_round_trip_exact_for_awkward_values(disc):
 
 
 def test_contact_and_operation_sections_pass_through():
-    f = reads_disc(MINIMAL + "\n[contact]\nfriction = 0.5\nanything = 'x'\n[operation]\nspeed_rad_per_s = 3\n")
-    assert f.extra == {"contact": {"friction": pytest.approx(0.5), "anything": "x"}, "operation": {"speed_rad_per_s": 3}}
+    f = reads_disc(MINIMAL + "\n[contact]\nfriction = 0.5\n[operation]\nspeed_rad_s = 3\n")
+    assert f.extra == {"contact": {"friction": pytest.approx(0.5)}, "operation": {"speed_rad_s": 3}}
+    # every key is read or refused (issue 14): an unknown one in a condition section is an error
+    with pytest.raises(FileFormatError, match=r"\[contact\]\.anything: unknown key"):
+        reads_disc(MINIMAL + "\n[contact]\nfriction = 0.5\nanything = 'x'\n")
 
 
 def test_polar_and_cartesian_positions():
