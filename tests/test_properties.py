@@ -96,10 +96,25 @@ def test_disc_file_round_trip_is_exact(g):
     assert dumps_disc(loads_disc(text)) == text  # and the text is a fixed point
 
 
+#: Refusals of physically implausible discs (issue 14): masses above the disc's, harmonics the mesh cannot resolve
+IMPLAUSIBLE = ("times the disc's", "is not resolved by the mesh")
+
+
+def _reads_plausible(text: str):  # noqa: ANN202 - a DiscFile
+    """``reads_disc(text)``; a generated disc the plausibility checks refuse is discarded (not a round-trip case)."""
+    from discsqueal.errors import FileFormatError
+
+    try:
+        return reads_disc(text)
+    except FileFormatError as exc:
+        assume(not any(m in str(exc) for m in IMPLAUSIBLE))
+        raise
+
+
 @FAST
 @given(geometries(), mesh_settings())
 def test_disc_file_round_trip_with_mesh_settings(g, ms):
-    df = reads_disc(dumps_disc(g, ms))
+    df = _reads_plausible(dumps_disc(g, ms))
     assert df.geometry == g and df.mesh == ms
 
 
@@ -107,7 +122,7 @@ def test_disc_file_round_trip_with_mesh_settings(g, ms):
 @given(geometries(), st.sampled_from([None, "kirchhoff", "mindlin"]))
 def test_disc_file_round_trip_with_plate_theory(g, theory):
     text = dumps_disc(g, None, theory)
-    df = reads_disc(text)
+    df = _reads_plausible(text)
     assert df.geometry == g and df.plate_theory == theory
     assert dumps_disc(df.geometry, df.mesh, df.plate_theory) == text
 
