@@ -59,11 +59,17 @@ def _coarse_copy(path: str, tmp_path: Path) -> str:
 QUICK_ANALYSIS = "\n[analysis]\nband_hz = [4000, 7130]\nsteps = 180\ncritical_friction = false\nn_mode = false\nmesh_error = false\n"
 
 
-def _quick_conditions(path: str, tmp_path: Path) -> str:
-    """The same contact and operation with a short [analysis] (two doublets, no ladder): for the second analysis of compare."""
+#: analyse's [analysis] in the test: the doublets n = 4, 5 and a two-rung N-mode ladder (the full band and the
+#: ladder up to 3x its top take tens of minutes with the default Mindlin plate)
+LADDER_ANALYSIS = ("\n[analysis]\nband_hz = [3500, 7500]\nsteps = 720\ncritical_friction = true\nn_mode = true\n"
+                   "ladder = [1.0, 1.15]\nmesh_error = false\n")
+
+
+def _quick_conditions(path: str, tmp_path: Path, analysis: str = QUICK_ANALYSIS) -> str:
+    """The same contact and operation with a short [analysis] (default: two doublets, no ladder, for compare)."""
     text = (ROOT / path).read_text().split("[analysis]")[0]
     out = tmp_path / ("quick_" + Path(path).name)
-    out.write_text(text + QUICK_ANALYSIS)
+    out.write_text(text + analysis)
     return str(out)
 
 
@@ -103,8 +109,9 @@ def test_readme_commands_run(tmp_path, capsys):
         argv = _redirect(argv, tmp_path)
         if argv[0] == "map":
             argv = [a.replace(":41", ":5") for a in argv]  # same command, coarser grid
-        if argv[0] == "compare":
-            argv = [_quick_conditions(a, tmp_path) if a.startswith("examples/conditions/") else a for a in argv]
+        if argv[0] in ("compare", "analyse"):
+            analysis = QUICK_ANALYSIS if argv[0] == "compare" else LADDER_ANALYSIS
+            argv = [_quick_conditions(a, tmp_path, analysis) if a.startswith("examples/conditions/") else a for a in argv]
         argv = [_coarse_copy(a, tmp_path) if a.startswith("examples/discs/") else a for a in argv]
         assert main(argv) == 0, c
     assert (tmp_path / "results" / "five_bolt.nc").exists()
