@@ -23,8 +23,9 @@ def add_parser(sub: Any) -> None:
     st.add_argument("--connect-timeout", type=float, default=30.0, metavar="S",
                     help="seconds to wait for the Dask scheduler or its scheduler file (default 30)")
     st.add_argument("--check", action="store_true", help="validate the study file and stop")
-    st.add_argument("--remesh", action="store_true",
-                    help="mesh every perturbed disc anew instead of morphing the nominal mesh (slower; same within the FE error)")
+    st.add_argument("--morph", action="store_true",
+                    help="solve perturbed discs on the nominal mesh morphed onto them, warm-started from the nominal modes "
+                         "(faster; agrees with meshing anew within the FE error, but not bit for bit across executors)")
     st.add_argument("--json", action="store_true", help="print the statistics as one JSON object")
     st.add_argument("--quiet", action="store_true", help="no progress output")
     add_report_option(st)
@@ -63,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
     with make_executor(workers=args.workers, scheduler=args.scheduler, scheduler_file=args.scheduler_file,
                        timeout=timeout) as ex:
         res = run_study(study, ex, resume=args.resume, restart=args.restart, out=args.out, progress=bar,
-                        figures=write_study_figures, morph=not args.remesh)
+                        figures=write_study_figures, morph=args.morph)
     if report is not None:
         res.files["report"] = str(write_study_report(report, res, args))
     rep = res.report

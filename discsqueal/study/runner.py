@@ -220,7 +220,7 @@ def default_out(study: Study) -> Path:
     return Path(study.out) if study.out else Path(f"{Path(study.source).stem}_study")
 
 
-def plan(study: Study, morph: bool = True) -> tuple[list[dict[str, float]], dict[int, dict[str, Any]], list[Task]]:
+def plan(study: Study, morph: bool = False) -> tuple[list[dict[str, float]], dict[int, dict[str, Any]], list[Task]]:
     """Draws per replicate, records of samples that fail before any FE work, and the tasks of the others.
 
     With ``morph`` every geometry other than the nominal one is solved on the nominal mesh morphed onto it.
@@ -267,7 +267,7 @@ def plan(study: Study, morph: bool = True) -> tuple[list[dict[str, float]], dict
 
 def run_study(study: Study, executor: Any = None, *, resume: bool = False, restart: bool = False,
               out: str | Path | None = None, progress: Progress | None = None, write: bool = True,
-              figures: Any = None, morph: bool = True) -> StudyResult:
+              figures: Any = None, morph: bool = False) -> StudyResult:
     """Run (or resume) a study and write its results.
 
     Parameters
@@ -315,7 +315,7 @@ RESULT_FILES = ("samples.nc", "summary.json") + tuple(f"{f}.png" for f in FIGURE
 
 
 def _run_locked(study: Study, executor: Any, folder: Path, *, resume: bool, restart: bool, progress: Progress | None,
-                write: bool, figures: Any, t0: float, morph: bool = True) -> StudyResult:
+                write: bool, figures: Any, t0: float, morph: bool = False) -> StudyResult:
     from .executors import LocalExecutor
     from .report import summarize, write_outputs
 
