@@ -115,13 +115,34 @@ def test_dask_local_cluster_gives_identical_results(local_run, study_file, tmp_p
 
 def test_dask_by_scheduler_address_on_the_cli(local_run, study_file, tmp_path, capsys):
     import distributed  # a test dependency (pyproject [test] extra)
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, host="127.0.0.1", protocol="tcp",
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, host="127.0.0.1", protocol="tcp",
                                   dashboard_address=None) as cluster:
         code = main(["study", str(study_file), "--out", str(tmp_path), "--scheduler", cluster.scheduler_address,
                      "--json", "--quiet"])
     out = json.loads(capsys.readouterr().out)
     assert code == 0 and out["fe_solves"] == 2
     xr.testing.assert_identical(_load(tmp_path / "samples.nc"), _load(local_run.files["netcdf"]))
+
+
+def test_in_process_dask_worker_agrees_to_round_off(local_run, study_file, tmp_path):
+    """A worker thread inside the client's process (``LocalCluster(processes=False)``) shares that process's
+    BLAS, whose thread count OpenBLAS 0.3.30 does not always let threadpoolctl pin from a worker thread:
+    its numbers agree with the process workers to round-off, not bit for bit (docs/studies.md)."""
+    import distributed
+    from discsqueal.files.study import read_study
+    from discsqueal.study import DaskExecutor
+
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, host="127.0.0.1",
+                                  protocol="tcp", dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        res = run_study(read_study(study_file), DaskExecutor(client=client), out=tmp_path)
+    a, b = _load(res.files["netcdf"]), _load(local_run.files["netcdf"])
+    assert set(a.data_vars) == set(b.data_vars)
+    for name in a.data_vars:
+        x, y = a[name].values, b[name].values
+        if x.dtype.kind == "f":
+            np.testing.assert_allclose(x, y, rtol=1e-8, atol=1e-12, equal_nan=True, err_msg=name)
+        else:
+            np.testing.assert_array_equal(x, y, err_msg=name)
 
 
 def test_killed_run_resumes_to_the_same_results(local_run, study_file, tmp_path, capsys):
