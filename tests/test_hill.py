@@ -182,3 +182,28 @@ def test_bad_inputs():
         hill_exponents(mathieu(1.0, 1.0), 4, frame="spin")
     with pytest.raises(ParameterError, match="frame"):
         hill_exponents(mathieu(1.0, 1.0), 4, frame=[(0, 3, 1)])
+
+
+def test_fe_doublet_friction_scan_never_sees_an_unresolved_truncation():
+    """The FE-backed 2x2 of the 8 ring-hole disc (coarse mesh), scanned over friction 0..1 in one batch as the
+    critical-friction search does, without asking for the estimate: every entry agrees with magnus4 at 2880
+    steps (a K = 12 copy at -67 1/s for +9 1/s at mu = 0.35 came out of an unrefined batch once)."""
+    from discsqueal.analysis.pipeline import fe_stage
+    from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings
+    from discsqueal.parameters import BrakeSystem, ModalDamping, seo_kang_disc
+    from discsqueal.reduced.contact import default_n_time
+    from discsqueal.reduced.fe_projection import fe_projection
+
+    pat = BoltHolePattern(count=8, hole_radius=0.008, pitch_radius=0.115, offset=math.radians(22.5))
+    geometry = DiscGeometry(disc=seo_kang_disc(), bolt_patterns=(pat,))
+    fe = fe_stage(geometry, mesh_settings=MeshSettings(size=0.03, boundary_size=0.006), band_hz=(4200.0, 5000.0))
+    system = BrakeSystem(disc=geometry.disc, contact=SYSTEM.contact, operation=SYSTEM.operation)
+    proj = fe_projection(fe.fe_modes, system, max_order=10, values=fe.tabulated(system.contact, default_n_time(10)))
+    d = next(d for d in fe.table.doublets if d.n == 4)
+    model = proj.model([d.low, d.high], doublet_n=4)
+    mu = np.linspace(0.0, 1.0, 21)
+    batch = periodic_system(model, friction=mu, readings=DERIVED, damping=ModalDamping(ratio=2e-4))
+    hill = floquet_analysis(batch, FloquetSettings(method="hill")).floquet_exponent
+    ref = floquet_analysis(batch, FloquetSettings(method="magnus4", steps=2880)).floquet_exponent
+    assert np.all(np.abs(hill - ref) < 0.02 + 1e-4 * np.abs(ref)), np.c_[mu, hill, ref]
+    assert np.sum(ref > 0) >= 10 and np.sum(ref < 0) >= 5  # the scan crosses the boundary

@@ -432,40 +432,47 @@ def hill_unresolved(exponent: np.ndarray, error: np.ndarray, threshold: Any) -> 
 
 
 def _hill_analysis(system: PeriodicSystem, settings: FloquetSettings, error_estimate: bool) -> FloquetResult:
-    """Hill's method (:mod:`.hill`); with an estimate, harmonics raised and time-stepping fallback where unresolved."""
+    """Hill's method (:mod:`.hill`): harmonics raised and time-stepping fallback where unresolved.
+
+    The K versus K + 4 estimate and the refinement run whether or not the
+    caller asked for the estimate: a truncation that does not resolve an
+    exponent can be off by more than the exponent itself (a spurious copy
+    at -67 1/s for +9 1/s on a ring-hole FE doublet at K = 12), and a
+    critical-value scan must never see such a value.  ``error_estimate``
+    only decides whether the estimate is reported.
+    """
     from .hill import hill_exponents
     from .settings import HILL_FALLBACK
 
     b = system.batch_shape
-    h = hill_exponents(system, settings.harmonics, estimate=error_estimate)
+    h = hill_exponents(system, settings.harmonics, estimate=True)
     lam, errs = h.exponents, h.errors
     kused = np.full(b, h.harmonics)
     steps = np.zeros(b, int)
     thr = roundoff_threshold(system)
-    if error_estimate:
-        flat = _flat(system) if len(b) != 1 else system
-        n = int(np.prod(b, dtype=int))
-        lam, errs, kused, steps = (x.reshape((n,) + x.shape[len(b):]).copy() for x in (lam, errs, kused, steps))
-        thr_f = np.broadcast_to(np.asarray(thr, float), b).reshape(n)
-        K = settings.harmonics
-        bad = np.flatnonzero(hill_unresolved(lam[:, 0].real, errs[:, 0], thr_f))
-        while bad.size and h.harmonics > 0 and 0 < 2 * K <= settings.max_harmonics:
-            K *= 2
-            h2 = hill_exponents(flat[bad], K)
-            lam[bad], errs[bad], kused[bad] = h2.exponents, h2.errors, K
-            bad = bad[hill_unresolved(lam[bad, 0].real, errs[bad, 0], thr_f[bad])]
-        lm_fb = None
-        if bad.size:
-            fb = floquet_analysis(flat[bad], settings.with_(method=HILL_FALLBACK), error_estimate=True)
-            lm_fb = fb.log_multipliers
-            errs[bad] = fb.exponent_errors
-            kused[bad] = -1
-            steps[bad] = fb.steps_used
-        lam, errs, kused, steps = (x.reshape(b + x.shape[1:]) for x in (lam, errs, kused, steps))
+    lm_fb = None
+    flat = _flat(system) if len(b) != 1 else system
+    n = int(np.prod(b, dtype=int))
+    lam, errs, kused, steps = (x.reshape((n,) + x.shape[len(b):]).copy() for x in (lam, errs, kused, steps))
+    thr_f = np.broadcast_to(np.asarray(thr, float), b).reshape(n)
+    K = settings.harmonics
+    bad = np.flatnonzero(hill_unresolved(lam[:, 0].real, errs[:, 0], thr_f))
+    while bad.size and h.harmonics > 0 and 0 < 2 * K <= settings.max_harmonics:
+        K *= 2
+        h2 = hill_exponents(flat[bad], K)
+        lam[bad], errs[bad], kused[bad] = h2.exponents, h2.errors, K
+        bad = bad[hill_unresolved(lam[bad, 0].real, errs[bad, 0], thr_f[bad])]
+    if bad.size:
+        fb = floquet_analysis(flat[bad], settings.with_(method=HILL_FALLBACK), error_estimate=True)
+        lm_fb = fb.log_multipliers
+        errs[bad] = fb.exponent_errors
+        kused[bad] = -1
+        steps[bad] = fb.steps_used
+    lam, errs, kused, steps = (x.reshape(b + x.shape[1:]) for x in (lam, errs, kused, steps))
     T = float(system.revolution_period)
     lm = lam * T
     lm = lm.real + 1j * np.angle(np.exp(1j * lm.imag))
-    if error_estimate and lm_fb is not None:
+    if lm_fb is not None:
         lm = lm.reshape((-1, lm.shape[-1]))
         lm[bad] = lm_fb
         lm = lm.reshape(b + lm.shape[-1:])
