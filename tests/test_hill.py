@@ -207,3 +207,43 @@ def test_fe_doublet_friction_scan_never_sees_an_unresolved_truncation():
     ref = floquet_analysis(batch, FloquetSettings(method="magnus4", steps=2880)).floquet_exponent
     assert np.all(np.abs(hill - ref) < 0.02 + 1e-4 * np.abs(ref)), np.c_[mu, hill, ref]
     assert np.sum(ref > 0) >= 10 and np.sum(ref < 0) >= 5  # the scan crosses the boundary
+
+
+@pytest.fixture(scope="module")
+def five_bolt_fe_model():
+    """Nine FE modes (n = 0..4) of the five-bolt disc, coarse mesh, as a reduced model."""
+    from discsqueal.analysis.pipeline import fe_stage
+    from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings
+    from discsqueal.parameters import BrakeSystem, seo_kang_disc
+    from discsqueal.reduced.contact import default_n_time
+    from discsqueal.reduced.fe_projection import fe_projection
+
+    geometry = DiscGeometry(disc=seo_kang_disc(), bolt_patterns=(BoltHolePattern(count=5, hole_radius=0.006,
+                                                                                   pitch_radius=0.045),))
+    fe = fe_stage(geometry, mesh_settings=MeshSettings(size=0.03, boundary_size=0.006), band_hz=(0.0, 5000.0))
+    system = BrakeSystem(disc=geometry.disc, contact=SYSTEM.contact, operation=SYSTEM.operation)
+    proj = fe_projection(fe.fe_modes, system, max_order=10, values=fe.tabulated(system.contact, default_n_time(10)))
+    return proj.model(list(range(9)))
+
+
+def test_fe_round_off_harmonics_are_dropped_and_bounded(five_bolt_fe_model):
+    """The projection leaves harmonics of every order at 1e-12 of the mean; dropped, the holes' 5 Omega is the
+    fundamental and Hill's method resolves the 18 exponents (K = 2, no time-stepping fallback); magnus4
+    converges to them (5760 / 11520 steps: within the last step doubling's change; at 2880 steps the strongly
+    damped modes are still 2e-3 off)."""
+    from discsqueal.floquet.hill import active_fourier, choose_frame, rotated_fourier
+    from discsqueal.parameters import ModalDamping
+    from discsqueal.floquet.spectrum import hill_spectrum
+
+    ps = periodic_system(five_bolt_fe_model, friction=0.5, readings=DERIVED, damping=ModalDamping(ratio=2e-4))
+    pairs = choose_frame(ps, frame_pairs(ps.labels, ps.n_modes))
+    Omega = 2 * math.pi / ps.revolution_period
+    assert rotated_fourier(ps, pairs)[2] == pytest.approx(Omega)  # every order present at round-off
+    k, _, omega, (w, nrm) = active_fourier(ps, pairs)
+    assert omega == pytest.approx(5 * Omega) and w.size > 0 and np.all(np.round(w / Omega) % 5 != 0)
+    spec = hill_spectrum(ps, FloquetSettings(method="hill"))
+    assert spec.method == "hill" and np.all(spec.resolved)
+    m1, m2 = (np.sort(floquet_spectrum(ps, FloquetSettings(method="magnus4", steps=s)).exponents) for s in (5760, 11520))
+    got = np.sort(spec.exponents)
+    assert np.all(np.abs(got - m2) <= spec.error.max() + np.abs(m2 - m1)), np.c_[got, m2, m2 - m1]
+    assert np.all(np.abs(got - m2) < 2e-5)

@@ -53,8 +53,8 @@ import numpy as np
 from ..errors import ParameterError, check_int
 from ..reduced.periodic import PeriodicSystem
 
-__all__ = ["DEFAULT_HARMONICS", "EXTRA_HARMONICS", "HillExponents", "choose_frame", "frame_pairs", "hill_exponents",
-           "rotated_fourier"]
+__all__ = ["DEFAULT_HARMONICS", "DROP_RTOL", "EXTRA_HARMONICS", "HillExponents", "active_fourier", "choose_frame",
+           "frame_pairs", "hill_exponents", "rotated_fourier"]
 
 #: Default truncation K (harmonics of the minimal period on each side of 0).
 DEFAULT_HARMONICS = 12
@@ -64,6 +64,10 @@ EXTRA_HARMONICS = 4
 ACTIVE_RTOL = 1e-12
 #: Round-off floor of the error estimate, times the reference frequency.
 NOISE = 1e-14
+#: Harmonics whose coefficient norms sum to at most this times the norm of the mean matrix are dropped
+#: (the FE projection's round-off, 7e-12 per harmonic on the five-bolt disc); the bound of their
+#: effect (:func:`_dropped_shift`) is added to the error estimate.
+DROP_RTOL = 1e-10
 #: Batch entries per eigen-decomposition call (memory of the complex Hill matrices).
 CHUNK_BYTES = 64 * 2**20
 
@@ -179,6 +183,24 @@ def rotated_fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]
         coefficients ``batch + (n_k, 2m, 2m)`` with
         :math:`B(t) = \sum_k B_k e^{ik\omega t}`, and :math:`\omega` in rad/s.
     """
+    k, B, omega, _ = _fourier(system, pairs, 0.0)
+    return k, B, omega
+
+
+def _fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]], drop: float
+             ) -> tuple[np.ndarray, np.ndarray, float, tuple[np.ndarray, np.ndarray]]:
+    r""":func:`rotated_fourier` without the weakest harmonics: those whose coefficient norms sum to at most ``drop``
+    times the norm of the mean :math:`B_0` (Frobenius norms; the smallest :math:`\|B_0\|` of the batch).
+
+    An FE mode set carries
+    harmonics of every order at the round-off level of the projection (3e-12
+    of the mean for the five-bolt disc, at 1 Omega where the holes' own are
+    at 5 Omega); kept, they would set the fundamental to Omega and need five
+    times the harmonics.  Returns also the dropped harmonics: their
+    frequencies :math:`k\Omega` (rad/s) and the Frobenius norms of their
+    :math:`B_k`, shape ``batch + (n_dropped,)``, whose effect
+    :func:`hill_exponents` adds to the error estimate (:func:`_dropped_shift`).
+    """
     n_max = max((abs(p[2]) for p in pairs), default=0)
     t, A = _samples(system, n_max)
     Omega = 2.0 * math.pi / float(system.revolution_period)
@@ -189,14 +211,60 @@ def rotated_fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]
     mag = np.max(np.abs(F), axis=tuple(range(F.ndim - 3)) + (-2, -1)) if F.ndim > 3 else np.max(np.abs(F), axis=(-2, -1))
     scale = max(float(np.max(mag)), 1e-300)
     active = (mag > ACTIVE_RTOL * scale) | (k == 0)
+    fro = np.sqrt(np.sum(np.abs(F) ** 2, axis=(-2, -1)))  # batch + (N,)
+    if drop > 0.0:
+        worst = np.max(fro, axis=tuple(range(fro.ndim - 1))) if fro.ndim > 1 else fro
+        level = drop * float(np.min(fro[..., k == 0]))
+        total = 0.0
+        for a in sorted({abs(int(x)) for x in k[active] if x != 0}, key=lambda a: float(np.sum(worst[np.abs(k) == a]))):
+            both = np.abs(k) == a
+            w = float(np.sum(worst[both]))
+            if total + w > level:
+                break
+            total += w
+            active &= ~both
+    off = ~active
+    dropped = (k[off] * Omega, fro[..., off])  # frequencies (rad/s) and norms, batch + (n_dropped,)
     # harmonics at the Nyquist edge cannot be told from aliasing: none are expected (N covers all)
     ka = k[active]
     p = math.gcd(*[abs(int(x)) for x in ka if x != 0]) if np.any(ka != 0) else 0
     order = np.argsort(ka)
     ka, Fa = ka[order], F[..., np.flatnonzero(active)[order], :, :]
     if p == 0:
-        return np.array([0]), Fa, Omega
-    return ka // p, Fa, p * Omega
+        return np.array([0]), Fa, Omega, dropped
+    return ka // p, Fa, p * Omega, dropped
+
+
+def active_fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]
+                   ) -> tuple[np.ndarray, np.ndarray, float, tuple[np.ndarray, np.ndarray]]:
+    """The Fourier data :func:`hill_exponents` solves with: :func:`_fourier` at :data:`DROP_RTOL`."""
+    return _fourier(system, pairs, DROP_RTOL)
+
+
+def _dropped_shift(B0: np.ndarray, dropped: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    r"""Bound of the exponent shift by the dropped harmonics, shape ``batch``.
+
+    A harmonic :math:`B_k e^{ik\Omega t}` moves the exponents at first order
+    only where it is resonant, :math:`\mu_i - \mu_j \approx ik\Omega` for two
+    eigenvalues of the mean matrix :math:`B_0`; otherwise at second order,
+    :math:`\|B_k\|^2 / d_k` with :math:`d_k = \min_{ij}|\mu_i - \mu_j - ik\Omega|`.
+    Per harmonic :math:`\kappa\|B_k\|\min(1, \kappa\|B_k\|/d_k)`
+    (:math:`\kappa` the condition number of the eigenvectors of :math:`B_0`),
+    summed.
+    """
+    w, nrm = dropped
+    if w.size == 0 or not np.any(nrm > 0.0):
+        return np.zeros(B0.shape[:-2])
+    mu, V = np.linalg.eig(B0)
+    with np.errstate(all="ignore"):
+        kappa = np.linalg.cond(V)
+    kappa = np.where(np.isfinite(kappa), kappa, np.inf)
+    diff = mu[..., :, None] - mu[..., None, :]  # batch + (ns, ns)
+    d = np.min(np.abs(diff[..., None, :, :] - 1j * w[:, None, None]), axis=(-2, -1))  # batch + (n_dropped,)
+    a = kappa[..., None] * nrm
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shift = a * np.minimum(1.0, np.where(d > 0.0, a / d, np.inf))
+    return np.sum(np.where(nrm > 0.0, shift, 0.0), axis=-1)
 
 
 def choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]) -> list[tuple[int, int, int]]:
@@ -231,18 +299,10 @@ def choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]) 
     return out
 
 
-def _tail(k: np.ndarray, B: np.ndarray, omega: float, K: int) -> np.ndarray:
-    r"""Second-order effect of the harmonics the truncation drops, :math:`\sum_{|k|>2K}\|B_k\|^2/(|k|\omega)`, shape ``batch``.
-
-    Harmonics beyond 2K couple no two kept copies; each shifts an exponent
-    by about :math:`\|B_k\|^2/(|k|\omega)` (a perturbed FE mode set carries
-    small harmonics far out, which the K versus K + 4 difference misses).
-    """
+def _far(k: np.ndarray, B: np.ndarray, omega: float, K: int) -> tuple[np.ndarray, np.ndarray]:
+    """The harmonics neither the K nor the K + 4 truncation couples (|k| > 2(K + 4)): frequencies (rad/s) and norms."""
     far = np.abs(k) > 2 * (K + EXTRA_HARMONICS)
-    if not np.any(far):
-        return np.zeros(B.shape[:-3])
-    nrm = np.sum(np.abs(B[..., far, :, :]) ** 2, axis=(-2, -1))
-    return np.sum(nrm / (np.abs(k[far]) * omega), axis=-1)
+    return k[far] * omega, np.sqrt(np.sum(np.abs(B[..., far, :, :]) ** 2, axis=(-2, -1)))
 
 
 def _hill_matrix(k: np.ndarray, B: np.ndarray, omega: float, K: int) -> np.ndarray:
@@ -411,7 +471,7 @@ def hill_exponents(
         m = system.n_modes
         if any(not (0 <= i < m and 0 <= j < m and i != j) for i, j, _ in pairs):
             raise ParameterError("frame", pairs, "", f"pairs of distinct coordinate indices in 0..{m - 1}")
-    k, B, omega = rotated_fourier(system, pairs)
+    k, B, omega, dropped = active_fourier(system, pairs)
     constant = k.size == 1
     K_used = 0 if constant else K
     lam, vec, cen = _solve(k, B, omega, K_used, vectors)
@@ -420,11 +480,14 @@ def hill_exponents(
         ref = np.abs(np.asarray(system.reference_frequency, float))
         floor = NOISE * np.maximum(ref, 2.0 * math.pi / float(system.revolution_period))
         floor = np.broadcast_to(floor, system.batch_shape)[..., None]
+        i0 = int(np.flatnonzero(k == 0)[0])
+        floor = floor + _dropped_shift(B[..., i0, :, :], dropped)[..., None]
         if constant:
             errs = np.broadcast_to(floor, lam.shape).copy()
         else:
             lam2, _, _ = _solve(k, B, omega, K + EXTRA_HARMONICS, False)
-            errs = np.abs(lam.real - lam2.real) + floor + _tail(k, B, omega, K)[..., None]
+            # the harmonics beyond both truncations, bounded as the dropped ones (resonance-aware)
+            errs = np.abs(lam.real - lam2.real) + floor + _dropped_shift(B[..., i0, :, :], _far(k, B, omega, K))[..., None]
         errs = np.where(np.isfinite(errs), errs, np.inf)
     return HillExponents(exponents=lam, errors=errs, vectors=vec, harmonics=K_used, fundamental=float(omega),
                          pairs=tuple(pairs), centred=cen)

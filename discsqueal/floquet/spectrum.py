@@ -184,32 +184,34 @@ HILL_SPECTRUM_FALLBACK = "piecewise"
 def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings, *, atol: float = 0.0) -> FloquetSpectrum:
     r"""All Floquet exponents of one system by Hill's method (:mod:`.hill`), with the K versus K + 4 error.
 
-    The truncation starts at ``settings.harmonics`` and is doubled up to
-    ``settings.max_harmonics`` while an exponent is not good enough (error
+    The truncation runs through K = 2, 3, 4, 6, 8 and ``settings.harmonics``
+    doubled up to ``settings.max_harmonics`` while an exponent is not good enough (error
     above ``max(1e-6 |exponent|, round-off, atol)``; ``resolved`` keeps the
-    strict rule without ``atol``); a truncation is used only if 2K reaches the
-    highest harmonic of the rotated system (a far harmonic can couple
-    near-resonant copies of two modes, which K versus K + 4 does not see: a
-    14-mode FE model of the five-bolt disc was off by 3e-3 1/s at K = 2..8
-    with estimates of 5e-5) and the Hill matrix at K + 4 has at most
-    :data:`HILL_MAX_SIZE` rows.  A system whose transformed matrix is
+    strict rule without ``atol``) and the Hill matrix at K + 4 has at most
+    :data:`HILL_MAX_SIZE` rows.  A far harmonic can couple near-resonant
+    copies of two modes, which K versus K + 4 does not see (a 14-mode FE
+    model of the five-bolt disc was off by 3e-3 1/s at K = 2..8 with
+    estimates of 5e-5): the harmonics beyond the truncation enter the error
+    as a resonance-aware bound (first order where resonant, second order
+    otherwise, :func:`~discsqueal.floquet.hill.hill_exponents`).  A system whose transformed matrix is
     constant (axisymmetric disc, equal doublet frequencies) is exact at K = 0.
     Otherwise the spectrum is computed by multiple shooting with
     :data:`HILL_SPECTRUM_FALLBACK` at ``settings.steps`` (its ``method``
     then says ``"shooting"``).  ``vectors`` are the Floquet modes at
     t = 0 and ``log_multipliers`` are over the revolution.
     """
-    from .hill import EXTRA_HARMONICS, choose_frame, frame_pairs, hill_exponents, rotated_fourier
+    from .hill import EXTRA_HARMONICS, active_fourier, choose_frame, frame_pairs, hill_exponents
     thr = float(np.asarray(roundoff_threshold(system)))
     ns = system.state_size
     pairs = choose_frame(system, frame_pairs(system.labels, system.n_modes))
-    kh, _, _ = rotated_fourier(system, pairs)
+    kh, _, _, _ = active_fourier(system, pairs)
     kmax = int(np.max(np.abs(kh)))
     K = settings.harmonics
-    # every harmonic of the (rotated) system must couple the kept copies: 2K >= the highest one (a far
-    # harmonic can couple near-resonant copies of two modes, which K versus K + 4 would not see)
-    ladder = [K * 2**i for i in range(0, 8) if i == 0 or K * 2**i <= settings.max_harmonics]
-    ladder = [k for k in ladder if 2 * k >= kmax and ns * (2 * (k + EXTRA_HARMONICS) + 1) <= HILL_MAX_SIZE]
+    # smallest first: a perturbed FE model's harmonics are weak, a small K resolves it and keeps many modes
+    # within HILL_MAX_SIZE; harmonics beyond the truncation enter the error bound (resonance-aware, .hill)
+    ladder = sorted({2, 3, 4, 6, 8} | {K * 2**i for i in range(0, 8) if i == 0 or K * 2**i <= settings.max_harmonics})
+    ladder = [k for k in ladder if k <= max(K, settings.max_harmonics)
+              and ns * (2 * (k + EXTRA_HARMONICS) + 1) <= HILL_MAX_SIZE]
     if kmax == 0:
         ladder = [0]
 
