@@ -247,3 +247,37 @@ def test_fe_round_off_harmonics_are_dropped_and_bounded(five_bolt_fe_model):
     got = np.sort(spec.exponents)
     assert np.all(np.abs(got - m2) <= spec.error.max() + np.abs(m2 - m1)), np.c_[got, m2, m2 - m1]
     assert np.all(np.abs(got - m2) < 2e-5)
+
+
+def test_fe_nmode_spectrum_error_is_honest():
+    """The 14-mode FE model of the five-bolt disc (the one whose K = 2..8 spectra were once 3e-3 1/s off with
+    estimates of 5e-5): at three friction values the spectrum (small K, far harmonics bounded) lies within its
+    error estimate of the K = 16 truncation, and its four least stable exponents within that of magnus4 at
+    11520 steps (the deeply damped ones, multipliers e^-1500 below the largest, time stepping cannot resolve)."""
+    from discsqueal.analysis.pipeline import fe_stage
+    from discsqueal.floquet.hill import choose_frame
+    from discsqueal.floquet.spectrum import hill_spectrum
+    from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings
+    from discsqueal.parameters import BrakeSystem, ModalDamping, seo_kang_disc
+    from discsqueal.reduced.contact import default_n_time
+    from discsqueal.reduced.fe_projection import fe_projection
+
+    geometry = DiscGeometry(disc=seo_kang_disc(), bolt_patterns=(BoltHolePattern(count=5, hole_radius=0.006,
+                                                                                   pitch_radius=0.045),))
+    fe = fe_stage(geometry, mesh_settings=MeshSettings(size=0.03, boundary_size=0.006), band_hz=(0.0, 10400.0))
+    system = BrakeSystem(disc=geometry.disc, contact=SYSTEM.contact, operation=SYSTEM.operation)
+    proj = fe_projection(fe.fe_modes, system, max_order=10, values=fe.tabulated(system.contact, default_n_time(10)))
+    model = proj.model(list(range(14)))
+    for mu in (0.2, 0.5, 0.8):
+        ps = periodic_system(model, friction=mu, readings=DERIVED, damping=ModalDamping(ratio=2e-4))
+        spec = hill_spectrum(ps, FloquetSettings(method="hill"))
+        assert spec.method == "hill" and np.all(spec.resolved)
+        pairs = choose_frame(ps, frame_pairs(ps.labels, ps.n_modes))
+        ref = hill_exponents(ps, 16, frame=pairs, estimate=False).exponents.real
+        got, err = spec.exponents, spec.error
+        o, r = np.argsort(got), np.sort(ref)
+        assert np.all(np.abs(got[o] - r) <= err[o] + 1e-9), (mu, np.c_[got[o], r, err[o]])
+        if mu < 0.6:
+            m1, m2 = (np.sort(floquet_spectrum(ps, FloquetSettings(method="magnus4", steps=s)).exponents)[-4:]
+                      for s in (5760, 11520))
+            assert np.all(np.abs(np.sort(got)[-4:] - m2) <= np.max(err) + np.abs(m2 - m1) + 1e-7), (mu, m2 - m1)

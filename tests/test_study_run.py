@@ -139,8 +139,9 @@ def test_in_process_dask_worker_agrees_to_round_off(local_run, study_file, tmp_p
     assert set(a.data_vars) == set(b.data_vars)
     for name in a.data_vars:
         x, y = a[name].values, b[name].values
-        if x.dtype.kind == "f":
-            np.testing.assert_allclose(x, y, rtol=1e-8, atol=1e-12, equal_nan=True, err_msg=name)
+        if x.dtype.kind == "f":  # error estimates are differences of close numbers: round-off of their terms
+            np.testing.assert_allclose(x, y, rtol=1e-8, atol=1e-9 if "error" in name else 1e-12, equal_nan=True,
+                                       err_msg=name)
         else:
             np.testing.assert_array_equal(x, y, err_msg=name)
 

@@ -30,11 +30,11 @@ class AnalysisSettings:
     readings
         :class:`~discsqueal.reduced.readings.ModelReadings` (default: the ``derived`` preset).
     floquet
-        :class:`~discsqueal.floquet.settings.FloquetSettings` (default: the paper's piecewise k = 720 with
-        its checked error estimate).  ``method="hill"`` is exact and fast for analytic-mode models, but on
-        FE-backed models of discs with holes its critical-friction search has been seen 12 % off
-        (0.358 against 0.319 from piecewise 720 and magnus4 2880, ring holes, coarse mesh), so it is
-        not the default here.
+        :class:`~discsqueal.floquet.settings.FloquetSettings` (default: Hill's method, error-checked,
+        refined and with a time-stepping fallback where a truncation does not resolve an exponent;
+        ``method="piecewise"``, k = 720, is the paper's).  On the FE-backed ring-hole 2x2 its critical
+        friction is 0.31919, magnus4 at 2880 steps 0.31919, piecewise 720 0.31909
+        (``tests/test_hill.py``).
     critical_friction
         Also find the critical friction coefficient of each doublet.
     friction_max
@@ -54,7 +54,7 @@ class AnalysisSettings:
 
     band_hz: tuple[float, float] = (0.0, 15000.0)
     readings: ModelReadings = field(default_factory=lambda: READINGS_PRESETS["derived"])
-    floquet: FloquetSettings = field(default_factory=FloquetSettings)
+    floquet: FloquetSettings = field(default_factory=lambda: FloquetSettings(method="hill"))
     critical_friction: bool = True
     friction_max: float = 1.0
     n_mode: bool = True

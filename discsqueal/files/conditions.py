@@ -40,8 +40,8 @@ from the registry (:mod:`discsqueal.quantities`)::
     [analysis]                    # all optional
     band_hz = [3000, 15000]       # doublets analysed: those with both frequencies in the band
     readings = "derived"          # or "paper"
-    steps = 720                   # Floquet steps per revolution
-    method = "piecewise"          # see discsqueal.floquet.METHODS ("hill": exact for analytic-mode models)
+    steps = 720                   # Floquet steps per revolution (time-stepping methods and Hill's fallback)
+    method = "hill"               # see discsqueal.floquet.METHODS ("piecewise": the paper's k = 720 stepping)
     critical_friction = true      # also find the critical mu of each doublet (bisection)
     friction_max = 1.0            # upper end of the critical-mu search
     n_mode = true                 # also the N-mode model of all modes in the band
@@ -143,7 +143,7 @@ def parse_conditions(doc: dict[str, Any], source: str = "<string>", *, strict: b
             raise rd.fail("[analysis].band_hz", f"must satisfy 0 <= low < high, got [{lo:g}, {hi:g}] Hz")
     readings = rd.choice(a, "[analysis]", "readings", tuple(READINGS_PRESETS), default="derived")
     element = rd.choice(a, "[analysis]", "element", ELEMENTS, default="argyris")
-    method = rd.choice(a, "[analysis]", "method", METHODS, default="piecewise")
+    method = rd.choice(a, "[analysis]", "method", METHODS, default=AnalysisSettings().floquet.method)
     fmax = rd.quantity(a, "[analysis]", QUANTITIES["friction_max"], 1.0)
     steps = rd.int(a, "[analysis]", "steps", default=720)
     tolerance = rd.quantity(a, "[analysis]", QUANTITIES["tolerance"], AnalysisSettings().tolerance)

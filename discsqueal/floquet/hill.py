@@ -38,7 +38,9 @@ that leaves the least time-varying content in its own block
 the difference (per exponent, sorted by real part) plus a round-off floor of
 1e-14 times the reference frequency is the error estimate of the K result.
 Hill truncations converge geometrically, so the difference bounds the error
-once the exponent is resolved.
+once the exponent is resolved.  Harmonics that neither truncation couples
+(round-off harmonics of an FE projection, dropped below :data:`DROP_RTOL`, and
+those beyond 2(K + 4)) add a resonance-aware bound (:func:`_dropped_shift`).
 """
 
 from __future__ import annotations
