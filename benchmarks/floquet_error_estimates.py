@@ -39,17 +39,21 @@ POINTS = {  # (readings, n): {kind: friction}, frictions from a scan (boundary: 
     ("derived", 7): {"stable": 0.6, "boundary-": 0.01},
 }
 ORDER = {"piecewise": 2, "magnus4": 4, "magnus6": 6, "interaction": 4}
+#: a Hill estimate counts as within [1, 10] x when it bounds an actual error below the reference's accuracy
+#: (magnus4 at 2^18 steps: <= 2e-9 1/s against DOP853) and stays below the 1e-6 relative it was refined to
+REF_ACCURACY = 2e-9
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, nargs="+", default=[720, 5760])
     ap.add_argument("--dop853", action="store_true")
+    ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     args = ap.parse_args()
     bs = seo_kang_2025()
     print("| readings | n | point | method | steps | exponent 1/s | actual | halving est. (ratio) | checked est. (ratio) |")
     print("|---|---|---|---|---|---|---|---|---|")
-    summary = {m: [0, 0, 0, 0] for m in METHODS}  # ok, unresolved, under, over
+    summary = {m: [0, 0, 0, 0] for m in args.methods}  # ok, unresolved, under, over
     for (rd_name, n), pts in POINTS.items():
         rd = PAPER if rd_name == "paper" else DERIVED
         model = doublet_reduced_model(bs, n)
@@ -60,7 +64,21 @@ def main() -> None:
                 m = reference_monodromy(ps, 1e-12)
                 dop = float(log_multipliers(m).real.max() / ps.revolution_period)
                 print(f"<!-- {rd_name} n={n} {kind}: |magnus4(2^18) - DOP853(1e-12)| = {abs(dop - ref):.1e} -->")
-            for method in METHODS:
+            for method in args.methods:
+                if method == "hill":  # no steps: the K = 12 truncation, refined by its own estimate
+                    res = floquet_analysis(ps, FloquetSettings(method="hill"), error_estimate=True)
+                    x, est = float(res.floquet_exponent), float(res.error_estimate)
+                    act = abs(x - ref)
+                    K = int(np.asarray(res.harmonics_used).ravel()[0])
+                    if not math.isfinite(est):
+                        summary[method][1] += 1
+                        chk = "unresolved"
+                    else:
+                        ok = (act <= est + REF_ACCURACY) and (est <= 10 * act or (act < REF_ACCURACY and est <= 1e-6 * abs(x) + 1e-9))
+                        summary[method][0 if ok else (2 if act > est + REF_ACCURACY else 3)] += 1
+                        chk = f"{est:.1e} ({est / act if act > 0 else math.inf:.2g})"
+                    print(f"| {rd_name} | {n} | {kind} | hill | K = {K} | {x:.6g} | {act:.1e} | - | {chk} |", flush=True)
+                    continue
                 for k in args.steps:
                     st = FloquetSettings(steps=k, method=method)
                     try:

@@ -31,6 +31,8 @@ CASES = {
     "piecewise": [(4, PAPER, 0.24, 2880), (4, DERIVED, 0.45, 1440), (7, DERIVED, 0.6, 720), (1, PAPER, 0.25, 720)],
     "magnus4": [(4, DERIVED, 0.45, 1440), (7, DERIVED, 0.6, 1440), (4, PAPER, 0.24, 2880), (1, PAPER, 0.25, 5760)],
     "magnus6": [(4, PAPER, 0.25, 11520), (7, DERIVED, 0.6, 23040), (1, PAPER, 0.25, 5760)],
+    # (7, DERIVED, 0.6, 5760): the point whose estimate was 0.92x the actual error before result.BIAS
+    "interaction": [(7, DERIVED, 0.6, 5760), (4, DERIVED, 0.45, 1440), (7, DERIVED, 0.6, 720)],
 }
 
 
@@ -52,6 +54,22 @@ def test_estimate_bounds_error_within_10x(doublets, method):
         resolved += 1
         assert act > 1e-9 and act <= est <= 10 * act, (n, steps, est, act)
     assert resolved >= 2
+
+
+@pytest.mark.parametrize("harmonics", [2, 12])
+@pytest.mark.parametrize("n, rd, mu", [(4, PAPER, 0.24), (4, DERIVED, 0.45), (7, DERIVED, 0.6), (1, PAPER, 0.25)])
+def test_hill_estimate_bounds_error(doublets, n, rd, mu, harmonics):
+    """Hill's K vs K + 4 estimate bounds the error against magnus4 at 2^17 steps (itself within 2e-9 1/s of
+    DOP853) and is no more pessimistic than 10x, or than the 1e-6 relative it was refined to where the actual
+    error is below the reference's accuracy (benchmarks/floquet_error_estimates.py --methods hill)."""
+    bs = seo_kang_2025()
+    ps = doublet_system(bs, n, 0.2, readings=rd, friction=mu, model=doublets[n])
+    ref = float(floquet_analysis(ps, FloquetSettings(steps=2**17, method="magnus4")).floquet_exponent)
+    res = floquet_analysis(ps, FloquetSettings(method="hill", harmonics=harmonics), error_estimate=True)
+    x, est = float(res.floquet_exponent), float(res.error_estimate)
+    act = abs(x - ref)
+    assert math.isfinite(est) and act <= est + 2e-9, (act, est)
+    assert est <= max(10 * act, 1e-6 * abs(x) + 1e-9), (act, est)
 
 
 def test_resonant_ladder_is_unresolved_not_confident(doublets):
