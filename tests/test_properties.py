@@ -92,23 +92,29 @@ def mesh_settings(draw) -> MeshSettings:
 @given(geometries())
 def test_disc_file_round_trip_is_exact(g):
     text = dumps_disc(g)
-    assert loads_disc(text) == g
-    assert dumps_disc(loads_disc(text)) == text  # and the text is a fixed point
+    back = _plausible(loads_disc, text)
+    assert back == g
+    assert dumps_disc(back) == text  # and the text is a fixed point
 
 
 #: Refusals of physically implausible discs (issue 14): masses above the disc's, harmonics the mesh cannot resolve
 IMPLAUSIBLE = ("times the disc's", "is not resolved by the mesh")
 
 
-def _reads_plausible(text: str):  # noqa: ANN202 - a DiscFile
-    """``reads_disc(text)``; a generated disc the plausibility checks refuse is discarded (not a round-trip case)."""
+def _plausible(read, text: str):  # noqa: ANN001, ANN202
+    """``read(text)``; a generated disc the plausibility checks refuse is discarded (not a round-trip case)."""
     from discsqueal.errors import FileFormatError
 
     try:
-        return reads_disc(text)
+        return read(text)
     except FileFormatError as exc:
         assume(not any(m in str(exc) for m in IMPLAUSIBLE))
         raise
+
+
+def _reads_plausible(text: str):  # noqa: ANN202 - a DiscFile
+    """``reads_disc(text)`` through :func:`_plausible`."""
+    return _plausible(reads_disc, text)
 
 
 @FAST
