@@ -281,3 +281,36 @@ def test_fe_nmode_spectrum_error_is_honest():
             m1, m2 = (np.sort(floquet_spectrum(ps, FloquetSettings(method="magnus4", steps=s)).exponents)[-4:]
                       for s in (5760, 11520))
             assert np.all(np.abs(np.sort(got)[-4:] - m2) <= np.max(err) + np.abs(m2 - m1) + 1e-7), (mu, m2 - m1)
+
+
+def test_time_samples_keep_the_mesh_symmetry():
+    """The contact samples per revolution are a multiple of the mesh's symmetry (odd for an odd one): the
+    five-bolt Mindlin model then carries only multiples of 5 Omega; with 4 max_order + 5 samples (not a
+    multiple of 5) the mode fields' interpolation error put every order of Omega in it at 1e-7."""
+    from discsqueal.analysis.pipeline import _max_order, fe_stage
+    from discsqueal.floquet.hill import active_fourier, choose_frame
+    from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings
+    from discsqueal.parameters import BrakeSystem, ModalDamping, seo_kang_disc
+    from discsqueal.reduced.contact import default_n_time
+    from discsqueal.reduced.fe_projection import fe_projection
+
+    assert [default_n_time(10, s) for s in (1, 5, 4, 36)] == [45, 45, 48, 72]
+    assert default_n_time(26) == 109 and default_n_time(26, 5) == 115
+    geometry = DiscGeometry(disc=seo_kang_disc(), bolt_patterns=(BoltHolePattern(count=5, hole_radius=0.006,
+                                                                                   pitch_radius=0.045),))
+    fe = fe_stage(geometry, mesh_settings=MeshSettings(size=0.06, boundary_size=0.01, inner_boundary_size=0.003,
+                                                        grading=1.5),
+                  band_hz=(0.0, 6000.0), plate_theory="mindlin", element="argyris")
+    assert fe.mesh.sectors == 5
+    system = BrakeSystem(disc=geometry.disc, contact=SYSTEM.contact, operation=SYSTEM.operation)
+    mo = _max_order(max(md.n for md in fe.table.modes))
+    assert default_n_time(mo) % 5  # the case of the issue: 4 max_order + 5 samples, not a multiple of 5
+    fundamentals = {}
+    for sectors in (1, 5):
+        nt = default_n_time(mo, sectors)
+        proj = fe_projection(fe.fe_modes, system, max_order=mo, sectors=sectors, values=fe.tabulated(system.contact, nt))
+        ps = periodic_system(proj.model(list(range(fe.fe_modes.n_modes))), friction=0.5, readings=DERIVED,
+                             damping=ModalDamping(ratio=2e-4))
+        Omega = 2 * math.pi / ps.revolution_period
+        fundamentals[sectors] = active_fourier(ps, choose_frame(ps, frame_pairs(ps.labels, ps.n_modes)))[2] / Omega
+    assert fundamentals[1] == pytest.approx(1.0) and fundamentals[5] == pytest.approx(5.0)

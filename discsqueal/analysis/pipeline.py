@@ -250,7 +250,9 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     say(f"projecting {fm.n_modes} modes onto the contact")
     t1 = time.perf_counter()
     max_order = _max_order(max([md.n for md in table.modes] + [1]))
-    proj = fe_projection(fm, system, max_order=max_order, values=fe.tabulated(system.contact, default_n_time(max_order)))
+    sectors = fe.mesh.sectors if fe.mesh is not None else 1
+    proj = fe_projection(fm, system, max_order=max_order, sectors=sectors,
+                         values=fe.tabulated(system.contact, default_n_time(max_order, sectors)))
     timings["projection"] = time.perf_counter() - t1
 
     mesh_err = None

@@ -120,9 +120,24 @@ class ContactTerms:
         return 2 * math.pi / self.speed
 
 
-def default_n_time(max_order: int) -> int:
-    """Odd sample count resolving products of modes of angular order up to ``max_order``."""
-    return 4 * int(max_order) + 5
+def default_n_time(max_order: int, sectors: int = 1) -> int:
+    """Sample count resolving products of modes of angular order up to ``max_order``: odd, 4 max_order + 5 or more.
+
+    ``sectors``: the rotational symmetry of the disc's mesh (:attr:`~discsqueal.meshes.gmsh_mesh.DiscMesh.sectors`).
+    The count is then a multiple of it (the least odd one for an odd symmetry), so the samples are
+    invariant under the symmetry and the contact matrices carry only its harmonics: with 109 samples on
+    the five-bolt disc's 5-fold Mindlin mesh every order of Omega appeared at 1e-7 of the mean (the
+    interpolation error of the mode fields, sampled at angles the symmetry does not map onto each
+    other), and Hill's method could not resolve the 35-mode model.
+    """
+    n = 4 * int(max_order) + 5
+    s = int(sectors)
+    if s <= 1:
+        return n
+    n = -(-n // s) * s
+    if s % 2 and n % 2 == 0:
+        n += s
+    return n
 
 
 def contact_terms(

@@ -204,6 +204,7 @@ def fe_projection(
     min_points: int = 1440,
     labels: Sequence[str] | None = None,
     nodal_diameters: Sequence[int] | None = None,
+    sectors: int = 1,
 ) -> FEProjection:
     """Tabulate FE modes on the polar grid of ``system.contact`` and its sector quadrature.
 
@@ -225,8 +226,11 @@ def fe_projection(
         contact radii: the grid does not depend on the contact angle).
     n_r, min_points, labels, nodal_diameters
         Grid resolution and mode labels (:func:`tabulate_fe`).
+    sectors
+        Rotational symmetry of the FE mesh (``DiscMesh.sectors``): the time samples are a multiple of it
+        (:func:`~discsqueal.reduced.contact.default_n_time`), so the model keeps the mesh's symmetry.
     """
-    n_time = default_n_time(max_order)
+    n_time = default_n_time(max_order, sectors)
     if values is None:
         grid = contact_polar_grid(system.contact, n_time, n_r=n_r, min_points=min_points)
         idx = list(range(fe_modes.n_modes)) if indices is None else list(indices)
