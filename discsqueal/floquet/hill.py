@@ -482,14 +482,16 @@ def hill_exponents(
         ref = np.abs(np.asarray(system.reference_frequency, float))
         floor = NOISE * np.maximum(ref, 2.0 * math.pi / float(system.revolution_period))
         floor = np.broadcast_to(floor, system.batch_shape)[..., None]
+        # the dropped harmonics and those beyond both truncations (none where constant), one resonance-aware bound
+        unseen = dropped if constant else tuple(np.concatenate([a, b], axis=-1)
+                                                for a, b in zip(dropped, _far(k, B, omega, K)))
         i0 = int(np.flatnonzero(k == 0)[0])
-        floor = floor + _dropped_shift(B[..., i0, :, :], dropped)[..., None]
+        floor = floor + _dropped_shift(B[..., i0, :, :], unseen)[..., None]
         if constant:
             errs = np.broadcast_to(floor, lam.shape).copy()
         else:
             lam2, _, _ = _solve(k, B, omega, K + EXTRA_HARMONICS, False)
-            # the harmonics beyond both truncations, bounded as the dropped ones (resonance-aware)
-            errs = np.abs(lam.real - lam2.real) + floor + _dropped_shift(B[..., i0, :, :], _far(k, B, omega, K))[..., None]
+            errs = np.abs(lam.real - lam2.real) + floor
         errs = np.where(np.isfinite(errs), errs, np.inf)
     return HillExponents(exponents=lam, errors=errs, vectors=vec, harmonics=K_used, fundamental=float(omega),
                          pairs=tuple(pairs), centred=cen)

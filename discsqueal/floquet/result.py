@@ -556,8 +556,8 @@ def _estimate(system: PeriodicSystem, settings: FloquetSettings, x0: np.ndarray)
     p = 2 if settings.method == "piecewise" else _order(settings)
     slack = ORDER_SLACK.get(settings.method, 1.0)
     r2, r4, r3 = k0 / ks["half"], k0 / ks["quarter"], k0 / ks["off"]
-    floor = NOISE * np.maximum(np.abs(np.asarray(system.reference_frequency, float)),
-                               2.0 * math.pi / float(system.revolution_period))
+    scale = np.maximum(np.abs(np.asarray(system.reference_frequency, float)), 2.0 * math.pi / float(system.revolution_period))
+    floor = NOISE * scale
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         d1 = xs["half"] - x0
         d2 = xs["quarter"] - xs["half"]
@@ -573,7 +573,7 @@ def _estimate(system: PeriodicSystem, settings: FloquetSettings, x0: np.ndarray)
         est = SAFETY * np.abs(d1) / (r2**puse - 1.0) + 2.0 * res + floor
         tiny = np.maximum(np.abs(d1), np.abs(d2)) <= floor
         est = np.where(tiny, SAFETY * floor + np.abs(d1), np.where(order_ok & consistent, est, math.inf))
-        est = est + BIAS.get(settings.method, 0.0) * floor / NOISE
+        est = est + BIAS.get(settings.method, 0.0) * scale
     finite = np.isfinite(x0) & np.isfinite(xs["half"]) & np.isfinite(xs["quarter"]) & np.isfinite(xs["off"])
     return np.where(finite, est, math.inf)
 
@@ -628,8 +628,8 @@ def _piecewise_analysis(system: PiecewiseSystem, settings: FloquetSettings, erro
                      K_segments=np.repeat(system.K_segments, 2, axis=-3),
                      C_segments=np.repeat(system.C_segments, 2, axis=-3))
     x2 = _result(monodromy(halved, settings), halved).floquet_exponent
-    floor = NOISE * np.maximum(np.abs(np.asarray(system.reference_frequency, float)),
-                               2.0 * math.pi / float(system.revolution_period))
+    scale = np.maximum(np.abs(np.asarray(system.reference_frequency, float)), 2.0 * math.pi / float(system.revolution_period))
+    floor = NOISE * scale
     est = SAFETY * np.abs(res.floquet_exponent - x2) + floor
     return _with_estimate(res, est, np.full(np.shape(est), res.steps))
 

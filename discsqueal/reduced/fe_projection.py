@@ -250,10 +250,11 @@ def fe_reduced_model(
     labels: Sequence[str] | None = None,
     nodal_diameters: Sequence[int] | None = None,
     doublet_n: int | None = None,
+    sectors: int = 1,
 ) -> ReducedModel:
     """Reduced model of the FE modes ``indices`` under ``system.contact`` (:func:`fe_projection`, then :meth:`FEProjection.model`)."""
     proj = fe_projection(fe_modes, system, max_order=max_order, indices=indices, n_r=n_r, min_points=min_points,
-                         labels=labels, nodal_diameters=nodal_diameters)
+                         labels=labels, nodal_diameters=nodal_diameters, sectors=sectors)
     return proj.model(doublet_n=doublet_n)
 
 
