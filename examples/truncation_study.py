@@ -4,27 +4,31 @@ For each doublet (n, 0) of the paper's disc the critical friction coefficient
 (smallest mu at which a Floquet mode dominated by that doublet grows) is
 computed from the 2x2 model and from N-mode models that add the analytic modes
 nearest in frequency (n <= 8, m <= 1, below 20 kHz: up to 14 groups, 26 modes),
-under both readings presets.  Module level: a coarse version (n = 4 and 5,
-derived readings, 3 set sizes) whose headline is the n = 4 critical friction of
-the largest of those sets.  As a script: the full table (n = 4..7, both
-presets, 8 set sizes), written to docs/figures/truncation.png and
+under both readings presets, by Hill's method (exact for these models: they
+are constant in the rotating frame).  Module level: a coarse version (n = 4
+and 5, derived readings, 3 set sizes) whose headline is the n = 4 critical
+friction of the largest of those sets.  As a script: the full table (n = 4..7,
+both presets, 8 set sizes), written to docs/figures/truncation.png and
 out/truncation.nc::
 
     python examples/truncation_study.py [--jobs 2]
 
-``--time-domain`` runs only the time-domain check of the headline (one
-revolution simulated, 2x2 against the model with the four lowest modes);
-``--beyond`` only the check with candidates up to 40 kHz (docs/nmode.md).
+``--ladder`` runs the mode-count ladder instead, at full size: the lowest
+modes first, from the candidates n <= 12, m <= 2 below 40 kHz, with 2, 4, 9,
+16, 26, 39 and 53 modes (issue 10's ladder, docs/nmode.md), written to
+docs/figures/ladder.png and out/ladder.nc; ``--time-domain`` runs only the
+time-domain check of the headline (one revolution simulated, 2x2 against the
+model with the four lowest modes).
 """
 
 import time
 
 from discsqueal import seo_kang_2025
 from discsqueal.floquet import FloquetSettings
-from discsqueal.analysis.truncation import truncation_study
+from discsqueal.analysis.truncation import candidate_orders, sets_of_size, truncation_study
 
 SYSTEM = seo_kang_2025()
-SETTINGS = FloquetSettings(steps=720)
+SETTINGS = FloquetSettings(method="hill")
 
 t0 = time.perf_counter()
 coarse = truncation_study(SYSTEM, doublets=(4, 5), sizes=(1, 3, 6), presets=("derived",), settings=SETTINGS,
@@ -37,32 +41,24 @@ HEADLINE = float(coarse.series("derived", 4)[1][-1])
 TWO_MODE = float(coarse.series("derived", 4)[1][0])
 
 FULL_SIZES = (1, 2, 3, 4, 6, 8, 11, 14)
+#: modes of the full-size ladder (a doublet counts 2; the sets hold at least this many)
+LADDER_MODES = (2, 4, 9, 16, 26, 39, 53)
 
 
-def beyond_the_set(at: dict[int, float], sizes=(14, 20, 26)) -> list[tuple[int, int, float, float]]:
-    """Doublet exponents with candidates extended to n <= 12, m <= 2, below 40 kHz (derived readings).
+def mode_count_ladder(doublets=(4, 5, 6, 7), modes=LADDER_MODES, presets=("derived", "paper"), xtol=1e-4,
+                      progress=None):
+    """Critical friction against the number of modes, the lowest modes first (candidates below 40 kHz).
 
-    For each doublet n in ``at`` and each group count in ``sizes``: (n, modes,
-    exponent at mu = 0.5, exponent at mu = ``at[n]``), in 1/s.  ``at[n]`` is
-    meant to be the critical mu of the 26-mode model: an exponent there near
-    zero means the critical mu has converged.
+    Each doublet's sets start with the doublet and add the candidates
+    (n <= 12, m <= 2, below 40 kHz: 28 groups, 53 modes) in order of
+    frequency, as the FE verdict's ladder does; a set holds at least
+    ``modes`` coordinates.  Returns a
+    :class:`~discsqueal.analysis.truncation.TruncationStudy`.
     """
-    from discsqueal.analysis.truncation import candidate_orders, group_exponent, nested_mode_sets
-    from discsqueal.reduced.model import build_reduced_model
-    from discsqueal.reduced.modes import analytic_mode_set
-    from discsqueal.reduced.readings import DERIVED
-
     cand = candidate_orders(SYSTEM, n_max=12, m_max=2, f_max_hz=40000.0)
-    rows = []
-    for n, mu in at.items():
-        for orders in nested_mode_sets(SYSTEM, n, cand, sizes):
-            model = build_reduced_model(analytic_mode_set(SYSTEM.disc, orders), SYSTEM.contact, SYSTEM.operation.speed,
-                                        SYSTEM.disc.thickness)
-            e = [group_exponent(model, f"(0,{n})", x, readings=DERIVED, settings=SETTINGS) for x in (0.5, mu)]
-            rows.append((n, model.n_modes, e[0], e[1]))
-            print(f"n={n} {model.n_modes} modes: exponent {e[0]:.3f} 1/s at mu = 0.5, {e[1]:.3f} 1/s at mu = {mu}",
-                  flush=True)
-    return rows
+    sets = {n: sets_of_size(SYSTEM, n, cand, modes) for n in doublets}
+    return truncation_study(SYSTEM, doublets=doublets, mode_sets=sets, presets=presets, settings=SETTINGS,
+                            xtol=xtol, progress=progress)
 
 
 def time_domain_check(orders=((4, 0), (0, 0), (1, 0), (2, 0), (3, 0)), friction: float = 0.5) -> dict:
@@ -126,10 +122,28 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--jobs", type=int, default=1, help="worker processes (one doublet each)")
     ap.add_argument("--time-domain", action="store_true", help="only the time-domain check of the headline")
-    ap.add_argument("--beyond", action="store_true", help="only the check beyond the candidate set (40 kHz)")
+    ap.add_argument("--ladder", action="store_true", help="only the mode-count ladder to 53 modes (40 kHz)")
     args = ap.parse_args()
-    if args.beyond:
-        beyond_the_set({5: 0.0855, 4: 0.6660})  # the 26-mode critical mu of the full study (derived)
+    root = Path(__file__).resolve().parents[1]
+    if args.ladder:
+        t1 = time.perf_counter()
+        lad = mode_count_ladder(progress=lambda msg: print(msg, flush=True))
+        print(f"ladder: {time.perf_counter() - t1:.0f} s")
+        print(lad.table())
+        print("data:", write_netcdf(root / "out" / "ladder.nc", lad.to_xarray()))
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+        for ax, p in zip(axes, lad.presets):
+            for n in lad.doublets:
+                nm, c = lad.series(p, n)
+                ax.plot(nm, c, "o-", label=f"n = {n}")
+            ax.set_xlabel("modes in the model (doublet = 2), lowest modes first")
+            ax.set_title(f"{p} readings")
+            ax.grid(alpha=0.3)
+        axes[0].set_ylabel("critical friction coefficient")
+        axes[0].legend()
+        fig.suptitle("Critical friction vs mode count to 40 kHz (Seo & Kang disc, analytic modes, Hill)")
+        fig.tight_layout()
+        print("figure:", save_figure(root / "docs" / "figures" / "ladder.png", fig))
         raise SystemExit(0)
     if args.time_domain:
         for k, v in time_domain_check().items():
@@ -148,7 +162,6 @@ if __name__ == "__main__":
     print(study.table())
     for j, n in enumerate(study.doublets):
         print(f"n={n} largest set:", " ".join(f"{a},{b}" for a, b in study.mode_sets[j][-1]))
-    root = Path(__file__).resolve().parents[1]
     print("data:", write_netcdf(root / "out" / "truncation.nc", study.to_xarray()))
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
     for ax, p in zip(axes, study.presets):

@@ -134,3 +134,31 @@ def test_low_modes_change_the_contact_anisotropy():
         assert alone.anisotropy == pytest.approx(c.stiffness * ri.RA * abs(math.sin(n * c.angle)) / (2 * n), rel=1e-3)
         out[n] = low.anisotropy / alone.anisotropy
     assert 2.3 < out[4] < 3.0 and 0.5 < out[5] < 0.75
+
+
+#: Issue 10's ladder (derived readings, analytic modes by frequency from n <= 12, m <= 2 below 40 kHz),
+#: reproduced there by an independent frequency-domain implementation: critical mu per number of modes.
+ISSUE_10_LADDER = {4: {2: 0.300, 4: 0.403, 9: 0.606, 16: 0.633, 26: 0.666, 53: 0.670},
+                   5: {2: 0.207, 4: 0.173, 9: 0.089, 16: 0.118, 26: 0.083, 53: 0.079}}
+
+
+@pytest.mark.parametrize("n", [4, 5])
+def test_ladder_of_issue_10(n):
+    """Hill's N-mode critical friction reproduces the independent ladder to its 3 digits.
+
+    The time-stepping noise floor (0.1 1/s) is not applied to Hill's exact exponents: with it, n = 5 at 26
+    modes reads 0.0852 and at 53 modes 0.0814 (the floor over a slope of 45 1/s per unit mu), which this
+    test rejects.  39 modes (10-30 s) is left to ``examples/truncation_study.py --ladder``.
+    """
+    from discsqueal.analysis.truncation import sets_of_size, stability_floor
+
+    assert stability_floor(FloquetSettings(method="hill")) == 0.0
+    assert stability_floor(FloquetSettings(steps=720)) == 0.1
+    cand = candidate_orders(SYSTEM, n_max=12, m_max=2, f_max_hz=40000.0)
+    ref = ISSUE_10_LADDER[n]
+    for orders, (size, want) in zip(sets_of_size(SYSTEM, n, cand, tuple(ref)), ref.items()):
+        model = model_of(orders)
+        assert model.n_modes == size
+        mu = critical_friction_n_mode(model, f"n={n},m=0", readings=DERIVED, settings=FloquetSettings(method="hill"),
+                                      xtol=2e-4)
+        assert mu == pytest.approx(want, abs=5e-4 + 2e-4), (size, mu)

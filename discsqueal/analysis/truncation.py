@@ -46,6 +46,7 @@ from .critical import critical_value
 
 __all__ = [
     "NOISE_FLOOR",
+    "stability_floor",
     "ContactAnisotropy",
     "contact_anisotropy",
     "TruncationStudy",
@@ -70,6 +71,20 @@ Progress = Callable[[str], None]
 NOISE_FLOOR = 0.1
 #: Absolute error (1/s) of a Hill spectrum that is good enough for the N-mode search (a tenth of the floor).
 HILL_ATOL = 0.1 * NOISE_FLOOR
+
+
+def stability_floor(settings: FloquetSettings) -> float:
+    """Exponent (1/s) below which the N-mode search counts a group as stable, on top of round-off.
+
+    Time stepping: :data:`NOISE_FLOOR`.  Hill's method: 0.  Hill separates
+    multipliers of equal modulus and bounds each exponent's error, so the
+    search counts a point as unstable above max(round-off, error) alone.  With
+    the floor, every Hill critical friction was biased upwards by floor / slope:
+    for the n = 5 doublet of the paper's disc the exponent crosses zero at about
+    45 1/s per unit mu, so 53 modes gave 0.0814 instead of 0.0787 (3.4 %,
+    ``tests/test_truncation.py::test_ladder_of_issue_10``).
+    """
+    return 0.0 if settings.method == "hill" else NOISE_FLOOR
 
 
 def _group_of(model: ReducedModel, group: str | Sequence[int]) -> tuple[dict[str, list[int]], str]:
@@ -181,7 +196,8 @@ def critical_friction_n_mode(
         Natural frequencies in rad/s (default the mode set's).
     threshold
         Exponent (1/s) above which the group counts as unstable; default the
-        larger of :data:`NOISE_FLOOR` and ``ROUNDOFF`` times the mean natural
+        larger of :func:`stability_floor` (:data:`NOISE_FLOOR` for time
+        stepping, 0 for Hill) and ``ROUNDOFF`` times the mean natural
         frequency of the group (the round-off level of every verdict,
         :data:`~discsqueal.floquet.settings.ROUNDOFF`).  With
         ``settings.method == "hill"`` a point counts as unstable only where
@@ -205,7 +221,7 @@ def critical_friction_n_mode(
     om = model.omegas if omegas is None else np.asarray(omegas, float)
     hill = settings.method == "hill"
     roundoff = ROUNDOFF * float(np.mean(om[groups[name]]))
-    thr = max(NOISE_FLOOR, roundoff) if threshold is None else float(threshold)
+    thr = max(stability_floor(settings), roundoff) if threshold is None else float(threshold)
     target = groups[name] if name == "target" else name
 
     def one(mu: float) -> float:

@@ -45,6 +45,7 @@ from ..reduced.fe_projection import FEProjection
 from ..reduced.model import ReducedModel, periodic_system
 from ..reduced.readings import ModelReadings
 from .critical import critical_value
+from .truncation import HILL_ATOL, NOISE_FLOOR, stability_floor
 
 __all__ = ["CUTOFF_FACTORS", "DEFAULT_TOLERANCE", "NOISE_FLOOR", "LadderStep", "RungDoublet", "SquealVerdict",
            "UnstableMode", "fixed_frame_frequency", "ladder_change", "squeal_verdict"]
@@ -53,9 +54,6 @@ __all__ = ["CUTOFF_FACTORS", "DEFAULT_TOLERANCE", "NOISE_FLOOR", "LadderStep", "
 DEFAULT_TOLERANCE = 0.01
 #: Ladder cutoffs, in multiples of the top of the analysis band.
 CUTOFF_FACTORS: tuple[float, ...] = (1.0, 1.5, 2.0, 2.5, 3.0)
-#: Exponents (1/s) below which an N-mode Floquet mode counts as stable: the QR spectrum's resolution
-#: for multipliers of nearly equal modulus (see :data:`discsqueal.analysis.truncation.NOISE_FLOOR`).
-NOISE_FLOOR = 0.1
 #: Absolute floor (1/s) of the exponent-based convergence test (where no critical friction exists).
 EXPONENT_FLOOR = 1.0
 
@@ -228,7 +226,7 @@ class _GroupExponents:
         key = float(mu)
         if key not in self.cache:
             ps = periodic_system(self.model, friction=key, readings=self.readings, damping=self.damping)
-            spec = floquet_spectrum(ps, self.settings, atol=0.1 * NOISE_FLOOR)
+            spec = floquet_spectrum(ps, self.settings, atol=HILL_ATOL)
             self.cache[key] = group_exponents(spec, self.groups)
             self.errors[key] = group_errors(spec, self.groups)
         return self.cache[key]
@@ -247,8 +245,9 @@ def _rung(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, s
     """Critical friction and operating exponent of every doublet ``labels`` in one N-mode model."""
     ge = _GroupExponents(model, readings, settings, damping)
     om = model.omegas
-    # the same floor for every method (Hill adds its own error estimate in ``judged``)
-    thr = np.array([max(NOISE_FLOOR, ROUNDOFF * float(np.mean(om[ge.groups[g]]))) for g in labels])
+    # time stepping: the noise floor; Hill: round-off only, and its own error estimate in ``judged``
+    floor = stability_floor(settings)
+    thr = np.array([max(floor, ROUNDOFF * float(np.mean(om[ge.groups[g]]))) for g in labels])
 
     def expo(vals: np.ndarray) -> np.ndarray:
         return np.array([[ge.judged(v, g, t) for v in row] for g, t, row in zip(labels, thr, vals)])
@@ -450,6 +449,7 @@ def _unstable_modes(model: ReducedModel, rung: LadderStep, readings: ModelReadin
     """Unstable Floquet modes of ``model`` at the operating friction, least stable first."""
     ps = periodic_system(model, readings=readings, damping=damping)
     groups = _groups(model.labels)
+    floor = stability_floor(settings)  # the same floor as the critical-friction search of ``_rung``
     if settings.method == "hill":  # the Floquet modes over time (heard frequency) come from time stepping
         settings = settings.with_(method=HILL_FALLBACK)
     part = participation(ps, groups, settings=settings.with_(over="revolution"))
@@ -464,7 +464,7 @@ def _unstable_modes(model: ReducedModel, rung: LadderStep, readings: ModelReadin
         if g not in _disc_groups(groups):  # a pad-dominated mode: named after the doublet it moves most
             g = max(_disc_groups(groups), key=lambda name: part.matrix[j][part.groups.index(name)])
         members = groups[g]
-        thr = max(NOISE_FLOOR, ROUNDOFF * float(np.mean(model.omegas[members])))
+        thr = max(floor, ROUNDOFF * float(np.mean(model.omegas[members])))
         if not lam.real > thr:
             continue
         n, m = (int(x.split("=")[1]) for x in g.split(","))
