@@ -185,3 +185,18 @@ def test_bad_input():
         mindlin_mode(DISC, 1).radial(0.01)
     with pytest.raises(ParameterError):
         mindlin_mode(DISC, 0).cartesian(0.1, 0.0, "sin")
+
+
+def test_root_scan_is_silent_at_degenerate_points():
+    """n = 22, 8 roots on the five-bolt disc's 28 mm plate hits a grid point with a zero boundary-matrix
+    column: it is skipped (NaN) without the RuntimeWarnings that once reached the CLI's stderr."""
+    import warnings
+
+    from discsqueal.files.disc import load_disc
+    from pathlib import Path
+
+    disc = load_disc(Path(__file__).resolve().parents[1] / "examples" / "discs" / "five_bolt.toml").disc
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        roots = mindlin_frequency_roots(disc, 22, 8)
+    assert roots.size == 8 and np.all(np.diff(roots) > 0)

@@ -164,9 +164,11 @@ def _bc_matrix(p: _Params, edges: tuple[str, str], n: int, K4: np.ndarray) -> tu
     """Row- then column-normalised boundary matrices ``K4.shape + (N, N)`` (N = 6, or 4 for n = 0)."""
     rows = _edge_rows(p, n, K4, p.alpha, edges[0]) + _edge_rows(p, n, K4, 1.0, edges[1])
     A = np.stack(rows, axis=-2)
-    A = A / np.linalg.norm(A, axis=-1, keepdims=True)
-    cols = np.linalg.norm(A, axis=-2, keepdims=True)
-    return A / cols, cols[..., 0, :]
+    # a degenerate grid point (a zero row or column) gives NaN, which the root scan skips (comparisons are False)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        A = A / np.linalg.norm(A, axis=-1, keepdims=True)
+        cols = np.linalg.norm(A, axis=-2, keepdims=True)
+        return A / cols, cols[..., 0, :]
 
 
 def _sigma_ratio(p: _Params, edges: tuple[str, str], n: int, K4: np.ndarray) -> np.ndarray:
@@ -195,7 +197,8 @@ def _lam_roots(p: _Params, edges: tuple[str, str], n: int, count: int, per_spaci
     cut = math.sqrt((p.R + p.S) / (p.R * p.S))
 
     def det(x: np.ndarray | float) -> np.ndarray:
-        return np.linalg.det(_bc_matrix(p, edges, n, _k4_from_lam1(p, x))[0])
+        with np.errstate(invalid="ignore"):  # NaN at degenerate points (see _bc_matrix)
+            return np.linalg.det(_bc_matrix(p, edges, n, _k4_from_lam1(p, x))[0])
 
     def is_root(x: float) -> bool:
         s0, right, left = _sigma_ratio(p, edges, n, _k4_from_lam1(p, np.array([x, x + step / 2, max(x - step / 2, x / 2)])))
