@@ -9,8 +9,10 @@ readings, as ``examples/truncation_study.py``:
 Both sides run :func:`discsqueal.analysis.truncation.critical_friction_n_mode`
 in this process, with BLAS pinned to one thread, the same scan (11 points),
 bisection tolerance and threshold (the time-stepping path's default,
-``NOISE_FLOOR`` = 0.1 1/s, so the two critical values are comparable to
-1e-4):
+``NOISE_FLOOR`` = 0.1 1/s, so the two critical values are comparable; they
+differ by 1.2e-4, today's k = 720 discretisation error: 0.086 1/s in the
+n = 4 group exponent at its crossing, which halves the steps' way to Hill's
+exact value at order 2, docs/nmode.md):
 
 * today: ``FloquetSettings(steps=720)`` (piecewise, k = 720), every point a
   full Floquet spectrum by multiple shooting;
