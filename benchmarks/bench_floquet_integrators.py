@@ -28,8 +28,7 @@ except ImportError:  # env vars above already pin BLAS
     threadpool_limits = None
 
 TARGET = 1e-6
-METHODS = [("piecewise", "left"), ("piecewise", "midpoint"), ("magnus4", "left"),
-           ("magnus6", "left"), ("interaction", "left")]
+METHODS = [("piecewise", "left"), ("piecewise", "midpoint"), ("magnus4", "left"), ("magnus6", "left")]
 STEPS = [180 * 2**j for j in range(11)]  # 180 .. 184320
 
 

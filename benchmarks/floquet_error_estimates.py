@@ -38,7 +38,7 @@ POINTS = {  # (readings, n): {kind: friction}, frictions from a scan (boundary: 
     ("derived", 6): {"stable": 0.4, "unstable": 1.0, "boundary-": 0.8555, "boundary+": 0.8624},
     ("derived", 7): {"stable": 0.6, "boundary-": 0.01},
 }
-ORDER = {"piecewise": 2, "magnus4": 4, "magnus6": 6, "interaction": 4}
+ORDER = {"piecewise": 2, "magnus4": 4, "magnus6": 6}
 #: a Hill estimate counts as within [1, 10] x when it bounds an actual error below the reference's accuracy
 #: (magnus4 at 2^18 steps: <= 2e-9 1/s against DOP853) and stays below the 1e-6 relative it was refined to
 REF_ACCURACY = 2e-9

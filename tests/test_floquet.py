@@ -10,11 +10,9 @@ import scipy.linalg
 from discsqueal.errors import ParameterError
 from discsqueal.floquet import METHODS, FloquetSettings, floquet_analysis, monodromy
 from discsqueal.floquet.expm import expm, expm_scaled
-from discsqueal.floquet.interaction import divided_difference_exp
 from discsqueal.reduced.periodic import PeriodicSystem, constant_system
 
-ALL = [("piecewise", "left"), ("piecewise", "midpoint"), ("magnus4", "left"),
-       ("magnus6", "left"), ("interaction", "left")]
+ALL = [("piecewise", "left"), ("piecewise", "midpoint"), ("magnus4", "left"), ("magnus6", "left")]
 
 
 def random_system(seed=0, m=2, harmonics=(0, 1, 2), amp=0.3, batch=(), period=2 * math.pi):
@@ -55,14 +53,6 @@ def test_expm_complex_and_scaled_overflow():
     assert math.log(E[0, 0]) + ls == pytest.approx(2000.0, rel=1e-13)
 
 
-def test_divided_difference_exp():
-    a, b = np.array([0.3 + 2j, 5j, 1e-9]), np.array([-0.2 + 1j, 7j, 0.0])
-    dd = divided_difference_exp(0.0, a, a + b)
-    z1, z2 = a[:2], (a + b)[:2]
-    closed = 1 / (z1 * z2) + np.exp(z1) / (z1 * (z1 - z2)) + np.exp(z2) / (z2 * (z2 - z1))
-    assert np.allclose(dd[:2], closed, rtol=1e-12)
-    assert dd[2] == pytest.approx(0.5, rel=1e-8)  # confluent: e^[0,0,0] = 1/2
-
 
 # -- oracles ------------------------------------------------------------------
 @pytest.mark.parametrize("method,sample", ALL)
@@ -92,7 +82,7 @@ def test_liouville(method, sample):
     sign, logdet = np.linalg.slogdet(mono.matrix)
     logdet = logdet + 4 * mono.log_scale
     expected = sys.mean_trace() * sys.revolution_period
-    tol = 1e-9 if method in ("piecewise", "interaction") else 1e-7  # Gauss rule on tr A
+    tol = 1e-9 if method == "piecewise" else 1e-7  # Gauss rule on tr A
     assert sign > 0 and abs(logdet - expected) < tol * max(1.0, abs(expected))
 
 
@@ -141,7 +131,6 @@ def _matrix_errors(method, sample, ks, sys, ref):
     ("piecewise", "midpoint", 2, [32, 64, 128, 256]),
     ("magnus4", "left", 4, [16, 32, 64, 128]),
     ("magnus6", "left", 6, [12, 16, 24, 32]),
-    ("interaction", "left", 4, [16, 32, 64, 128]),
 ])
 def test_convergence_order(method, sample, order, ks):
     sys = random_system(2, m=2)
@@ -166,7 +155,7 @@ def test_overflow_guard():
     json.dumps(res.to_dict())
 
 
-@pytest.mark.parametrize("method", ["piecewise", "magnus4", "interaction"])
+@pytest.mark.parametrize("method", ["piecewise", "magnus4"])
 def test_batch_equals_loop(method):
     sys = random_system(3, m=2, batch=(3, 4))
     res = floquet_analysis(sys, FloquetSettings(steps=40, method=method, over="revolution"))
@@ -224,12 +213,6 @@ def test_result_attributes_and_dict():
     assert d["method"] == "magnus4" and d["steps"] == 50
 
 
-def test_interaction_handles_defective_mean():
-    # K = C = 0: A0 is a Jordan block, the interaction method falls back to A0 = 0
-    sys = constant_system(np.zeros((1, 1)), np.zeros((1, 1)), 2.0)
-    assert np.allclose(monodromy(sys, FloquetSettings(steps=5, method="interaction", over="revolution")).full(), [[1.0, 2.0], [0.0, 1.0]])
-
-
 # -- validation ----------------------------------------------------------------
 @pytest.mark.parametrize("steps", [0, -3, 2.5, "10", True, None])
 def test_steps_validation(steps):
@@ -254,4 +237,6 @@ def test_settings_handed_over_whole():
 
 
 def test_methods_listed():
-    assert set(METHODS) == {"piecewise", "magnus4", "magnus6", "interaction", "hill"}
+    assert set(METHODS) == {"piecewise", "magnus4", "magnus6", "hill"}
+    with pytest.raises(ParameterError, match="method = 'interaction'.*one of"):
+        FloquetSettings(method="interaction")  # retired: it converged to a biased limit (docs/model.md)

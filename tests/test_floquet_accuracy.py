@@ -31,8 +31,6 @@ CASES = {
     "piecewise": [(4, PAPER, 0.24, 2880), (4, DERIVED, 0.45, 1440), (7, DERIVED, 0.6, 720), (1, PAPER, 0.25, 720)],
     "magnus4": [(4, DERIVED, 0.45, 1440), (7, DERIVED, 0.6, 1440), (4, PAPER, 0.24, 2880), (1, PAPER, 0.25, 5760)],
     "magnus6": [(4, PAPER, 0.25, 11520), (7, DERIVED, 0.6, 23040), (1, PAPER, 0.25, 5760)],
-    # (7, DERIVED, 0.6, 5760): the point whose estimate was 0.92x the actual error before result.BIAS
-    "interaction": [(7, DERIVED, 0.6, 5760), (4, DERIVED, 0.45, 1440), (7, DERIVED, 0.6, 720)],
 }
 
 

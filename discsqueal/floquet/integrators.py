@@ -19,9 +19,6 @@ step propagators ``(E, log_scale)`` of shape ``batch + (k, N, N)`` and
 
 ``magnus6`` (order 6)
     Three Gauss-Legendre points, see :func:`magnus6`.
-
-``interaction`` (order 4, :mod:`.interaction`)
-    Exponential integrator in the interaction picture of the mean matrix.
 """
 
 from __future__ import annotations
@@ -47,8 +44,6 @@ ORDERS: dict[tuple[str, str], int] = {
     ("magnus4", "midpoint"): 4,
     ("magnus6", "left"): 6,
     ("magnus6", "midpoint"): 6,
-    ("interaction", "left"): 4,
-    ("interaction", "midpoint"): 4,
 }
 
 _NUMPY_EXPM_MAX_N = 16  # numpy scaling-and-squaring beats scipy's loop up to here

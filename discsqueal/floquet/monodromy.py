@@ -52,7 +52,7 @@ class Monodromy:
     steps
         Number of steps k per ``period``.
     method
-        Integrator name (``"piecewise"``, ``"magnus4"`` or ``"interaction"``).
+        Integrator name (``"piecewise"``, ``"magnus4"`` or ``"magnus6"``).
     sample
         ``"left"`` or ``"midpoint"`` (piecewise only).
     form
@@ -89,10 +89,6 @@ class Monodromy:
 
 def stepper(system: PeriodicSystem, h: float, settings: FloquetSettings) -> integrators.Stepper:
     """The step propagator of ``settings.method`` for steps of ``h`` seconds (state form of the system)."""
-    if settings.method == "interaction":
-        from .interaction import interaction
-
-        return interaction(system, h, system.form, settings.sample)
     return getattr(integrators, settings.method)(system, h, system.form, settings.sample)
 
 
@@ -120,7 +116,7 @@ def monodromy(system: PeriodicSystem, settings: FloquetSettings = PAPER_METHOD) 
     settings
         :class:`~discsqueal.floquet.settings.FloquetSettings`: ``steps`` k per
         revolution; ``method`` ``"piecewise"`` (:math:`\prod e^{A(t_j)h}`, the
-        paper's Eqs. 36-38), ``"magnus4"``, ``"magnus6"`` or ``"interaction"``;
+        paper's Eqs. 36-38), ``"magnus4"`` or ``"magnus6"``;
         ``sample`` left points (order 1) or midpoints (order 2) of the
         piecewise product; ``over="minimal"`` integrates the minimal period
         :math:`T_{min} = T_{rev}/p` (``ceil(k / p)`` steps) and the revolution

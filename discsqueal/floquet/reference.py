@@ -18,7 +18,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import ParameterError, check_positive
-from ..reduced.periodic import PeriodicSystem, PiecewiseSystem
+from ..reduced.periodic import PeriodicSystem, PiecewiseSystem, fourier_from_samples
 from .monodromy import Monodromy, minimal_period
 from .expm import normalise
 
@@ -26,15 +26,18 @@ __all__ = ["reference_monodromy"]
 
 
 def _trig_state(system: PeriodicSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``A(t) = A0 + sum_h Ac_h cos(h w t) + As_h sin(h w t)`` as real arrays (exact for every state form)."""
-    from .interaction import state_fourier
+    """``A(t) = A0 + sum_h Ac_h cos(h w t) + As_h sin(h w t)`` as real arrays (exact for every state form).
 
-    nu, P = state_fourier(system, system.form, rtol=0.0)
-    pos = nu > 0
-    A0 = P[nu.size // 2].real
-    Ac = 2.0 * P[pos].real
-    As = -2.0 * P[pos].imag
-    return A0, Ac, As, nu[pos] * system.omega0
+    The state matrix is sampled at enough points for its highest harmonic
+    (``C^2`` in the second-order forms doubles the harmonics of the system).
+    """
+    hmax = int(np.max(system.harmonics))
+    hA = hmax if system.form == "exact" else 2 * hmax
+    ns = 2 * hA + 1
+    t = np.arange(ns) * (system.period / ns)
+    h, Pc, Ps = fourier_from_samples(system.state_matrix(t, system.form))
+    pos = h > 0
+    return Pc[..., 0, :, :], Pc[..., pos, :, :], Ps[..., pos, :, :], h[pos] * system.omega0
 
 
 def reference_monodromy(system: PeriodicSystem | PiecewiseSystem, rtol: float = 1e-12) -> Monodromy:

@@ -38,12 +38,6 @@ NOISE = 1e-14
 SAFETY, CONSISTENCY = 2.0, 0.35
 #: The off-ladder level of the consistency check: steps times 2^(-3/8).
 OFF_LADDER = 2.0 ** -0.375
-#: Bias of a method that step refinement cannot see, times the reference frequency, added to its
-#: estimate: ``interaction`` drops the third Magnus term of the interaction picture and converges to a
-#: limit off by up to 1.7e-10 omega_ref (paper doublet, derived readings, n = 5: a plateau at 7.5e-6 1/s
-#: from 2880 to 23040 steps; n = 7: 2e-6 1/s), which its own step ladder cannot detect.
-BIAS: dict[str, float] = {"interaction": 2e-10}
-
 #: The verdicts: the three of a resolved exponent, in order of danger, and
 #: ``"unresolved"`` for a non-finite exponent (never a confident verdict).
 VERDICTS: tuple[str, ...] = ("stable", "marginal", "unstable", "unresolved")
@@ -573,7 +567,6 @@ def _estimate(system: PeriodicSystem, settings: FloquetSettings, x0: np.ndarray)
         est = SAFETY * np.abs(d1) / (r2**puse - 1.0) + 2.0 * res + floor
         tiny = np.maximum(np.abs(d1), np.abs(d2)) <= floor
         est = np.where(tiny, SAFETY * floor + np.abs(d1), np.where(order_ok & consistent, est, math.inf))
-        est = est + BIAS.get(settings.method, 0.0) * scale
     finite = np.isfinite(x0) & np.isfinite(xs["half"]) & np.isfinite(xs["quarter"]) & np.isfinite(xs["off"])
     return np.where(finite, est, math.inf)
 

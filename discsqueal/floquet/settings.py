@@ -16,14 +16,13 @@ from ..errors import check_choice, check_int
 __all__ = ["FloquetSettings", "METHODS", "METHOD_HELP", "ORDER_SLACK", "OVER", "PAPER_METHOD", "RESOLUTION", "ROUNDOFF", "SAMPLES", "SPECTRA", "SPECTRUM_RTOL", "HILL_FALLBACK"]
 
 #: Integrators, in the order they are documented (the one list: CLI, docs and code use it).
-METHODS: tuple[str, ...] = ("piecewise", "magnus4", "magnus6", "interaction", "hill")
+METHODS: tuple[str, ...] = ("piecewise", "magnus4", "magnus6", "hill")
 
 #: One line per method, for ``--help`` and the docs.
 METHOD_HELP: dict[str, str] = {
     "piecewise": "product of exponentials of A at left points or midpoints (the paper's method; order 2 in the multipliers)",
     "magnus4": "4th-order Magnus, two Gauss points per step (cheapest to 1e-6 on a doublet)",
     "magnus6": "6th-order Magnus, three Gauss points; needs |A| h <= 8 per step (refused below that, many steps)",
-    "interaction": "4th-order exponential integrator in the interaction picture of the mean state matrix",
     "hill": "frequency domain: eigenvalues of the Hill matrix in the doublets' rotating frame, K harmonics, "
             "checked against K + 4 (exact for an axisymmetric disc; the fast N-mode method)",
 }
@@ -34,13 +33,12 @@ METHOD_HELP: dict[str, str] = {
 #: exponent 2.7e4 1/s instead of 0.88).  The other methods treat the frozen
 #: matrix exactly and have no such limit; their step resonances at large
 #: |A| h are caught by the error estimate's consistency checks.
-RESOLUTION: dict[str, float] = {"piecewise": math.inf, "magnus4": math.inf, "magnus6": 8.0, "interaction": math.inf,
-                                "hill": math.inf}
+RESOLUTION: dict[str, float] = {"piecewise": math.inf, "magnus4": math.inf, "magnus6": 8.0, "hill": math.inf}
 
 #: Observed-order band of the error estimate: the ratio of successive
 #: step-halving differences must lie in [2^(p - 1/2), 2^(p + ORDER_SLACK[m])]
 #: (``magnus6`` converges pre-asymptotically at about order 8 while |A| h > 1).
-ORDER_SLACK: dict[str, float] = {"piecewise": 1.0, "magnus4": 1.0, "magnus6": 2.0, "interaction": 1.0, "hill": 1.0}
+ORDER_SLACK: dict[str, float] = {"piecewise": 1.0, "magnus4": 1.0, "magnus6": 2.0, "hill": 1.0}
 
 #: Time-stepping method that ``hill`` falls back to where its harmonics do not resolve an exponent.
 HILL_FALLBACK = "magnus4"
