@@ -134,13 +134,14 @@ def _modes(args: list[str]) -> tuple[int, dict, str]:
     return code, json.loads(out.getvalue()), err.getvalue()
 
 
-def test_cli_second_run_reads_the_cache(tmp_path, monkeypatch):
+@pytest.mark.parametrize("theory", ["kirchhoff", "mindlin"])
+def test_cli_second_run_reads_the_cache(tmp_path, monkeypatch, theory):
     monkeypatch.setenv("DISCSQUEAL_CACHE_DIR", str(tmp_path / "cache"))
     disc = tmp_path / "disc.toml"
     disc.write_text((EXAMPLES / "ring_holes.toml").read_text(encoding="utf-8")
                     + "\n[mesh]\nsize_mm = 40\nboundary_size_mm = 8\nhole_boundary_size_mm = 4\ngrading = 0.5\n",
                     encoding="utf-8")
-    args = [str(disc), "--n-max", "4", "--plate-theory", "kirchhoff"]  # the cache holds Kirchhoff FE stages (Mindlin: not yet)
+    args = [str(disc), "--n-max", "4", "--plate-theory", theory]
     code, first, _ = _modes(args + ["--json"])
     assert code == 0 and len(list((tmp_path / "cache").glob("fe-*.npz"))) == 2  # the stage and its coarser solve
     code, again, _ = _modes(args + ["--json"])
@@ -157,3 +158,30 @@ def test_cli_second_run_reads_the_cache(tmp_path, monkeypatch):
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()) as e:
         main(["modes", *args, "--no-mesh-error"])
     assert "from the cache" in e.getvalue()
+
+
+def test_mindlin_stage_round_trip(tmp_path):
+    """A Mindlin stage is cached too: the hit has the same modes, and its rebuilt Argyris and shear bases
+    evaluate w and the rotations identically (the reduced models of ``analyse`` use both)."""
+    from discsqueal.fem.mindlin import MindlinModes, mindlin_evaluation
+
+    store = FECache(tmp_path)
+    first = solve_fe(GEOMETRY, mesh_settings=COARSE, band_hz=BAND, plate_theory="mindlin", cache=store)
+    assert isinstance(first.fe_modes, MindlinModes) and "cache" not in first.timings
+    kirchhoff_key = cache_key(geometry_key(GEOMETRY, COARSE, BAND, "argyris"), 3)
+    assert not store.path(kirchhoff_key).exists()  # a Mindlin entry is not a Kirchhoff one
+    again = solve_fe(GEOMETRY, mesh_settings=COARSE, band_hz=BAND, plate_theory="mindlin", cache=FECache(tmp_path))
+    assert again.timings["cache"] == "hit" and again.plate_theory == "mindlin"
+    fm, fm0 = again.fe_modes, first.fe_modes
+    assert isinstance(fm, MindlinModes) and not fm.basis.built and not fm.shear_basis.built
+    np.testing.assert_array_equal(fm.omega, fm0.omega)
+    np.testing.assert_array_equal(fm.vectors, fm0.vectors)
+    assert (fm.element, fm.shear_factor, fm.ndofs, fm.n_free) == (fm0.element, fm0.shear_factor, fm0.ndofs, fm0.n_free)
+    assert repr(again.table) == repr(first.table)
+    pts = np.array([[0.1, -0.12, 0.0, 0.13], [0.02, 0.05, -0.14, 0.0]])
+    for name in ("W", "THETA_X", "THETA_Y", "THETA_X_DY"):
+        np.testing.assert_allclose(getattr(mindlin_evaluation(fm, pts), name) @ fm.vectors,
+                                   getattr(mindlin_evaluation(fm0, pts), name) @ fm0.vectors, rtol=0, atol=1e-12)
+    # a stage of the other theory on the same inputs is solved, not read from the Mindlin entry
+    k = solve_fe(GEOMETRY, mesh_settings=COARSE, band_hz=BAND, plate_theory="kirchhoff", cache=FECache(tmp_path))
+    assert "cache" not in k.timings and not isinstance(k.fe_modes, MindlinModes)

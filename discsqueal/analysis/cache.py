@@ -17,10 +17,14 @@ megabytes (default :data:`DEFAULT_MAX_MB`); the least recently used entries
 are evicted first (a hit refreshes the entry's time).  Writes are atomic
 (temporary file, then rename), so a crash leaves no half entry.
 
-The scikit-fem basis is not stored: a stage read from the cache carries a
-:class:`DeferredBasis` that rebuilds it from the stored mesh on first use (a
-figure, a VTU file, the reduced models of ``analyse``), so commands that only
-print the table never build it.
+The scikit-fem bases are not stored: a stage read from the cache carries
+:class:`DeferredBasis` objects that rebuild them from the stored mesh on first
+use (a figure, a VTU file, the reduced models of ``analyse``), so commands that
+only print the table never build them.  Both plate theories are cached: a
+Kirchhoff entry holds the Argyris (or Morley) mode vectors, a Mindlin entry
+the full ``[w | gamma_x | gamma_y]`` vectors with the shear factor and the
+Lagrange order of the shear field, from which the Argyris and shear bases are
+rebuilt with the solver's quadrature.
 """
 
 from __future__ import annotations
@@ -48,7 +52,7 @@ DEFAULT_MAX_MB = 2000.0
 #: Entry format; bump when the stored fields change.
 FORMAT = 1
 
-#: Plate theory of the stages solved by :func:`~discsqueal.analysis.fe.solve_fe` (part of the key).
+#: Plate theory of a key made without one (Kirchhoff keys are unchanged since the first format).
 THEORY = "kirchhoff"
 
 
@@ -62,9 +66,9 @@ def default_cache_dir() -> Path:
     return base / "discsqueal"
 
 
-def cache_key(geometry_key: str, m_max: int) -> str:
-    """SHA-256 of the FE inputs' key, the identification's ``m_max``, theory, package version and format."""
-    text = repr((geometry_key, int(m_max), THEORY, __version__, FORMAT))
+def cache_key(geometry_key: str, m_max: int, plate_theory: str = THEORY) -> str:
+    """SHA-256 of the FE inputs' key, the identification's ``m_max``, plate theory, package version and format."""
+    text = repr((geometry_key, int(m_max), str(plate_theory), __version__, FORMAT))
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -76,12 +80,16 @@ class DeferredBasis:
     mesh
         The ``skfem`` mesh.
     element
-        ``"argyris"`` or ``"morley"``.
+        ``"argyris"`` or ``"morley"`` (the plate bases, :func:`~discsqueal.fem.plate.plate_basis`), or
+        ``"P1"`` .. ``"P4"`` (the Lagrange basis of a Mindlin shear-strain component).
+    intorder
+        Quadrature order (default: the element's, as :func:`~discsqueal.fem.plate.plate_basis`).
     """
 
-    def __init__(self, mesh: Any, element: str) -> None:
+    def __init__(self, mesh: Any, element: str, intorder: int | None = None) -> None:
         self._mesh = mesh
         self._element = element
+        self._intorder = intorder
         self._basis: Any = None
 
     @property
@@ -92,9 +100,16 @@ class DeferredBasis:
     def resolve(self) -> Any:
         """The real ``CellBasis`` (built now if needed)."""
         if self._basis is None:
-            from ..fem.plate import plate_basis
+            if self._element.startswith("P"):
+                from skfem import Basis
 
-            self._basis = plate_basis(self._mesh, self._element)
+                from ..fem.mindlin import _LAGRANGE
+
+                self._basis = Basis(self._mesh, _LAGRANGE[int(self._element[1:])](), intorder=self._intorder)
+            else:
+                from ..fem.plate import plate_basis
+
+                self._basis = plate_basis(self._mesh, self._element, self._intorder)
         return self._basis
 
     def __getattr__(self, name: str) -> Any:
@@ -170,8 +185,18 @@ class FECache:
             mesh = self._mesh(arrays, meta)
             dm = DiscMesh(mesh=mesh, geometry=geometry, settings=mesh_settings, sectors=int(meta["sectors"]),
                           boundary_radii={k: float(v) for k, v in meta["boundary_radii"].items()})
-            fm = FEModes(omega=arrays["omega"], vectors=arrays["vectors"], basis=DeferredBasis(mesh, element),
-                         geometry=geometry, element=element, ndofs=int(meta["ndofs"]), n_free=int(meta["n_free"]))
+            theory = meta.get("theory", THEORY)
+            if theory == "mindlin":
+                from ..fem.mindlin import INTORDER, MindlinModes
+
+                fm = MindlinModes(omega=arrays["omega"], vectors=arrays["vectors"],
+                                  basis=DeferredBasis(mesh, "argyris", INTORDER),
+                                  shear_basis=DeferredBasis(mesh, f"P{int(meta['shear_order'])}", INTORDER),
+                                  geometry=geometry, ndofs=int(meta["ndofs"]), n_free=int(meta["n_free"]),
+                                  shear_factor=float(meta["shear_factor"]), element=str(meta["fe_element"]))
+            else:
+                fm = FEModes(omega=arrays["omega"], vectors=arrays["vectors"], basis=DeferredBasis(mesh, element),
+                             geometry=geometry, element=element, ndofs=int(meta["ndofs"]), n_free=int(meta["n_free"]))
             table = _table_from(meta["table"])
         except Exception:  # noqa: BLE001 - any unreadable entry is recomputed, never used
             self.rejected += 1
@@ -189,7 +214,7 @@ class FECache:
         timings = dict(meta.get("timings", {}))
         timings["cache"] = "hit"
         return FEStage(fe_modes=fm, table=table, key=meta["geometry_key"], timings=timings, geometry=geometry,
-                       mesh_settings=mesh_settings, band_hz=band_hz, element=element, mesh=dm)
+                       mesh_settings=mesh_settings, band_hz=band_hz, element=element, mesh=dm, plate_theory=theory)
 
     @staticmethod
     def _mesh(arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> Any:
@@ -209,7 +234,15 @@ class FECache:
             return None  # order-2 meshes are not cached
         fm = stage.fe_modes
         names = list(dm.mesh.boundaries or {})
-        meta = {"key": key, "geometry_key": stage.key, "format": FORMAT, "version": __version__, "theory": THEORY,
+        theory = getattr(fm, "plate_theory", THEORY)
+        extra: dict[str, Any] = {}
+        if theory == "mindlin":
+            from ..fem.mindlin import _LAGRANGE
+
+            order = {v: k for k, v in _LAGRANGE.items()}[type(fm.shear_basis.elem)]
+            extra = {"shear_order": order, "shear_factor": float(fm.shear_factor), "fe_element": fm.element}
+        meta = {"key": key, "geometry_key": stage.key, "format": FORMAT, "version": __version__, "theory": theory,
+                **extra,
                 "element": stage.element, "ndofs": fm.ndofs, "n_free": fm.n_free, "sectors": dm.sectors,
                 "boundary_radii": {k: float(v) for k, v in dm.boundary_radii.items()}, "boundaries": names,
                 "timings": {k: v for k, v in stage.timings.items() if isinstance(v, (int, float))},

@@ -234,7 +234,7 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
     say = progress or (lambda msg: None)
     gkey = geometry_key(geometry, settings, (lo, hi), element, plate_theory)
     dm = start = None
-    kirchhoff = plate_theory == "kirchhoff"  # the cache and the morphed warm start hold Kirchhoff FE modes only
+    kirchhoff = plate_theory == "kirchhoff"  # the morphed warm start holds Kirchhoff FE modes only
     if (kirchhoff and nominal is not None and nominal.mesh is not None and nominal.element == element
             and nominal.mesh_settings == settings and tuple(nominal.band_hz) == (lo, hi)):
         from ..meshes.morph import morph_mesh
@@ -243,11 +243,11 @@ def solve_fe(geometry: DiscGeometry, *, mesh_settings: MeshSettings | None = Non
         if dm is not None:
             start = nominal.fe_modes.vectors
     store = None
-    if kirchhoff and cache is not None and cache is not False:
+    if cache is not None and cache is not False:
         from .cache import cache_key, resolve_cache
 
         store = resolve_cache(cache)
-        ckey = cache_key(gkey if dm is None else f"{gkey}|morphed from {nominal.key}", m_max)
+        ckey = cache_key(gkey if dm is None else f"{gkey}|morphed from {nominal.key}", m_max, plate_theory)
         hit = store.load(ckey, geometry, settings, (lo, hi), element)
         if hit is not None:
             say(f"FE modes in {lo:g}..{hi:g} Hz from the cache ({store.path(ckey).name})")
