@@ -41,6 +41,27 @@ def test_convergence_needs_two_small_steps_in_a_row():
     assert ladder_change([two, rung(9, math.nan), rung(16, 0.9), rung(26, 0.9)]) == math.inf
 
 
+def test_bisection_resolution_bounds_the_critical_value_and_floors_the_change():
+    """A ladder whose critical frictions fall in one bisection cell once read "converged to 0.0 %": the
+    change is now at least what the bisection can resolve, and every returned value is within the bound."""
+    from discsqueal.analysis.critical import bisection_resolution, critical_value
+    from discsqueal.analysis.verdict import _resolved
+
+    for xtol in (1e-3, 2.5e-4):
+        res = bisection_resolution(1.0, 11, xtol)
+        assert 0.25 * xtol <= res <= 0.5 * xtol
+        exact = np.array([0.0839, 0.08411, 0.2605, 0.6662])
+        crit = critical_value(lambda mu: 100.0 * (mu - exact[:, None]), upper=1.0, threshold=0.0, scan=11, xtol=xtol,
+                              batch=exact.size)
+        assert np.all(np.abs(crit - exact) <= res) and np.max(np.abs(crit - exact)) > 0.3 * res  # a bound, and tight
+    res = bisection_resolution(1.0, 11, 1e-3)  # the old default: 3.9e-4, 0.47 % of 0.084
+    last = rung(79, 0.083984375)
+    assert _resolved(0.0, last, res) == pytest.approx(2 * res / 0.083984375) and _resolved(0.0, last, res) > 0.009
+    assert _resolved(0.05, last, res) == 0.05 and _resolved(math.inf, last, res) == math.inf
+    assert _resolved(0.0, rung(79, math.nan, -40.0), res) == 0.0  # exponent-based change: no bisection
+    assert json.loads(json.dumps(_verdict(resolution=res).to_dict()))["resolution"] == res
+
+
 def _verdict(**kw) -> SquealVerdict:
     base = dict(squeals=False, modes=39, converged=True, tolerance=0.01, change=0.004,
                 ladder=(rung(2, 0.207, 12.0, math.nan), rung(26, 0.083, 60.0), rung(39, 0.080, 65.0)),

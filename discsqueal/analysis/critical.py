@@ -19,9 +19,25 @@ import numpy as np
 
 from ..errors import check_int, check_positive
 
-__all__ = ["critical_value"]
+__all__ = ["bisection_resolution", "critical_value"]
 
 Exponent = Callable[[np.ndarray], np.ndarray]
+
+
+def _bisections(step: float, width: float) -> int:
+    """Bisection steps that take a bracket of ``step`` to at most ``width``."""
+    return int(math.ceil(math.log2(max(step / width, 1.0))))
+
+
+def bisection_resolution(upper: float, scan: int, xtol: float) -> float:
+    """Half the width of :func:`critical_value`'s final bracket: the error bound of a critical value it returns.
+
+    The scan brackets the crossing in a cell of ``upper / (scan - 1)``, the
+    bisection halves it until it is at most ``xtol * upper``, and the midpoint
+    is returned.
+    """
+    step = float(upper) / (int(scan) - 1)
+    return 0.5 * step / 2.0 ** _bisections(step, float(xtol) * float(upper))
 
 
 def critical_value(
@@ -87,7 +103,7 @@ def critical_value(
     if idx.size:
         a = grid[first[idx] - 1].copy()
         b = grid[first[idx]].copy()
-        n_iter = int(math.ceil(math.log2(max((grid[1] - grid[0]) / (xtol * upper), 1.0))))
+        n_iter = _bisections(grid[1] - grid[0], xtol * upper)
         full = np.zeros((batch, 1))
         for it in range(n_iter):
             c = 0.5 * (a + b)

@@ -44,7 +44,7 @@ from ..quantities import mode_label, mode_title
 from ..reduced.fe_projection import FEProjection
 from ..reduced.model import ReducedModel, periodic_system
 from ..reduced.readings import ModelReadings
-from .critical import critical_value
+from .critical import bisection_resolution, critical_value
 from .truncation import HILL_ATOL, NOISE_FLOOR, stability_floor
 
 __all__ = ["CUTOFF_FACTORS", "DEFAULT_TOLERANCE", "NOISE_FLOOR", "LadderStep", "RungDoublet", "SquealVerdict",
@@ -137,6 +137,9 @@ class SquealVerdict:
     model: str = "n-mode"
     band_hz: tuple[float, float] = (0.0, math.inf)
     outside: tuple[UnstableMode, ...] = ()
+    #: Error bound of every critical friction from its bisection (absolute, +-); ``change`` is at
+    #: least ``2 resolution / critical friction``: two values each within it may differ by that much.
+    resolution: float = 0.0
 
     @property
     def final(self) -> LadderStep:
@@ -186,6 +189,7 @@ class SquealVerdict:
         g = self.governing
         return {"squeals": self.squeals, "statement": self.statement(), "model": self.model, "modes": self.modes,
                 "converged": self.converged, "tolerance": self.tolerance, "change": _num(self.change),
+                "resolution": self.resolution,
                 "friction": self.friction, "friction_max": self.friction_max,
                 "critical_friction": _num(self.critical_friction),
                 "governing": None if g is None else g.label,
@@ -303,6 +307,13 @@ def ladder_change(ladder: Sequence[LadderStep]) -> float:
     return max(ch[-2:]) if len(ch) >= 2 else math.inf
 
 
+def _resolved(change: float, last: LadderStep, resolution: float) -> float:
+    """``change``, at least the relative change two critical frictions within +-``resolution`` can hide."""
+    if math.isfinite(change) and math.isfinite(last.critical_friction) and last.critical_friction > 0:
+        return max(change, 2.0 * resolution / last.critical_friction)
+    return change
+
+
 def _changes(ladder: Sequence[LadderStep]) -> list[float]:
     """Relative change of the disc quantity between consecutive N-mode rungs (the 2x2 rung excluded)."""
     nm = [s for s in ladder if math.isfinite(s.cutoff_hz)]
@@ -372,7 +383,7 @@ def squeal_verdict(
     band_low_hz: float = 0.0,
     tolerance: float = DEFAULT_TOLERANCE,
     cutoff_factors: Sequence[float] = CUTOFF_FACTORS,
-    xtol: float = 1e-3,
+    xtol: float = 2.5e-4,
     scan: int = 11,
     progress: Progress | None = None,
 ) -> SquealVerdict:
@@ -401,10 +412,15 @@ def squeal_verdict(
         Relative change over the last two rungs that counts as converged.
     xtol, scan
         Critical-friction bisection tolerance (relative to ``friction_max``) and scan points.
+        The resulting error bound of each critical friction
+        (:func:`~discsqueal.analysis.critical.bisection_resolution`, 1e-4 at the defaults) is
+        :attr:`SquealVerdict.resolution`; a ladder change below what it can resolve is reported
+        as that floor, never as 0.
     progress
         Called with a message per rung.
     """
     tolerance = check_positive("tolerance", tolerance)
+    res = bisection_resolution(friction_max, scan, xtol)
     say = progress or (lambda msg: None)
     friction = float(projection.system.contact.friction)
     freqs = np.array([md.frequency_hz for md in table.modes])
@@ -426,13 +442,13 @@ def squeal_verdict(
         ladder.append(_step(len(idx), cutoff, _rung(model, labels, readings, settings, damping, friction,
                                                     friction_max, xtol, scan)))
         last_model = model
-        change = ladder_change(ladder)
+        change = _resolved(ladder_change(ladder), ladder[-1], res)
         if change <= tolerance:
             converged = True
             break
     if not math.isfinite(change):
         ch = _changes(ladder)
-        change = ch[-1] if ch else math.inf
+        change = _resolved(ch[-1], ladder[-1], res) if ch else math.inf
     found: tuple[UnstableMode, ...] = ()
     if last_model is not None:
         found = _unstable_modes(last_model, ladder[-1], readings, settings, damping, projection)
@@ -441,7 +457,7 @@ def squeal_verdict(
     return SquealVerdict(squeals=bool(inside), modes=ladder[-1].modes, converged=converged, tolerance=tolerance,
                          change=change, ladder=tuple(ladder), unstable=inside, friction=friction,
                          friction_max=float(friction_max), band_hz=(float(band_low_hz), float(band_top_hz)),
-                         outside=outside)
+                         outside=outside, resolution=float(res))
 
 
 def _unstable_modes(model: ReducedModel, rung: LadderStep, readings: ModelReadings, settings: FloquetSettings,
