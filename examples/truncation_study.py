@@ -125,25 +125,30 @@ if __name__ == "__main__":
     ap.add_argument("--ladder", action="store_true", help="only the mode-count ladder to 53 modes (40 kHz)")
     args = ap.parse_args()
     root = Path(__file__).resolve().parents[1]
+
+    def plot(st, xlabel: str, title: str, name: str) -> None:
+        """Critical friction against the mode count, one panel per readings preset, to docs/figures/``name``."""
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+        for ax, p in zip(axes, st.presets):
+            for n in st.doublets:
+                nm, c = st.series(p, n)
+                ax.plot(nm, c, "o-", label=f"n = {n}")
+            ax.set_xlabel(xlabel)
+            ax.set_title(f"{p} readings")
+            ax.grid(alpha=0.3)
+        axes[0].set_ylabel("critical friction coefficient")
+        axes[0].legend()
+        fig.suptitle(title)
+        fig.tight_layout()
+        print("figure:", save_figure(root / "docs" / "figures" / name, fig))
     if args.ladder:
         t1 = time.perf_counter()
         lad = mode_count_ladder(progress=lambda msg: print(msg, flush=True))
         print(f"ladder: {time.perf_counter() - t1:.0f} s")
         print(lad.table())
         print("data:", write_netcdf(root / "out" / "ladder.nc", lad.to_xarray()))
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
-        for ax, p in zip(axes, lad.presets):
-            for n in lad.doublets:
-                nm, c = lad.series(p, n)
-                ax.plot(nm, c, "o-", label=f"n = {n}")
-            ax.set_xlabel("modes in the model (doublet = 2), lowest modes first")
-            ax.set_title(f"{p} readings")
-            ax.grid(alpha=0.3)
-        axes[0].set_ylabel("critical friction coefficient")
-        axes[0].legend()
-        fig.suptitle("Critical friction vs mode count to 40 kHz (Seo & Kang disc, analytic modes, Hill)")
-        fig.tight_layout()
-        print("figure:", save_figure(root / "docs" / "figures" / "ladder.png", fig))
+        plot(lad, "modes in the model (doublet = 2), lowest modes first",
+             "Critical friction vs mode count to 40 kHz (Seo & Kang disc, analytic modes, Hill)", "ladder.png")
         raise SystemExit(0)
     if args.time_domain:
         for k, v in time_domain_check().items():
@@ -163,16 +168,5 @@ if __name__ == "__main__":
     for j, n in enumerate(study.doublets):
         print(f"n={n} largest set:", " ".join(f"{a},{b}" for a, b in study.mode_sets[j][-1]))
     print("data:", write_netcdf(root / "out" / "truncation.nc", study.to_xarray()))
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
-    for ax, p in zip(axes, study.presets):
-        for n in study.doublets:
-            nm, c = study.series(p, n)
-            ax.plot(nm, c, "o-", label=f"n = {n}")
-        ax.set_xlabel("modes in the model (doublet = 2)")
-        ax.set_title(f"{p} readings")
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("critical friction coefficient")
-    axes[0].legend()
-    fig.suptitle("Critical friction of each doublet vs truncation (Seo & Kang disc, analytic modes)")
-    fig.tight_layout()
-    print("figure:", save_figure(root / "docs" / "figures" / "truncation.png", fig))
+    plot(study, "modes in the model (doublet = 2)",
+         "Critical friction of each doublet vs truncation (Seo & Kang disc, analytic modes)", "truncation.png")
