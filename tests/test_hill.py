@@ -8,7 +8,9 @@ import pytest
 from discsqueal import seo_kang_2025
 from discsqueal.errors import ParameterError
 from discsqueal.floquet import FloquetSettings, floquet_analysis
+from discsqueal.floquet import hill as hill_module
 from discsqueal.floquet.hill import frame_pairs, hill_exponents
+from discsqueal.floquet.result import _hill_analysis
 from discsqueal.floquet.participation import default_groups
 from discsqueal.floquet.spectrum import floquet_spectrum, group_exponents
 from discsqueal.reduced.doublet import doublet_system, split_omegas
@@ -102,6 +104,9 @@ def test_doublet_against_dop853(n):
     err = float(res.error_estimate)
     assert abs(x - DOP853[n]) <= max(10 * err, 1e-9 * abs(DOP853[n]))  # the estimate is not optimistic
     assert res.harmonics_used is not None and int(res.harmonics_used) >= 12
+    assert bool(hill_exponents(ps, int(res.harmonics_used)).fast)  # the fast path gave it (no dense fallback)
+    dense = _hill_analysis(ps, FloquetSettings(method="hill"), True, fast=False)
+    assert abs(float(dense.floquet_exponent) - DOP853[n]) <= 1e-6 * abs(DOP853[n])
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 6, 7])
@@ -175,6 +180,122 @@ def test_floquet_analysis_hill_batched_and_fallback():
     assert few.to_dict()["harmonics_used"] == [1, -1, -1]
 
 
+# ---- the fast path (Rayleigh-quotient iteration on the banded Hill matrix) against the dense path
+
+SPLITS = np.array([0.0, 0.2, 0.5, 1.0])
+FRICTIONS = np.array([0.0, 0.3, 0.6, 1.0])
+
+
+def _doublet_grid(n, readings):
+    return doublet_system(SYSTEM, n, SPLITS[:, None], readings=readings, friction=FRICTIONS[None, :])
+
+
+@pytest.mark.parametrize("readings", [PAPER, DERIVED], ids=["paper", "derived"])
+def test_fast_path_matches_dense(readings):
+    """n = 1..7, splits 0..1 %, frictions 0..1 in one batch each: all N exponents of the fast path equal the
+    dense eigen-decomposition's to 1e-9 relative or to the dense error estimate (K = 12 with its K + 4
+    estimate), and so do the converged exponents of floquet_analysis (refinement included).  Nearly every
+    time-varying entry is solved by the fast path (else this compares the dense path with itself)."""
+    n_fast = n_varying = 0
+    for n in range(1, 8):
+        ps = _doublet_grid(n, readings)
+        fast = hill_exponents(ps, 12)
+        dense = hill_exponents(ps, 12, fast=False)
+        assert fast.harmonics == dense.harmonics
+        if fast.harmonics:
+            n_varying += fast.fast.size
+            n_fast += int(np.sum(fast.fast))
+            assert np.all(dense.centred[~fast.fast]) or not np.any(~fast.fast)
+        x, r = fast.exponents.real, dense.exponents.real
+        tol = np.maximum(1e-9 * np.abs(r), dense.errors)
+        assert np.all(np.abs(x - r) <= tol), (n, np.max(np.abs(x - r) / tol))
+        a = floquet_analysis(ps, FloquetSettings(method="hill"), error_estimate=True)
+        b = _hill_analysis(ps, FloquetSettings(method="hill"), True, fast=False)
+        assert np.array_equal(a.harmonics_used, b.harmonics_used)
+        x, r = a.exponents.real, b.exponents.real
+        tol = np.maximum(1e-9 * np.abs(r), b.exponent_errors)
+        assert np.all(np.abs(x - r) <= tol), (n, np.max(np.abs(x - r) / tol))
+        assert np.all(a.error_estimate <= np.maximum(b.error_estimate, 1e-9 * np.abs(b.floquet_exponent)) * 10)
+    assert n_varying >= 80 and n_fast >= 0.95 * n_varying, (n_fast, n_varying)
+
+
+def test_fast_path_small_random_systems():
+    """Two-mode systems with harmonics 0, 1 (the eigenvector rule, no doublet labels): the fast path gives
+    the dense exponents to round-off, and Liouville's trace identity holds."""
+    for seed in range(4):
+        ps = random_system(seed=seed, m=2, harmonics=(0, 1), damping=0.2)
+        f, d = hill_exponents(ps, 16), hill_exponents(ps, 16, fast=False)
+        assert bool(f.fast) and bool(f.centred)
+        assert np.allclose(f.exponents.real, d.exponents.real, rtol=1e-10, atol=1e-12)
+        assert float(np.sum(f.exponents.real)) == pytest.approx(float(ps.mean_trace()), rel=1e-10)
+
+
+def test_fast_path_batch_equals_per_point():
+    """A batch (derived n = 6, split and friction varied, with the large-split entry 0.7 % at mu = 0.5 that
+    falls back to the dense path) gives every entry's per-point result: the fast path and its fallback are
+    decided per entry, not per batch."""
+    split = np.array([0.2, 0.5, 0.7, 1.0])
+    mu = np.array([0.3, 0.6, 0.5, 0.3])
+    ps = doublet_system(SYSTEM, 6, split, readings=DERIVED, friction=mu)
+    hb = hill_exponents(ps, 12)
+    assert np.array_equal(hb.fast, [True, True, False, True])
+    rb = floquet_analysis(ps, FloquetSettings(method="hill"), error_estimate=True)
+    for i in range(split.size):
+        pi = doublet_system(SYSTEM, 6, split[i], readings=DERIVED, friction=mu[i])
+        # the frame is chosen per batch (body here; the 0.2 % point alone would rotate), so it is passed on
+        h = hill_exponents(pi, 12, frame=hb.pairs)
+        assert bool(h.fast) == bool(hb.fast[i])
+        assert np.allclose(h.exponents, hb.exponents[i], rtol=1e-12, atol=1e-12)
+        assert np.allclose(h.errors, hb.errors[i], rtol=1e-9, atol=1e-15)
+        r = floquet_analysis(pi, FloquetSettings(method="hill"), error_estimate=True)
+        assert int(r.harmonics_used) == int(rb.harmonics_used[i])
+        assert float(r.floquet_exponent) == pytest.approx(float(rb.floquet_exponent[i]), rel=1e-12, abs=1e-12)
+
+
+def _same_as_dense(ps, K):
+    f, d = hill_exponents(ps, K), hill_exponents(ps, K, fast=False)
+    assert np.array_equal(f.exponents, d.exponents) and np.array_equal(f.errors, d.errors)
+    assert np.array_equal(f.centred, d.centred)
+    return f
+
+
+def test_fast_path_falls_back_where_it_cannot_converge():
+    """Mathieu in its first instability tongue: the exponent's imaginary part is w/2, its copies are pairwise
+    equidistant from every shift and the iteration never settles (and a large split, derived n = 6, 0.7 %,
+    mu = 0.5, whose start keeps moving between copies): the dense path answers, bit for bit."""
+    f = _same_as_dense(mathieu(1.0, 1.0), 16)
+    assert not bool(f.fast)
+    assert float(f.floquet_exponent) == pytest.approx(0.45345353, abs=1e-6)
+    f = _same_as_dense(doublet_system(SYSTEM, 6, 0.7, readings=DERIVED, friction=0.5), 12)
+    assert not bool(f.fast)
+    # the stable Mathieu point and a small split are solved by the fast path
+    assert bool(hill_exponents(mathieu(3.0, 1.0), 16).fast)
+    assert bool(hill_exponents(doublet_system(SYSTEM, 6, 0.2, readings=DERIVED, friction=0.5), 12).fast)
+
+
+def test_fast_path_checks_catch_a_wrong_exponent(monkeypatch):
+    """Derived n = 6, split 0.5 %, mu = 0.6: from the mean matrix's eigenpairs both upper starts converge on
+    the exponent at -114 1/s (the one at -72 is missed).  With the retries disabled the duplicate check sends
+    the entry to the dense path; with the duplicate check disabled too the trace identity still does; with
+    one solve allowed nothing time-varying converges.  Every time the result is the dense one."""
+    ps = doublet_system(SYSTEM, 6, 0.5, readings=DERIVED, friction=0.6)
+    ok = hill_exponents(ps, 12)
+    assert bool(ok.fast)  # rescued by the retry with fixed first shifts
+    assert ok.exponents.real[0] == pytest.approx(-71.98457993, rel=1e-9)
+    monkeypatch.setattr(hill_module, "FAST_TRIES", (0,))
+    assert not bool(_same_as_dense(ps, 12).fast)
+    monkeypatch.setattr(hill_module, "FAST_DUPLICATE", 0.0)
+    assert not bool(_same_as_dense(ps, 12).fast)
+    monkeypatch.setattr(hill_module, "FAST_TRACE", 1e300)  # no check left: the wrong answer comes out
+    wrong = hill_exponents(ps, 12)
+    assert bool(wrong.fast) and wrong.exponents.real[0] == pytest.approx(-114.03281092, rel=1e-9)
+    monkeypatch.undo()
+    monkeypatch.setattr(hill_module, "FAST_MAXIT", 1)
+    batch = doublet_system(SYSTEM, 4, SPLITS[1:, None], readings=PAPER, friction=FRICTIONS[None, :])
+    f = _same_as_dense(batch, 12)
+    assert not np.any(f.fast)
+
+
 def test_bad_inputs():
     with pytest.raises(ParameterError, match="harmonics"):
         FloquetSettings(method="hill", harmonics=-1)
@@ -182,6 +303,8 @@ def test_bad_inputs():
         hill_exponents(mathieu(1.0, 1.0), 4, frame="spin")
     with pytest.raises(ParameterError, match="frame"):
         hill_exponents(mathieu(1.0, 1.0), 4, frame=[(0, 3, 1)])
+    with pytest.raises(ParameterError, match="fast"):
+        hill_exponents(mathieu(1.0, 1.0), 4, fast="yes")
 
 
 def test_fe_doublet_friction_scan_never_sees_an_unresolved_truncation():

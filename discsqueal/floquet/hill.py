@@ -41,6 +41,22 @@ Hill truncations converge geometrically, so the difference bounds the error
 once the exponent is resolved.  Harmonics that neither truncation couples
 (round-off harmonics of an FE projection, dropped below :data:`DROP_RTOL`, and
 those beyond 2(K + 4)) add a resonance-aware bound (:func:`_dropped_shift`).
+
+**Fast path.**  For a small system with few harmonics (the doublet: 4 states,
+harmonics 0, +-1 of the fundamental, so the Hill matrix is block-tridiagonal)
+only the N wanted exponents are computed, by shift-invert / Rayleigh-quotient
+iteration on the banded Hill matrix (:func:`_fast_solve`, compiled kernel
+:mod:`.hill_kernels`), started from the eigenpairs of the mean matrix B_0 (the
+vector at harmonic 0), N / 2 of them for a real system (the rest by
+conjugation); K + 4 starts from the K eigenpairs.  The copy kept is the dense
+path's: the window rule where it applies (:func:`_window_rule`), else the
+eigenvector rule.  An entry takes the dense eigen-decomposition instead when
+an iteration does not converge, does not settle on the wanted copy, two
+starts find the same exponent (after retries with fixed first shifts,
+:data:`FAST_TRIES`), a conjugate half leaves its half plane, or the real parts
+miss Liouville's identity (their sum is Re tr B_0) by more than
+:data:`FAST_TRACE` times the summed error estimates; :attr:`HillExponents.fast`
+records which.  ``hill_exponents(..., fast=False)`` is the dense path alone.
 """
 
 from __future__ import annotations
@@ -72,6 +88,23 @@ NOISE = 1e-14
 DROP_RTOL = 1e-10
 #: Batch entries per eigen-decomposition call (memory of the complex Hill matrices).
 CHUNK_BYTES = 64 * 2**20
+#: Fast path (:func:`_fast_solve`) for systems whose Hill matrix has at most this many rows per band block
+#: (state size times the highest active harmonic: 4 for the doublet); larger ones take the dense path.
+FAST_MAX_BAND = 8
+#: Fast path: an eigenpair has converged when its residual is at most this times the matrix scale.
+FAST_RTOL = 1e-12
+#: Fast path: at most this many shift-invert solves per exponent, and moves to the wanted copy.
+FAST_MAXIT = 40
+FAST_MAXSHIFT = 4
+#: Fast path: the tries per entry, each the number of first solves at the fixed start shift before the
+#: Rayleigh quotient takes over (an entry whose two starts found one exponent is retried with the next).
+FAST_TRIES = (0, 2, 5)
+#: Fast path: two exponents closer than this times the matrix scale are one exponent found twice.
+FAST_DUPLICATE = 1e-9
+#: Fast path: the real parts must sum to Re tr B_0 (Liouville) within this many times the summed error
+#: estimates plus :data:`FAST_TRACE_FLOOR` times the matrix scale.
+FAST_TRACE = 10.0
+FAST_TRACE_FLOOR = 1e-11
 
 _LABEL = re.compile(r"^n=(\d+),m=(\d+)\b")
 
@@ -102,6 +135,10 @@ class HillExponents:
     centred
         Bool, shape ``batch``: every kept eigenvalue had its harmonic centroid
         in (-1/2, 1/2] (one copy per exponent, no fallback).
+    fast
+        Bool, shape ``batch``: the entry was solved by the fast path
+        (:func:`_fast_solve`, every check passed at K and K + 4); False where
+        the dense eigen-decomposition solved it (or the system is constant).
     """
 
     exponents: np.ndarray
@@ -111,6 +148,7 @@ class HillExponents:
     fundamental: float
     pairs: tuple[tuple[int, int, int], ...]
     centred: np.ndarray
+    fast: np.ndarray | None = None
 
     @property
     def floquet_exponent(self) -> np.ndarray:
@@ -189,7 +227,8 @@ def rotated_fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]
     return k, B, omega
 
 
-def _fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]], drop: float
+def _fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]], drop: float,
+             samples: tuple[int, np.ndarray, np.ndarray] | None = None
              ) -> tuple[np.ndarray, np.ndarray, float, tuple[np.ndarray, np.ndarray]]:
     r""":func:`rotated_fourier` without the weakest harmonics: those whose coefficient norms sum to at most ``drop``
     times the norm of the mean :math:`B_0` (Frobenius norms; the smallest :math:`\|B_0\|` of the batch).
@@ -202,9 +241,10 @@ def _fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]], drop
     frequencies :math:`k\Omega` (rad/s) and the Frobenius norms of their
     :math:`B_k`, shape ``batch + (n_dropped,)``, whose effect
     :func:`hill_exponents` adds to the error estimate (:func:`_dropped_shift`).
+    ``samples``: ``(n_max, t, A)`` of :func:`_samples` if already taken (used when n_max matches).
     """
     n_max = max((abs(p[2]) for p in pairs), default=0)
-    t, A = _samples(system, n_max)
+    t, A = samples[1:] if samples is not None and samples[0] == n_max else _samples(system, n_max)
     Omega = 2.0 * math.pi / float(system.revolution_period)
     B = _transform(A, t, system.n_modes, pairs, Omega)
     N = t.size
@@ -237,13 +277,15 @@ def _fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]], drop
     return ka // p, Fa, p * Omega, dropped
 
 
-def active_fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]
+def active_fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]], *,
+                   samples: tuple[int, np.ndarray, np.ndarray] | None = None
                    ) -> tuple[np.ndarray, np.ndarray, float, tuple[np.ndarray, np.ndarray]]:
     """The Fourier data :func:`hill_exponents` solves with: :func:`_fourier` at :data:`DROP_RTOL`."""
-    return _fourier(system, pairs, DROP_RTOL)
+    return _fourier(system, pairs, DROP_RTOL, samples)
 
 
-def _dropped_shift(B0: np.ndarray, dropped: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+def _dropped_shift(B0: np.ndarray, dropped: tuple[np.ndarray, np.ndarray],
+                   eig: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     r"""Bound of the exponent shift by the dropped harmonics, shape ``batch``.
 
     A harmonic :math:`B_k e^{ik\Omega t}` moves the exponents at first order
@@ -252,12 +294,12 @@ def _dropped_shift(B0: np.ndarray, dropped: tuple[np.ndarray, np.ndarray]) -> np
     :math:`\|B_k\|^2 / d_k` with :math:`d_k = \min_{ij}|\mu_i - \mu_j - ik\Omega|`.
     Per harmonic :math:`\kappa\|B_k\|\min(1, \kappa\|B_k\|/d_k)`
     (:math:`\kappa` the condition number of the eigenvectors of :math:`B_0`),
-    summed.
+    summed.  ``eig``: the eigen-decomposition of B0 if already computed.
     """
     w, nrm = dropped
     if w.size == 0 or not np.any(nrm > 0.0):
         return np.zeros(B0.shape[:-2])
-    mu, V = np.linalg.eig(B0)
+    mu, V = np.linalg.eig(B0) if eig is None else eig
     with np.errstate(all="ignore"):
         kappa = np.linalg.cond(V)
     kappa = np.where(np.isfinite(kappa), kappa, np.inf)
@@ -269,16 +311,18 @@ def _dropped_shift(B0: np.ndarray, dropped: tuple[np.ndarray, np.ndarray]) -> np
     return np.sum(np.where(nrm > 0.0, shift, 0.0), axis=-1)
 
 
-def choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]) -> list[tuple[int, int, int]]:
+def choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]], *,
+                 samples: tuple[int, np.ndarray, np.ndarray] | None = None) -> list[tuple[int, int, int]]:
     """Per pair, body frame or rotating frame of either sense, whichever leaves the least time variation.
 
     The measure is the norm of the non-constant Fourier coefficients of the
     pair's own 4x4 block of the transformed state matrix (summed over the batch).
+    ``samples``: as for :func:`_fourier`.
     """
     if not pairs:
         return []
     n_max = max(abs(p[2]) for p in pairs)
-    t, A = _samples(system, n_max)
+    t, A = samples[1:] if samples is not None and samples[0] == n_max else _samples(system, n_max)
     m = system.n_modes
     Omega = 2.0 * math.pi / float(system.revolution_period)
     out = []
@@ -372,22 +416,28 @@ def _real_form(H: np.ndarray, ns: int, K: int) -> np.ndarray:
     return R.real.reshape(H.shape)
 
 
-def _windowed(H: np.ndarray, B0: np.ndarray, ns: int, K: int, omega: float) -> tuple[np.ndarray, np.ndarray] | None:
-    """Eigenvalues only, one copy per exponent from the windows (+-c - w/2, +-c + w/2] (None: not applicable).
+def _window_rule(mu: np.ndarray, K: int, omega: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per entry: whether the window rule of :func:`_windowed` applies at K, and the window centre c.
 
-    Applicable when the eigenvalues of the mean matrix B_0 lie in two conjugate
-    clusters at +-c within K w / 4 (a doublet, or modes of similar frequency):
-    every exponent then has exactly one copy in each window of width w, and it
-    lies in the well-resolved middle of its copies.  Entries whose count comes
-    out wrong are flagged (False) for the eigenvector rule.
+    It applies when the eigenvalues ``mu`` of the mean matrix B_0 lie in two
+    conjugate clusters at +-c within K w / 4 and c > (K + 1) w (K >= 4).
     """
-    if K < 4:
-        return None
-    mu = np.linalg.eigvals(B0)
     im = np.abs(mu.imag)
-    c = np.mean(im, axis=-1, keepdims=True)
-    if not np.all(np.max(np.abs(im - c), axis=-1) <= K * omega / 4) or not np.all(c > (K + 1) * omega):
-        return None
+    c = np.mean(im, axis=-1)
+    app = (np.max(np.abs(im - c[..., None]), axis=-1) <= K * omega / 4) & (c > (K + 1) * omega) & (K >= 4)
+    return app, c
+
+
+def _windowed(H: np.ndarray, c: np.ndarray, ns: int, K: int, omega: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues only, one copy per exponent from the windows (+-c - w/2, +-c + w/2].
+
+    For entries where :func:`_window_rule` applies (a doublet, or modes of
+    similar frequency): every exponent then has exactly one copy in each
+    window of width w, and it lies in the well-resolved middle of its copies.
+    Entries whose count comes out wrong are flagged (False) for the
+    eigenvector rule.
+    """
+    c = c[..., None]
     lam = np.linalg.eigvals(_real_form(H, ns, K))
     up = (lam.imag > c - 0.5 * omega) & (lam.imag <= c + 0.5 * omega)
     lo = (lam.imag >= -c - 0.5 * omega) & (lam.imag < -c + 0.5 * omega)
@@ -400,7 +450,12 @@ def _windowed(H: np.ndarray, B0: np.ndarray, ns: int, K: int, omega: float) -> t
 
 def _solve(k: np.ndarray, B: np.ndarray, omega: float, K: int, vectors: bool
            ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
-    """Centred exponents sorted by decreasing real part, over the batch in memory-sized chunks."""
+    """Centred exponents sorted by decreasing real part, over the batch in memory-sized chunks (dense path).
+
+    Without vectors, the entries where the window rule applies (:func:`_window_rule`, decided per entry,
+    so that an entry's result does not depend on the rest of its batch) take :func:`_windowed`; the others,
+    and those it flags, the eigenvector rule (:func:`_central`).
+    """
     ns = B.shape[-1]
     batch = B.shape[:-3]
     nb = int(np.prod(batch, dtype=int))
@@ -413,16 +468,18 @@ def _solve(k: np.ndarray, B: np.ndarray, omega: float, K: int, vectors: bool
     cen = np.empty(nb, bool)
     for s in range(0, nb, chunk):
         H = _hill_matrix(k, Bf[s:s + chunk], omega, K)
-        win = None if vectors else _windowed(H, Bf[s:s + chunk, i0], ns, K, omega)
-        if win is not None:
-            l, c = win
+        if vectors:
+            l, v, c = _central(H, ns, K, True)
+        else:
+            l = np.empty((H.shape[0], ns), complex)
+            c = np.zeros(H.shape[0], bool)
+            app, centre = _window_rule(np.linalg.eigvals(Bf[s:s + chunk, i0]), K, omega)
+            if np.any(app):
+                l[app], c[app] = _windowed(H[app], centre[app], ns, K, omega)
             if not np.all(c):
                 bad = np.flatnonzero(~c)
-                l2, _, c2 = _central(H[bad], ns, K, False)
-                l[bad], c[bad] = l2, c2
+                l[bad], _, c[bad] = _central(H[bad], ns, K, False)
             v = None
-        else:
-            l, v, c = _central(H, ns, K, vectors)
         order = np.argsort(-l.real, axis=-1, kind="stable")
         lam[s:s + chunk] = np.take_along_axis(l, order, axis=-1)
         cen[s:s + chunk] = c
@@ -432,6 +489,114 @@ def _solve(k: np.ndarray, B: np.ndarray, omega: float, K: int, vectors: bool
             cen.reshape(batch))
 
 
+def fast_applicable(k: np.ndarray, ns: int) -> bool:
+    """Whether the fast path can be tried: a time-varying system with a narrow block band (numba installed)."""
+    if k.size <= 1 or ns * int(np.max(np.abs(k))) > FAST_MAX_BAND:
+        return False
+    from .hill_kernels import AVAILABLE
+    return AVAILABLE
+
+
+def _matrix_scale(Bf: np.ndarray, K: int, omega: float) -> np.ndarray:
+    """Scale of the Hill matrices ``(nb,)``: summed Frobenius norms of the coefficients plus K w."""
+    return np.sum(np.sqrt(np.sum(np.abs(Bf) ** 2, axis=(-2, -1))), axis=-1) + K * omega
+
+
+def _halves(Bf: np.ndarray, k: np.ndarray, mu: np.ndarray, i0: int) -> np.ndarray | None:
+    """Starts of the upper half plane, ``(nb, ns/2)`` indices into mu, where conjugation gives the rest.
+
+    A real system (B_0 real, B_-k = conj(B_k)) has its exponents in conjugate pairs, the conjugate copy
+    with the harmonic centroid negated and the window mirrored; None unless every entry is real and has
+    exactly ns/2 eigenvalues of B_0 above the real axis.
+    """
+    ns = Bf.shape[-1]
+    if ns % 2:
+        return None
+    nrm = np.max(np.abs(Bf))
+    if np.max(np.abs(Bf[:, i0].imag), initial=0.0) > 1e-14 * nrm:
+        return None
+    pos = {int(x): c for c, x in enumerate(k)}
+    if any(-x not in pos for x in pos) or any(
+            np.max(np.abs(Bf[:, pos[-x]] - np.conj(Bf[:, pos[x]]))) > 1e-14 * nrm for x in pos if x > 0):
+        return None
+    up = mu.imag > 0.0
+    if not np.all(np.sum(up, axis=-1) == ns // 2):
+        return None
+    return np.argsort(~up, axis=-1, kind="stable")[:, :ns // 2]
+
+
+def _fast_solve(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, mu: np.ndarray, V: np.ndarray,
+                sel: np.ndarray, half: bool, start: tuple[np.ndarray, np.ndarray, int] | None, vectors: bool
+                ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, tuple[np.ndarray, np.ndarray, int]]:
+    r"""The N exponents of each truncated Hill matrix by Rayleigh-quotient iteration (:mod:`.hill_kernels`).
+
+    The matrix is block-banded (harmonics :math:`|k| \le p`), so each shift-invert solve is a banded LU
+    of :math:`O(N^3 p^2 K)` instead of the :math:`O(N^3 K^3)` of the dense eigen-decomposition, and only N
+    exponents (N / 2 for a real system, the rest by conjugation) are computed.  Starts: the eigenpairs of
+    B_0 (``mu``, ``V``; vector at harmonic 0), or ``start`` (eigenvalues, Hill eigenvectors and their K:
+    the K result as start of K + 4, the vectors padded with zeros).  The copy kept is that of the dense
+    path: the window rule where it applies (:func:`_window_rule`) and no modes are asked for, else the
+    eigenvector rule (centroid in (-1/2, 1/2]).
+
+    Returns exponents ``(nb, N)`` (unsorted), the Floquet modes at t = 0 ``(nb, N, N)`` (columns) or None,
+    ``ok`` ``(nb,)`` (every start converged on its wanted copy, the conjugate halves are in their half
+    planes, no exponent was found twice) and the start for the next truncation.
+    """
+    from .hill_kernels import rqi
+
+    nb, _, ns, _ = Bf.shape
+    p = int(np.max(np.abs(k)))
+    nh = 2 * K + 1
+    C = np.zeros((nb, 2 * p + 1, ns, ns), complex)
+    C[:, k + p] = Bf
+    ne = sel.shape[-1]
+    if start is None:
+        sig = np.take_along_axis(mu, sel, axis=-1)
+        X = np.zeros((nb, ne, nh, ns), complex)
+        X[:, :, K, :] = np.swapaxes(np.take_along_axis(V, sel[:, None, :], axis=-1), -1, -2)
+    else:
+        sig, Xp, Kp = start
+        X = np.zeros((nb, ne, nh, ns), complex)
+        X[:, :, K - Kp:K + Kp + 1, :] = Xp.reshape(nb, ne, 2 * Kp + 1, ns)
+    rule, centre = _window_rule(mu, K, omega)
+    if vectors:  # as the dense path (:func:`_solve`): with the modes, the eigenvector rule throughout
+        rule = np.zeros_like(rule)
+    scale = _matrix_scale(Bf, K, omega)
+    X = X.reshape(nb, ne, nh * ns)
+    lam = np.empty((nb, ne), complex)
+    Xo = np.empty_like(X)
+    ok = np.zeros(nb, bool)
+    todo = np.arange(nb)
+    for fixed in FAST_TRIES:
+        l, x, status, _, _ = rqi(C[todo], p, K, omega, sig[todo], X[todo], rule[todo], centre[todo], scale[todo],
+                                 FAST_RTOL, FAST_MAXIT, FAST_MAXSHIFT, fixed)
+        good = np.all(status == 0, axis=-1)
+        if half:
+            good &= np.all(l.imag > 0.0, axis=-1)
+        full = np.concatenate([l, np.conj(l)], axis=-1) if half else l
+        d = np.abs(full[:, :, None] - full[:, None, :]) + np.where(np.eye(ns, dtype=bool), np.inf, 0.0)
+        good &= np.all(d > FAST_DUPLICATE * scale[todo, None, None], axis=(-2, -1))
+        lam[todo], Xo[todo], ok[todo] = l, x, good
+        todo = todo[~good]
+        if not todo.size:
+            break
+    Xh = Xo.reshape(nb, ne, nh, ns)
+    full = np.concatenate([lam, np.conj(lam)], axis=-1) if half else lam
+    vec = None
+    if vectors:
+        x0 = np.sum(Xh, axis=-2)  # (nb, ne, ns): the Floquet mode at t = 0
+        if half:
+            x0 = np.concatenate([x0, np.conj(x0)], axis=1)
+        vec = np.swapaxes(x0 / np.linalg.norm(x0, axis=-1, keepdims=True), -1, -2)
+    return full, vec, ok, (lam, Xo, K)
+
+
+def _trace_ok(lam: np.ndarray, B0: np.ndarray, slack: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """Liouville: the real parts of the N exponents sum to Re tr B_0, within ``slack`` (summed error estimates)."""
+    tr = np.trace(B0, axis1=-2, axis2=-1).real
+    return np.abs(np.sum(lam.real, axis=-1) - tr) <= FAST_TRACE * slack + FAST_TRACE_FLOOR * scale
+
+
 def hill_exponents(
     system: PeriodicSystem,
     harmonics: int = DEFAULT_HARMONICS,
@@ -439,6 +604,7 @@ def hill_exponents(
     frame: str | Sequence[tuple[int, int, int]] = "auto",
     estimate: bool = True,
     vectors: bool = False,
+    fast: bool = True,
 ) -> HillExponents:
     r"""All Floquet exponents of a (batched) :class:`~discsqueal.reduced.periodic.PeriodicSystem` by Hill's method.
 
@@ -460,38 +626,93 @@ def hill_exponents(
         as the error.
     vectors
         Also return the Floquet modes at t = 0.
+    fast
+        Try the fast path first (:func:`_fast_solve`: Rayleigh-quotient
+        iteration on the banded Hill matrix, for small systems with few
+        harmonics, :func:`fast_applicable`); every entry it does not resolve
+        with all its checks passed takes the dense eigen-decomposition.
+        ``False``: the dense path only.
     """
     if not isinstance(system, PeriodicSystem):
         raise ParameterError("system", type(system).__name__, "", "a PeriodicSystem")
     K = check_int("harmonics", harmonics, 0, 400)
+    if not isinstance(fast, (bool, np.bool_)):
+        raise ParameterError("fast", fast, "", "True or False")
     if isinstance(frame, str):
         if frame not in ("auto", "body"):
             raise ParameterError("frame", frame, "", "'auto', 'body' or a list of (i, j, n) pairs")
-        pairs = [] if frame == "body" else choose_frame(system, frame_pairs(system.labels, system.n_modes))
+        cand = [] if frame == "body" else frame_pairs(system.labels, system.n_modes)
+        n_max = max((abs(p[2]) for p in cand), default=0)
+        samples = (n_max, *_samples(system, n_max))  # one sampling for the frame choice and the coefficients
+        pairs = choose_frame(system, cand, samples=samples)
     else:
         pairs = [(int(i), int(j), int(n)) for i, j, n in frame]
         m = system.n_modes
         if any(not (0 <= i < m and 0 <= j < m and i != j) for i, j, _ in pairs):
             raise ParameterError("frame", pairs, "", f"pairs of distinct coordinate indices in 0..{m - 1}")
-    k, B, omega, dropped = active_fourier(system, pairs)
+        samples = None
+    k, B, omega, dropped = active_fourier(system, pairs, samples=samples)
     constant = k.size == 1
     K_used = 0 if constant else K
-    lam, vec, cen = _solve(k, B, omega, K_used, vectors)
-    errs = None
+    i0 = int(np.flatnonzero(k == 0)[0])
+    batch = B.shape[:-3]
+    ns = B.shape[-1]
+    nb = int(np.prod(batch, dtype=int))
+    Bf = B.reshape((nb,) + B.shape[-3:])
+    eig0 = None
+    done = np.zeros(nb, bool)
+    if fast and not constant and fast_applicable(k, ns):
+        eig0 = np.linalg.eig(Bf[:, i0])
+        mu, V = eig0
+        sel = _halves(Bf, k, mu, i0)
+        half = sel is not None
+        if not half:
+            sel = np.tile(np.arange(ns), (nb, 1))
+        lam_f, vec_f, done, (l0, x0, _) = _fast_solve(k, Bf, omega, K, mu, V, sel, half, None, vectors)
+        if estimate and np.any(done):  # K + 4 from the K eigenpairs
+            idx = np.flatnonzero(done)
+            lam2_f = np.zeros_like(lam_f)
+            lam2_f[idx], _, done[idx], _ = _fast_solve(k, Bf[idx], omega, K + EXTRA_HARMONICS, mu[idx], V[idx],
+                                                       sel[idx], half, (l0[idx], x0[idx], K), False)
+    lam = np.empty((nb, ns), complex)
+    vec = np.empty((nb, ns, ns), complex) if vectors else None
+    cen = np.ones(nb, bool)
+    lam2 = np.empty((nb, ns), complex) if estimate and not constant else None
+    floor = None
     if estimate:
         ref = np.abs(np.asarray(system.reference_frequency, float))
         floor = NOISE * np.maximum(ref, 2.0 * math.pi / float(system.revolution_period))
-        floor = np.broadcast_to(floor, system.batch_shape)[..., None]
+        floor = np.broadcast_to(floor, batch).reshape(nb)[:, None]
         # the dropped harmonics and those beyond both truncations (none where constant), one resonance-aware bound
         unseen = dropped if constant else tuple(np.concatenate([a, b], axis=-1)
                                                 for a, b in zip(dropped, _far(k, B, omega, K)))
-        i0 = int(np.flatnonzero(k == 0)[0])
-        floor = floor + _dropped_shift(B[..., i0, :, :], unseen)[..., None]
-        if constant:
-            errs = np.broadcast_to(floor, lam.shape).copy()
-        else:
-            lam2, _, _ = _solve(k, B, omega, K + EXTRA_HARMONICS, False)
-            errs = np.abs(lam.real - lam2.real) + floor
+        unseen = (unseen[0], unseen[1].reshape((nb,) + unseen[1].shape[len(batch):]))
+        floor = floor + _dropped_shift(Bf[:, i0], unseen, eig0)[:, None]
+    if np.any(done):
+        order = np.argsort(-lam_f.real, axis=-1, kind="stable")
+        lam[done] = np.take_along_axis(lam_f, order, axis=-1)[done]
+        if vectors:
+            vec[done] = np.take_along_axis(vec_f, order[:, None, :], axis=-1)[done]
+        slack = np.zeros(int(np.sum(done)))
+        if lam2 is not None:
+            lam2[done] = -np.sort(-lam2_f.real, axis=-1)[done]
+            slack = np.sum(np.abs(lam[done].real - lam2[done].real) + floor[done], axis=-1)
+        # Liouville: a wrong or missed exponent fails it; such entries go to the dense path
+        done[np.flatnonzero(done)[~_trace_ok(lam[done], Bf[done, i0], slack, _matrix_scale(Bf[done], K, omega))]] = False
+    bad = np.flatnonzero(~done)
+    if bad.size:  # the dense path (a subset of the batch, or all of it)
+        l, v, c = _solve(k, Bf[bad], omega, K_used, vectors)
+        lam[bad], cen[bad] = l, c
+        if vectors:
+            vec[bad] = v
+        if lam2 is not None:
+            lam2[bad] = _solve(k, Bf[bad], omega, K + EXTRA_HARMONICS, False)[0]
+    errs = None
+    if estimate:
+        errs = np.broadcast_to(floor, lam.shape).copy() if constant else np.abs(lam.real - lam2.real) + floor
         errs = np.where(np.isfinite(errs), errs, np.inf)
-    return HillExponents(exponents=lam, errors=errs, vectors=vec, harmonics=K_used, fundamental=float(omega),
-                         pairs=tuple(pairs), centred=cen)
+    shape = batch + (ns,)
+    return HillExponents(exponents=lam.reshape(shape), errors=None if errs is None else errs.reshape(shape),
+                         vectors=None if vec is None else vec.reshape(batch + (ns, ns)), harmonics=K_used,
+                         fundamental=float(omega), pairs=tuple(pairs), centred=cen.reshape(batch),
+                         fast=done.reshape(batch))

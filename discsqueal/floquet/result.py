@@ -430,7 +430,8 @@ def hill_unresolved(exponent: np.ndarray, error: np.ndarray, threshold: Any) -> 
     return ~(np.asarray(error) <= np.maximum(SPECTRUM_RTOL * np.abs(exponent), np.asarray(threshold, float)))
 
 
-def _hill_analysis(system: PeriodicSystem, settings: FloquetSettings, error_estimate: bool) -> FloquetResult:
+def _hill_analysis(system: PeriodicSystem, settings: FloquetSettings, error_estimate: bool, *,
+                   fast: bool = True) -> FloquetResult:
     """Hill's method (:mod:`.hill`): harmonics raised and time-stepping fallback where unresolved.
 
     The K versus K + 4 estimate and the refinement run whether or not the
@@ -438,13 +439,15 @@ def _hill_analysis(system: PeriodicSystem, settings: FloquetSettings, error_esti
     exponent can be off by more than the exponent itself (a spurious copy
     at -67 1/s for +9 1/s on a ring-hole FE doublet at K = 12), and a
     critical-value scan must never see such a value.  ``error_estimate``
-    only decides whether the estimate is reported.
+    only decides whether the estimate is reported.  ``fast=False``: the
+    dense eigen-decomposition only (:func:`~discsqueal.floquet.hill.hill_exponents`;
+    the baseline of ``benchmarks/bench_converged_exponent.py``).
     """
     from .hill import hill_exponents
     from .settings import HILL_FALLBACK
 
     b = system.batch_shape
-    h = hill_exponents(system, settings.harmonics, estimate=True)
+    h = hill_exponents(system, settings.harmonics, estimate=True, fast=fast)
     lam, errs = h.exponents, h.errors
     kused = np.full(b, h.harmonics)
     steps = np.zeros(b, int)
@@ -458,7 +461,7 @@ def _hill_analysis(system: PeriodicSystem, settings: FloquetSettings, error_esti
     bad = np.flatnonzero(hill_unresolved(lam[:, 0].real, errs[:, 0], thr_f))
     while bad.size and h.harmonics > 0 and 0 < 2 * K <= settings.max_harmonics:
         K *= 2
-        h2 = hill_exponents(flat[bad], K)
+        h2 = hill_exponents(flat[bad], K, fast=fast)
         lam[bad], errs[bad], kused[bad] = h2.exponents, h2.errors, K
         bad = bad[hill_unresolved(lam[bad, 0].real, errs[bad, 0], thr_f[bad])]
     if bad.size:
