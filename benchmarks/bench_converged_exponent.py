@@ -102,8 +102,10 @@ def main() -> None:
         print(f"    {n:>2} {ref:>20.12f} {x:>20.12f} {rel:>10.1e} {float(res.error_estimate) / abs(x):>9.1e} "
               f"{int(res.harmonics_used):>3} {'yes' if fast else 'no':>4} {th * 1e3:>8.2f} {td * 1e3:>9.1f} "
               f"{tn * 1e3:>9.1f} {tn / th:>7.0f} {td / th:>10.1f}", flush=True)
-    print(f"    worst relative error {worst:.1e} ({'<= 1e-6: reached' if worst <= 1e-6 else 'NOT reached'}; "
-          f"dense Hill path {worst_dense:.1e}); "
+    check = ("no reference (--skip-reference)" if args.skip_reference else
+             f"worst relative error {worst:.1e} ({'<= 1e-6: reached' if worst <= 1e-6 else 'NOT reached'}; "
+             f"dense Hill path {worst_dense:.1e})")
+    print(f"    {check}; "
           f"one point: Hill {min(ratios):.0f}x to {max(ratios):.0f}x cheaper than the naive k = 720 loop "
           f"({min(speedups):.0f}x to {max(speedups):.0f}x cheaper than the dense Hill path)")
 
