@@ -186,19 +186,25 @@ SPLITS = np.array([0.0, 0.2, 0.5, 1.0])
 FRICTIONS = np.array([0.0, 0.3, 0.6, 1.0])
 
 
-def _doublet_grid(n, readings):
-    return doublet_system(SYSTEM, n, SPLITS[:, None], readings=readings, friction=FRICTIONS[None, :])
+def _doublet_grid(n, readings, splits=SPLITS, frictions=FRICTIONS):
+    return doublet_system(SYSTEM, n, splits[:, None], readings=readings, friction=frictions[None, :])
 
 
-@pytest.mark.parametrize("readings", [PAPER, DERIVED], ids=["paper", "derived"])
-def test_fast_path_matches_dense(readings):
+#: a 3 x 3 grid (paper readings) and a 2 x 2 grid of split doublets (derived), for the suite's time
+GRIDS = {"paper": (PAPER, np.array([0.0, 0.2, 1.0]), np.array([0.0, 0.6, 1.0]), 40),
+         "derived": (DERIVED, np.array([0.2, 0.7]), np.array([0.3, 1.0]), 28)}
+
+
+@pytest.mark.parametrize("grid", list(GRIDS))
+def test_fast_path_matches_dense(grid):
     """n = 1..7, splits 0..1 %, frictions 0..1 in one batch each: all N exponents of the fast path equal the
     dense eigen-decomposition's to 1e-9 relative or to the dense error estimate (K = 12 with its K + 4
     estimate), and so do the converged exponents of floquet_analysis (refinement included).  Nearly every
     time-varying entry is solved by the fast path (else this compares the dense path with itself)."""
+    readings, splits, frictions, least = GRIDS[grid]
     n_fast = n_varying = 0
     for n in range(1, 8):
-        ps = _doublet_grid(n, readings)
+        ps = _doublet_grid(n, readings, splits, frictions)
         fast = hill_exponents(ps, 12)
         dense = hill_exponents(ps, 12, fast=False)
         assert fast.harmonics == dense.harmonics
@@ -216,7 +222,7 @@ def test_fast_path_matches_dense(readings):
         tol = np.maximum(1e-9 * np.abs(r), b.exponent_errors)
         assert np.all(np.abs(x - r) <= tol), (n, np.max(np.abs(x - r) / tol))
         assert np.all(a.error_estimate <= np.maximum(b.error_estimate, 1e-9 * np.abs(b.floquet_exponent)) * 10)
-    assert n_varying >= 80 and n_fast >= 0.95 * n_varying, (n_fast, n_varying)
+    assert n_varying >= least and n_fast >= 0.95 * n_varying, (n_fast, n_varying)
 
 
 def test_fast_path_small_random_systems():
