@@ -162,3 +162,19 @@ def test_ladder_of_issue_10(n):
         mu = critical_friction_n_mode(model, f"n={n},m=0", readings=DERIVED, settings=FloquetSettings(method="hill"),
                                       xtol=2e-4)
         assert mu == pytest.approx(want, abs=5e-4 + 2e-4), (size, mu)
+
+
+def test_judged_exponent_keeps_the_floor_where_hill_fell_back():
+    """Hill's own exponents count above max(round-off, error); a Hill search whose spectrum fell back to time
+    stepping counts them only above the time-stepping floor (round-off-level exponents of nearly neutral
+    modes once read as crossings on the FE ladder); time stepping is judged against its threshold as it is."""
+    from discsqueal.analysis.truncation import NOISE_FLOOR, judged_exponent
+
+    hill, steps = FloquetSettings(method="hill"), FloquetSettings(steps=720)
+    thr = 4e-5
+    assert judged_exponent(0.01, 1e-9, "hill", hill, thr) == 0.01  # resolved, error below the threshold
+    assert judged_exponent(0.01, 0.02, "hill", hill, thr) == pytest.approx(0.01 - (0.02 - thr))  # not above its error
+    fell = judged_exponent(0.05, 1e-12, "shooting", hill, thr)
+    assert fell < thr and judged_exponent(NOISE_FLOOR + 0.01, 1e-12, "shooting", hill, thr) > thr
+    assert judged_exponent(0.05, math.nan, "hill", hill, thr) < thr  # no error bound: the floor applies
+    assert judged_exponent(0.05, 1e-12, "shooting", steps, NOISE_FLOOR) == 0.05

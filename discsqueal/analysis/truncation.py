@@ -47,6 +47,7 @@ from .critical import critical_value
 __all__ = [
     "NOISE_FLOOR",
     "stability_floor",
+    "judged_exponent",
     "ContactAnisotropy",
     "contact_anisotropy",
     "TruncationStudy",
@@ -85,6 +86,26 @@ def stability_floor(settings: FloquetSettings) -> float:
     ``tests/test_truncation.py::test_ladder_of_issue_10``).
     """
     return 0.0 if settings.method == "hill" else NOISE_FLOOR
+
+
+def judged_exponent(exponent: float, error: float, spectrum_method: str, settings: FloquetSettings,
+                    threshold: float) -> float:
+    """The exponent a critical-friction search compares with ``threshold`` (unstable where it exceeds it).
+
+    Time stepping (``settings.method`` not Hill): the exponent itself (the
+    threshold holds :data:`NOISE_FLOOR`).  Hill, resolved (``spectrum_method ==
+    "hill"``): lowered by its error bound where that exceeds the threshold, so
+    the point is unstable above both.  Hill that fell back to time stepping
+    for this spectrum (multiple shooting where no truncation resolves it):
+    lowered so that it counts only above :data:`NOISE_FLOOR`, the time-stepping
+    floor; without it, round-off-level exponents of nearly neutral modes read
+    as crossings of the FE ladder's doublets.
+    """
+    if settings.method != "hill":
+        return exponent
+    if spectrum_method == "hill" and math.isfinite(error):
+        return exponent - max(0.0, error - threshold)
+    return exponent - max(0.0, NOISE_FLOOR - threshold)
 
 
 def _group_of(model: ReducedModel, group: str | Sequence[int]) -> tuple[dict[str, list[int]], str]:
@@ -150,12 +171,13 @@ def group_exponent(
 
 def _group_exponent_error(model: ReducedModel, group: str | Sequence[int], friction: float, *,
                           readings: ModelReadings, settings: FloquetSettings, omegas: np.ndarray | None,
-                          periods: int, damping: ModalDamping | None = None) -> tuple[float, float]:
-    """:func:`group_exponent` and the error bound of that exponent (NaN where the spectrum has none)."""
+                          periods: int, damping: ModalDamping | None = None) -> tuple[float, float, str]:
+    """:func:`group_exponent`, the error bound of that exponent (NaN where the spectrum has none) and the
+    spectrum's method (``"hill"``, or the time stepping it fell back to)."""
     groups, name = _group_of(model, group)
     ps = periodic_system(model, friction=float(friction), omegas=omegas, readings=readings, damping=damping)
     spec = floquet_spectrum(ps, settings, periods=periods, atol=HILL_ATOL)
-    return group_exponents(spec, groups)[name], group_errors(spec, groups)[name]
+    return group_exponents(spec, groups)[name], group_errors(spec, groups)[name], spec.method
 
 
 def critical_friction_n_mode(
@@ -219,16 +241,14 @@ def critical_friction_n_mode(
     xtol = check_positive("xtol", xtol)
     groups, name = _group_of(model, group)
     om = model.omegas if omegas is None else np.asarray(omegas, float)
-    hill = settings.method == "hill"
     roundoff = ROUNDOFF * float(np.mean(om[groups[name]]))
     thr = max(stability_floor(settings), roundoff) if threshold is None else float(threshold)
     target = groups[name] if name == "target" else name
 
     def one(mu: float) -> float:
-        e, err = _group_exponent_error(model, target, mu, readings=readings, settings=settings, omegas=om,
-                                       periods=periods, damping=damping)
-        # unstable only above max(threshold, error): e - max(0, err - thr) > thr
-        return e - max(0.0, err - thr) if hill and math.isfinite(err) else e
+        e, err, method = _group_exponent_error(model, target, mu, readings=readings, settings=settings, omegas=om,
+                                               periods=periods, damping=damping)
+        return judged_exponent(e, err, method, settings, thr)
 
     def expo(vals: np.ndarray) -> np.ndarray:
         return np.array([[one(float(mu)) for mu in row] for row in vals])

@@ -45,7 +45,7 @@ from ..reduced.fe_projection import FEProjection
 from ..reduced.model import ReducedModel, periodic_system
 from ..reduced.readings import ModelReadings
 from .critical import bisection_resolution, critical_value
-from .truncation import HILL_ATOL, NOISE_FLOOR, stability_floor
+from .truncation import HILL_ATOL, NOISE_FLOOR, judged_exponent, stability_floor
 
 __all__ = ["CUTOFF_FACTORS", "DEFAULT_TOLERANCE", "NOISE_FLOOR", "LadderStep", "RungDoublet", "SquealVerdict",
            "UnstableMode", "fixed_frame_frequency", "ladder_change", "squeal_verdict"]
@@ -225,6 +225,7 @@ class _GroupExponents:
         self.groups = _groups(model.labels)
         self.cache: dict[float, dict[str, float]] = {}
         self.errors: dict[float, dict[str, float]] = {}
+        self.methods: dict[float, str] = {}
 
     def at(self, mu: float) -> dict[str, float]:
         key = float(mu)
@@ -233,15 +234,13 @@ class _GroupExponents:
             spec = floquet_spectrum(ps, self.settings, atol=HILL_ATOL)
             self.cache[key] = group_exponents(spec, self.groups)
             self.errors[key] = group_errors(spec, self.groups)
+            self.methods[key] = spec.method
         return self.cache[key]
 
     def judged(self, mu: float, group: str, threshold: float) -> float:
-        """The exponent, lowered by its error where that exceeds ``threshold`` (Hill: unstable above both)."""
+        """The exponent as the search judges it (:func:`~discsqueal.analysis.truncation.judged_exponent`)."""
         e = self.at(mu)[group]
-        err = self.errors[float(mu)][group]
-        if self.settings.method == "hill" and math.isfinite(err):
-            return e - max(0.0, err - threshold)
-        return e
+        return judged_exponent(e, self.errors[float(mu)][group], self.methods[float(mu)], self.settings, threshold)
 
 
 def _rung(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, settings: FloquetSettings,
@@ -465,7 +464,7 @@ def _unstable_modes(model: ReducedModel, rung: LadderStep, readings: ModelReadin
     """Unstable Floquet modes of ``model`` at the operating friction, least stable first."""
     ps = periodic_system(model, readings=readings, damping=damping)
     groups = _groups(model.labels)
-    floor = stability_floor(settings)  # the same floor as the critical-friction search of ``_rung``
+    floor = NOISE_FLOOR  # these exponents come from time stepping (the participation), Hill or not
     if settings.method == "hill":  # the Floquet modes over time (heard frequency) come from time stepping
         settings = settings.with_(method=HILL_FALLBACK)
     part = participation(ps, groups, settings=settings.with_(over="revolution"))
