@@ -101,11 +101,9 @@ class DeferredBasis:
         """The real ``CellBasis`` (built now if needed)."""
         if self._basis is None:
             if self._element.startswith("P"):
-                from skfem import Basis
+                from ..fem.mindlin import shear_basis
 
-                from ..fem.mindlin import _LAGRANGE
-
-                self._basis = Basis(self._mesh, _LAGRANGE[int(self._element[1:])](), intorder=self._intorder)
+                self._basis = shear_basis(self._mesh, int(self._element[1:]), self._intorder)
             else:
                 from ..fem.plate import plate_basis
 
@@ -237,10 +235,9 @@ class FECache:
         theory = getattr(fm, "plate_theory", THEORY)
         extra: dict[str, Any] = {}
         if theory == "mindlin":
-            from ..fem.mindlin import _LAGRANGE
+            from ..fem.mindlin import shear_order
 
-            order = {v: k for k, v in _LAGRANGE.items()}[type(fm.shear_basis.elem)]
-            extra = {"shear_order": order, "shear_factor": float(fm.shear_factor), "fe_element": fm.element}
+            extra = {"shear_order": shear_order(fm.shear_basis), "shear_factor": float(fm.shear_factor), "fe_element": fm.element}
         meta = {"key": key, "geometry_key": stage.key, "format": FORMAT, "version": __version__, "theory": theory,
                 **extra,
                 "element": stage.element, "ndofs": fm.ndofs, "n_free": fm.n_free, "sectors": dm.sectors,

@@ -57,9 +57,21 @@ from .mindlin_analytic import SHEAR_FACTOR
 from .plate import circle_centre, disc_of, thickness_at, plate_basis
 
 __all__ = ["MindlinModes", "MindlinSystem", "MindlinEvaluation", "assemble_mindlin", "mindlin_evaluation",
-           "solve_mindlin_modes", "SHEAR_FACTOR", "DEFAULT_SHEAR_ORDER", "DEFAULT_MESH", "clamp_prolongation"]
+           "solve_mindlin_modes", "SHEAR_FACTOR", "DEFAULT_SHEAR_ORDER", "DEFAULT_MESH", "clamp_prolongation",
+           "shear_basis", "shear_order"]
 
 _LAGRANGE = {1: ElementTriP1, 2: ElementTriP2, 3: ElementTriP3, 4: ElementTriP4}
+
+
+def shear_basis(mesh: Any, order: int, intorder: int | None = None) -> Any:
+    """The scalar Lagrange basis of degree ``order`` (1..4) of each shear-strain component, as the solver builds it."""
+    k = check_int("shear_order", order, 1, 4)
+    return Basis(mesh, _LAGRANGE[k](), intorder=INTORDER if intorder is None else intorder)
+
+
+def shear_order(basis: Any) -> int:
+    """Degree of the Lagrange element of a shear basis (:func:`shear_basis`, :attr:`MindlinModes.shear_basis`)."""
+    return {v: k for k, v in _LAGRANGE.items()}[type(basis.elem)]
 #: Polynomial degree of the shear-strain field gamma (see the module notes).
 DEFAULT_SHEAR_ORDER = 2
 #: Default mesh of the Mindlin plate (m): the clamp needs finer hub edges than
