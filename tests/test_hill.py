@@ -97,7 +97,11 @@ DOP853 = {1: -0.48494175668519307, 2: -2.1999066544395083, 3: -6.082182923829150
 
 @pytest.mark.parametrize("n", sorted(DOP853))
 def test_doublet_against_dop853(n):
+    import discsqueal.floquet.hill_kernels  # noqa: F401 - numba loaded: single points take the fast path too
+    from discsqueal.floquet.hill import FAST_MIN_BATCH, fast_applicable
+
     ps = doublet_system(SYSTEM, n, 0.5, readings=PAPER, friction=0.3)
+    assert fast_applicable(np.array([-1, 0, 1]), 4, 1) and FAST_MIN_BATCH > 1
     res = floquet_analysis(ps, FloquetSettings(method="hill"), error_estimate=True)
     x = float(res.floquet_exponent)
     assert x == pytest.approx(DOP853[n], rel=1e-6)
@@ -443,3 +447,24 @@ def test_time_samples_keep_the_mesh_symmetry():
         Omega = 2 * math.pi / ps.revolution_period
         fundamentals[sectors] = active_fourier(ps, choose_frame(ps, frame_pairs(ps.labels, ps.n_modes)))[2] / Omega
     assert fundamentals[1] == pytest.approx(1.0) and fundamentals[5] == pytest.approx(5.0)
+
+
+def test_single_point_stays_off_numba_until_it_is_loaded():
+    """A single point does not load numba for the fast path (``discsqueal stability`` at one point, test_startup);
+    a batch of FAST_MIN_BATCH entries does."""
+    import subprocess
+    import sys
+
+    code = ("import sys, numpy as np\n"
+            "from discsqueal import seo_kang_2025\n"
+            "from discsqueal.floquet import FloquetSettings, floquet_analysis\n"
+            "from discsqueal.floquet.hill import FAST_MIN_BATCH\n"
+            "from discsqueal.reduced.doublet import doublet_system\n"
+            "s = seo_kang_2025()\n"
+            "floquet_analysis(doublet_system(s, 4, 0.5, friction=0.3), FloquetSettings(method='hill'))\n"
+            "one = 'numba' in sys.modules\n"
+            "mu = np.linspace(0.1, 0.5, FAST_MIN_BATCH)\n"
+            "floquet_analysis(doublet_system(s, 4, 0.5, friction=mu), FloquetSettings(method='hill'))\n"
+            "print(one, 'numba' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
+    assert out.split() == ["False", "True"]

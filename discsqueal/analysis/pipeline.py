@@ -315,7 +315,7 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         name=geometry.name or "disc", system=system, settings=st, frequencies_hz=fm.frequency_hz[in_band],
         mode_n=np.array([md.n for md in table.modes])[in_band], mode_m=np.array([md.m for md in table.modes])[in_band],
         verdicts=tuple(verdicts), verdict=squeal, dofs=int(fm.ndofs),
-        timings={k: round(v, 3) for k, v in timings.items()},
+        timings={k: round(v, 3) if isinstance(v, (int, float)) else v for k, v in timings.items()},  # "cache": "hit"
         notes=tuple(([note] if (note := plate_theory_note(geometry.disc, st.band_hz, plate_theory)) else [])
                     + explain(verdicts, squeal)),
         plate_theory=plate_theory,

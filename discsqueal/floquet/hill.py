@@ -63,6 +63,7 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -91,6 +92,10 @@ CHUNK_BYTES = 64 * 2**20
 #: Fast path (:func:`_fast_solve`) for systems whose Hill matrix has at most this many rows per band block
 #: (state size times the highest active harmonic: 4 for the doublet); larger ones take the dense path.
 FAST_MAX_BAND = 8
+#: Smallest batch for which the fast path loads numba (its import and cache load cost 1.5-4 s) when it is
+#: not loaded yet: a single-point ``discsqueal stability`` stays on the dense path (16-50 ms), as
+#: :data:`~discsqueal.floquet.expm.COMPILED_MIN_BATCH` keeps single points off the compiled expm.
+FAST_MIN_BATCH = 8
 #: Fast path: an eigenpair has converged when its residual is at most this times the matrix scale.
 FAST_RTOL = 1e-12
 #: Fast path: at most this many shift-invert solves per exponent, and moves to the wanted copy.
@@ -489,9 +494,12 @@ def _solve(k: np.ndarray, B: np.ndarray, omega: float, K: int, vectors: bool
             cen.reshape(batch))
 
 
-def fast_applicable(k: np.ndarray, ns: int) -> bool:
-    """Whether the fast path can be tried: a time-varying system with a narrow block band (numba installed)."""
+def fast_applicable(k: np.ndarray, ns: int, batch: int = FAST_MIN_BATCH) -> bool:
+    """Whether the fast path can be tried: a time-varying system with a narrow block band (numba installed),
+    and a batch of at least :data:`FAST_MIN_BATCH` entries unless numba is loaded already."""
     if k.size <= 1 or ns * int(np.max(np.abs(k))) > FAST_MAX_BAND:
+        return False
+    if batch < FAST_MIN_BATCH and "numba" not in sys.modules:
         return False
     from .hill_kernels import AVAILABLE
     return AVAILABLE
@@ -661,7 +669,7 @@ def hill_exponents(
     Bf = B.reshape((nb,) + B.shape[-3:])
     eig0 = None
     done = np.zeros(nb, bool)
-    if fast and not constant and fast_applicable(k, ns):
+    if fast and not constant and fast_applicable(k, ns, nb):
         eig0 = np.linalg.eig(Bf[:, i0])
         mu, V = eig0
         sel = _halves(Bf, k, mu, i0)
