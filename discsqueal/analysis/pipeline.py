@@ -242,7 +242,8 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     if fe is None:
         fe = fe_stage(geometry, mesh_settings=mesh_settings, band_hz=st.band_hz, element=st.element, progress=say,
                       top_hz=st.solve_top_hz if st.n_mode else None, plate_theory=plate_theory, cache=cache)
-    timings.update(fe.timings)
+    # seconds only: a cached stage also says "cache": "hit" (the progress line says so)
+    timings.update({k: v for k, v in fe.timings.items() if isinstance(v, (int, float)) and not isinstance(v, bool)})
     fm, table = fe.fe_modes, fe.table
     lo, hi = st.band_hz
     doublets = [d for d in table.doublets if lo <= d.f_low_hz and d.f_high_hz <= hi]
@@ -315,7 +316,7 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         name=geometry.name or "disc", system=system, settings=st, frequencies_hz=fm.frequency_hz[in_band],
         mode_n=np.array([md.n for md in table.modes])[in_band], mode_m=np.array([md.m for md in table.modes])[in_band],
         verdicts=tuple(verdicts), verdict=squeal, dofs=int(fm.ndofs),
-        timings={k: round(v, 3) if isinstance(v, (int, float)) else v for k, v in timings.items()},  # "cache": "hit"
+        timings={k: round(v, 3) for k, v in timings.items()},
         notes=tuple(([note] if (note := plate_theory_note(geometry.disc, st.band_hz, plate_theory)) else [])
                     + explain(verdicts, squeal)),
         plate_theory=plate_theory,
