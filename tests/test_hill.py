@@ -468,3 +468,34 @@ def test_single_point_stays_off_numba_until_it_is_loaded():
             "print(one, 'numba' in sys.modules)\n")
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
     assert out.split() == ["False", "True"]
+
+
+def test_hill_skips_2k_where_the_error_is_far_above_its_tolerance(monkeypatch):
+    """An entry whose K = 12 error is more than HILL_JUMP times its tolerance goes straight to 4K (48); one just
+    above its tolerance to 2K; the result is the one the plain doubling ladder gives wherever both end at the same K."""
+    from discsqueal.floquet import result as result_module
+
+    # 30 harmonics of one period: K = 12 cannot resolve the exponents (the coefficients reach further)
+    far = random_system(seed=3, harmonics=tuple(range(30)), amp=0.05)
+    calls = []
+    real = hill_module.hill_exponents
+
+    def spy(system, harmonics=hill_module.DEFAULT_HARMONICS, **kw):
+        calls.append(int(harmonics))
+        return real(system, harmonics, **kw)
+
+    monkeypatch.setattr(hill_module, "hill_exponents", spy)
+    st = FloquetSettings(method="hill", max_harmonics=48)
+    first = real(far, 12)
+    tol = max(1e-6 * abs(first.floquet_exponent), 1e-12)
+    assert first.error > result_module.HILL_JUMP * tol  # the case of the rule
+    jumped = _hill_analysis(far, st, True)
+    assert calls == [12, 48] and int(jumped.harmonics_used) == 48
+    calls.clear()
+    monkeypatch.setattr(result_module, "HILL_JUMP", np.inf)  # the plain ladder 12 -> 24 -> 48
+    ladder = _hill_analysis(far, st, True)
+    assert calls[:2] == [12, 24]
+    if int(ladder.harmonics_used) == 48:
+        assert float(ladder.floquet_exponent) == float(jumped.floquet_exponent)
+    assert abs(float(ladder.floquet_exponent) - float(jumped.floquet_exponent)) <= (
+        float(ladder.error_estimate) + float(jumped.error_estimate))

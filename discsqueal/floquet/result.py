@@ -38,6 +38,11 @@ NOISE = 1e-14
 SAFETY, CONSISTENCY = 2.0, 0.35
 #: The off-ladder level of the consistency check: steps times 2^(-3/8).
 OFF_LADDER = 2.0 ** -0.375
+#: Hill's method: an entry whose error estimate at K exceeds its tolerance (``max(1e-6 |exponent|,
+#: round-off)``) by more than this factor is recomputed at 4K instead of 2K (within ``max_harmonics``).
+#: The FE doublet of a perturbed disc (harmonics of the revolution up to 46) was off by 14 1/s and
+#: 0.3 1/s at K = 12, 4e5 and 1e4 times its tolerance, and needed K = 48; K = 24 only cost time.
+HILL_JUMP = 1e4
 #: The verdicts: the three of a resolved exponent, in order of danger, and
 #: ``"unresolved"`` for a non-finite exponent (never a confident verdict).
 VERDICTS: tuple[str, ...] = ("stable", "marginal", "unstable", "unresolved")
@@ -457,13 +462,22 @@ def _hill_analysis(system: PeriodicSystem, settings: FloquetSettings, error_esti
     n = int(np.prod(b, dtype=int))
     lam, errs, kused, steps = (x.reshape((n,) + x.shape[len(b):]).copy() for x in (lam, errs, kused, steps))
     thr_f = np.broadcast_to(np.asarray(thr, float), b).reshape(n)
-    K = settings.harmonics
     bad = np.flatnonzero(hill_unresolved(lam[:, 0].real, errs[:, 0], thr_f))
-    while bad.size and h.harmonics > 0 and 0 < 2 * K <= settings.max_harmonics:
-        K *= 2
-        h2 = hill_exponents(flat[bad], K, fast=fast)
-        lam[bad], errs[bad], kused[bad] = h2.exponents, h2.errors, K
-        bad = bad[hill_unresolved(lam[bad, 0].real, errs[bad, 0], thr_f[bad])]
+    while bad.size and h.harmonics > 0:
+        # per entry: K doubled, or quadrupled where the error exceeds its tolerance by more than HILL_JUMP
+        # (a K that far off needs more than 2K: the FE doublet of a perturbed disc went 12 -> 24 -> 48)
+        ratio = errs[bad, 0] / np.maximum(SPECTRUM_RTOL * np.abs(lam[bad, 0].real), thr_f[bad])
+        now = kused[bad]
+        nxt = np.where((ratio > HILL_JUMP) & (4 * now <= settings.max_harmonics), 4 * now, 2 * now)
+        go = (now > 0) & (nxt <= settings.max_harmonics)
+        if not np.any(go):
+            break
+        stay, todo, nxt = bad[~go], bad[go], nxt[go]
+        for K in np.unique(nxt):
+            idx = todo[nxt == K]
+            h2 = hill_exponents(flat[idx], int(K), fast=fast)
+            lam[idx], errs[idx], kused[idx] = h2.exponents, h2.errors, int(K)
+        bad = np.sort(np.concatenate([stay, todo[hill_unresolved(lam[todo, 0].real, errs[todo, 0], thr_f[todo])]]))
     if bad.size:
         fb = floquet_analysis(flat[bad], settings.with_(method=HILL_FALLBACK), error_estimate=True)
         lm_fb = fb.log_multipliers

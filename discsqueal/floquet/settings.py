@@ -94,7 +94,8 @@ class FloquetSettings:
     max_harmonics
         ``hill`` only, with an error estimate: entries whose estimate exceeds
         ``max(1e-6 |exponent|, round-off)`` are recomputed with doubled
-        harmonics up to this many; entries still unresolved then are computed
+        harmonics (quadrupled where the estimate exceeds that by more than
+        :data:`~discsqueal.floquet.result.HILL_JUMP`) up to this many; entries still unresolved then are computed
         by :data:`HILL_FALLBACK` at ``steps`` (with ``max_steps``).  Default 48.
     """
 
