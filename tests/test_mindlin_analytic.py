@@ -195,8 +195,38 @@ def test_root_scan_is_silent_at_degenerate_points():
     from discsqueal.files.disc import load_disc
     from pathlib import Path
 
+    from discsqueal.fem import mindlin_analytic
+
     disc = load_disc(Path(__file__).resolve().parents[1] / "examples" / "discs" / "five_bolt.toml").disc
+    mindlin_analytic._ROOTS.clear()  # noqa: SLF001 - the scan itself, not the memo, is under test
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
         roots = mindlin_frequency_roots(disc, 22, 8)
     assert roots.size == 8 and np.all(np.diff(roots) > 0)
+
+
+def test_root_memo_answers_shorter_and_longer_requests_as_the_scan(monkeypatch):
+    """The memoised roots equal a fresh scan bit for bit, a shorter request is a prefix of a longer one, and a
+    request the memo covers does not scan again (identification asks for every (n, m) on two meshes)."""
+    from discsqueal.fem import mindlin_analytic as ma
+
+    ma._ROOTS.clear()  # noqa: SLF001
+    p = ma._params(DISC, SHEAR_FACTOR)  # noqa: SLF001
+    edges = (DISC.inner_edge, DISC.outer_edge)
+    scans = []
+    real = ma._scan_lam_roots  # noqa: SLF001
+
+    def spy(*a):
+        scans.append(a[3])
+        return real(*a)
+
+    monkeypatch.setattr(ma, "_scan_lam_roots", spy)
+    two = ma._lam_roots(p, edges, 5, 2)  # noqa: SLF001
+    four = ma._lam_roots(p, edges, 5, 4)  # noqa: SLF001
+    again = ma._lam_roots(p, edges, 5, 3)  # noqa: SLF001
+    assert scans == [2, 4]
+    fresh = real(p, edges, 5, 4)
+    assert np.array_equal(four, fresh) and np.array_equal(two, fresh[:2]) and np.array_equal(again, fresh[:3])
+    again[0] = -1.0  # a copy: the memo is not changed through a result
+    assert ma._lam_roots(p, edges, 5, 1)[0] == fresh[0]  # noqa: SLF001
+    assert mindlin_mode(DISC, 5, 1).omega == pytest.approx(mindlin_frequency_roots(DISC, 5, 2)[1], rel=1e-15)

@@ -189,9 +189,30 @@ def _grid(p: _Params, lo: float, step: float, count: int) -> np.ndarray:
     return out
 
 
+#: Roots already found, per (parameters, edges, n, per_spacing, rtol), as :data:`discsqueal.fem.analytic._ROOTS`:
+#: the scan is deterministic and its first roots do not depend on how many are asked for.  Without it
+#: identifying the 26 modes of ``discsqueal modes five_bolt.toml`` rescanned every (n, m) for the fine and
+#: the coarse mesh: a third of the command's CPU time.
+_ROOTS: dict = {}
+
+
 def _lam_roots(p: _Params, edges: tuple[str, str], n: int, count: int, per_spacing: int = 40,
                rtol: float = 1e-7) -> np.ndarray:
-    """First ``count`` roots in lam1 = delta_1 b of the frequency determinant."""
+    """First ``count`` roots in lam1 = delta_1 b of the frequency determinant (memoised)."""
+    key = (p, tuple(edges), int(n), int(per_spacing), float(rtol))
+    have = _ROOTS.get(key)
+    if have is None or have.size < count:
+        have = _scan_lam_roots(p, edges, n, count, per_spacing, rtol)
+        have.setflags(write=False)
+        if len(_ROOTS) > 512:
+            _ROOTS.clear()
+        _ROOTS[key] = have
+    return have[:count].copy()
+
+
+def _scan_lam_roots(p: _Params, edges: tuple[str, str], n: int, count: int, per_spacing: int = 40,
+                    rtol: float = 1e-7) -> np.ndarray:
+    """First ``count`` roots in lam1 = delta_1 b of the frequency determinant (the scan)."""
     spacing = math.pi / (1.0 - p.alpha)
     step = spacing / per_spacing
     cut = math.sqrt((p.R + p.S) / (p.R * p.S))
