@@ -206,8 +206,9 @@ def test_root_scan_is_silent_at_degenerate_points():
 
 
 def test_root_memo_answers_shorter_and_longer_requests_as_the_scan(monkeypatch):
-    """The memoised roots equal a fresh scan bit for bit, a shorter request is a prefix of a longer one, and a
-    request the memo covers does not scan again (identification asks for every (n, m) on two meshes)."""
+    """The memoised roots equal a fresh scan bit for bit, a shorter request is a prefix of a longer one, a longer
+    one resumes the scan, and a request the memo covers does not scan again (identification asks for every
+    (n, m) on two meshes)."""
     from discsqueal.fem import mindlin_analytic as ma
 
     ma._ROOTS.clear()  # noqa: SLF001
@@ -216,16 +217,16 @@ def test_root_memo_answers_shorter_and_longer_requests_as_the_scan(monkeypatch):
     scans = []
     real = ma._scan_lam_roots  # noqa: SLF001
 
-    def spy(*a):
-        scans.append(a[3])
-        return real(*a)
+    def spy(*a, **kw):
+        scans.append((a[3], kw.get("state") is not None))
+        return real(*a, **kw)
 
     monkeypatch.setattr(ma, "_scan_lam_roots", spy)
     two = ma._lam_roots(p, edges, 5, 2)  # noqa: SLF001
-    four = ma._lam_roots(p, edges, 5, 4)  # noqa: SLF001
+    four = ma._lam_roots(p, edges, 5, 4)  # noqa: SLF001 - resumes the scan of the first two
     again = ma._lam_roots(p, edges, 5, 3)  # noqa: SLF001
-    assert scans == [2, 4]
-    fresh = real(p, edges, 5, 4)
+    assert scans == [(2, False), (4, True)]
+    fresh = real(p, edges, 5, 4)[0][:4]
     assert np.array_equal(four, fresh) and np.array_equal(two, fresh[:2]) and np.array_equal(again, fresh[:3])
     again[0] = -1.0  # a copy: the memo is not changed through a result
     assert ma._lam_roots(p, edges, 5, 1)[0] == fresh[0]  # noqa: SLF001

@@ -189,30 +189,32 @@ def _grid(p: _Params, lo: float, step: float, count: int) -> np.ndarray:
     return out
 
 
-#: Roots already found, per (parameters, edges, n, per_spacing, rtol), as :data:`discsqueal.fem.analytic._ROOTS`:
-#: the scan is deterministic and its first roots do not depend on how many are asked for.  Without it
-#: identifying the 26 modes of ``discsqueal modes five_bolt.toml`` rescanned every (n, m) for the fine and
-#: the coarse mesh: a third of the command's CPU time.
+#: Roots already found, per (parameters, edges, n, per_spacing, rtol), with where the scan stopped
+#: (as :data:`discsqueal.fem.analytic._ROOTS`): the scan is deterministic and proceeds in fixed chunks, so
+#: a longer request resumes it and gets the roots a fresh scan would.  Without it identifying the 26 modes
+#: of ``discsqueal modes five_bolt.toml`` rescanned every (n, m) from zero for the fine and the coarse
+#: mesh: half of the command's CPU time.
 _ROOTS: dict = {}
 
 
 def _lam_roots(p: _Params, edges: tuple[str, str], n: int, count: int, per_spacing: int = 40,
                rtol: float = 1e-7) -> np.ndarray:
-    """First ``count`` roots in lam1 = delta_1 b of the frequency determinant (memoised)."""
+    """First ``count`` roots in lam1 = delta_1 b of the frequency determinant (memoised, resumable)."""
     key = (p, tuple(edges), int(n), int(per_spacing), float(rtol))
     have = _ROOTS.get(key)
-    if have is None or have.size < count:
-        have = _scan_lam_roots(p, edges, n, count, per_spacing, rtol)
-        have.setflags(write=False)
+    if have is None or have[0].size < count:
+        roots, lo = _scan_lam_roots(p, edges, n, count, per_spacing, rtol, state=have)
+        roots.setflags(write=False)
         if len(_ROOTS) > 512:
             _ROOTS.clear()
-        _ROOTS[key] = have
-    return have[:count].copy()
+        have = _ROOTS[key] = (roots, lo)
+    return have[0][:count].copy()
 
 
 def _scan_lam_roots(p: _Params, edges: tuple[str, str], n: int, count: int, per_spacing: int = 40,
-                    rtol: float = 1e-7) -> np.ndarray:
-    """First ``count`` roots in lam1 = delta_1 b of the frequency determinant (the scan)."""
+                    rtol: float = 1e-7, state: tuple[np.ndarray, float] | None = None) -> tuple[np.ndarray, float]:
+    """At least ``count`` roots in lam1 = delta_1 b of the frequency determinant (the scan), ascending, and the
+    lam1 where the scan stopped; ``state``: the result of an earlier scan to resume from."""
     spacing = math.pi / (1.0 - p.alpha)
     step = spacing / per_spacing
     cut = math.sqrt((p.R + p.S) / (p.R * p.S))
@@ -225,8 +227,8 @@ def _scan_lam_roots(p: _Params, edges: tuple[str, str], n: int, count: int, per_
         s0, right, left = _sigma_ratio(p, edges, n, _k4_from_lam1(p, np.array([x, x + step / 2, max(x - step / 2, x / 2)])))
         return bool(s0 <= rtol and s0 <= 1e-3 * min(left, right))
 
-    roots: list[float] = []
-    lo = 1e-3 * spacing
+    roots: list[float] = [] if state is None else [float(x) for x in state[0]]
+    lo = 1e-3 * spacing if state is None else float(state[1])
     while len(roots) < count:
         if lo > (count + n + 10) * 20 * spacing:  # pragma: no cover - a broken determinant
             raise RuntimeError(f"found only {len(roots)} of {count} Mindlin roots for n = {n}")
@@ -247,8 +249,8 @@ def _scan_lam_roots(p: _Params, edges: tuple[str, str], n: int, count: int, per_
                 lambda t: float(det(t)), x0, x1, xtol=1e-14 * x1, rtol=1e-15)
             if is_root(x) and (not roots or x > roots[-1] * (1 + 1e-9)):
                 roots.append(x)
-        lo = grid[-1]
-    return np.array(roots[:count])
+        lo = float(grid[-1])
+    return np.array(roots), lo
 
 
 def cutoff_frequency(disc: AnnularDisc, shear_factor: float = SHEAR_FACTOR) -> float:
