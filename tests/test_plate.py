@@ -285,3 +285,31 @@ def test_points_outside_chords_are_extrapolated(coarse):
     assert loc.extrapolated.any()  # most points on the circle lie outside the polygon
     inner = locate_points(dm.mesh, 0.1 * np.array([np.cos(phi), np.sin(phi)]))
     assert not inner.extrapolated.any()
+
+
+def test_point_values_equal_the_mapped_basis_and_the_nodal_dofs(coarse, monkeypatch):
+    """Evaluation matrices from the grouped point_values equal scikit-fem's mapped basis (gbasis at the inverse-
+    mapped points, the earlier path) to round-off, inside triangles and extrapolated outside the chords, and give
+    a vertex's own DOFs there; the CSR rows hold each triangle's 21 DOFs in sorted order."""
+    from discsqueal.fem import elements
+
+    dm, modes = coarse
+    rng = np.random.default_rng(7)
+    r = np.r_[rng.uniform(DISC.inner_radius, DISC.outer_radius, 300), np.full(20, DISC.outer_radius)]
+    phi = rng.uniform(0.0, 2 * np.pi, r.size)
+    pts = np.array([r * np.cos(phi), r * np.sin(phi)])
+    comps = ("value", "dx", "dy", "dxx", "dxy", "dyy")
+    new = evaluation_matrices(modes.basis, pts, comps)
+    monkeypatch.delattr(elements._LocalPowerElement, "point_values")  # noqa: SLF001 - the mapped path
+    old = evaluation_matrices(modes.basis, pts, comps)
+    monkeypatch.undo()
+    V = modes.vectors
+    for c in comps:
+        a, b = new[c] @ V, old[c] @ V
+        assert np.max(np.abs(a - b)) <= 1e-11 * np.max(np.abs(b)), c
+        assert new[c].has_sorted_indices and new[c].nnz == 21 * pts.shape[1]
+    vid = np.arange(0, dm.mesh.p.shape[1], 5)
+    at = evaluation_matrices(modes.basis, dm.mesh.p[:, vid], ("value", "dxx"))
+    dofs = modes.basis.nodal_dofs
+    assert np.max(np.abs(at["value"] @ V - V[dofs[0, vid]])) <= 1e-13 * np.max(np.abs(V[dofs[0]]))
+    assert np.max(np.abs(at["dxx"] @ V - V[dofs[3, vid]])) <= 1e-11 * np.max(np.abs(V[dofs[3]]))

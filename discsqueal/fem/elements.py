@@ -180,6 +180,40 @@ class _LocalPowerElement(ElementGlobal):
         self._mcache = (X, tind, out)
         return out
 
+    #: The components of :meth:`point_values`, in order, as derivative multi-indices.
+    POINT_COMPONENTS: tuple[tuple[int, int], ...] = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
+
+    def point_values(self, mesh, x: np.ndarray, cells: np.ndarray) -> np.ndarray:
+        """All basis functions and their global derivatives at global points, shape (6, Nbfun, n).
+
+        The components are :data:`POINT_COMPONENTS` (value, d/dx, d/dy, d2/dx2, d2/dxdy, d2/dy2) of
+        each basis function of the triangle ``cells[j]`` at ``x[:, j]`` (extrapolating its polynomial
+        for a point outside it), the numbers :meth:`tables` gives through scikit-fem's mapping.
+        Points are grouped by triangle, so each triangle's coefficient matrix is applied once to all
+        its points (no per-point copy of it, no inverse mapping).
+        """
+        if self._mesh is not mesh:
+            self._setup(mesh)
+        x = np.asarray(x, dtype=float)
+        cells = np.asarray(cells, dtype=np.int64)
+        n, N = cells.size, len(self._exps)
+        s = self._scale[cells]
+        xi = (x - self._centre[:, cells]) / s
+        M = _monomials(self._exps, xi).T  # (n, N)
+        D = np.concatenate([self._D[d] if d != (0, 0) else np.eye(N) for d in self.POINT_COMPONENTS], axis=1)
+        Md = (M @ D).reshape(n, len(self.POINT_COMPONENTS), N)
+        C = self._coef
+        out = np.empty((n, len(self.POINT_COMPONENTS), C.shape[-1]))
+        order = np.argsort(cells, kind="stable")
+        sc = cells[order]
+        starts = np.flatnonzero(np.r_[True, sc[1:] != sc[:-1]])
+        for a, b in zip(starts, np.r_[starts[1:], n]):
+            idx = order[a:b]
+            out[idx] = Md[idx] @ C[sc[a]]
+        orders = np.array([sum(d) for d in self.POINT_COMPONENTS], dtype=float)
+        out /= s[:, None, None] ** orders[None, :, None]
+        return np.moveaxis(out, 0, -1)
+
     # -- skfem interface ---------------------------------------------------
     def gbasis(self, mapping, X, i, tind=None):
         T = self.tables(mapping, X, tind)

@@ -120,6 +120,8 @@ def evaluation_matrices(basis, points: np.ndarray, components: tuple[str, ...] =
     x = np.asarray(points, dtype=float)
     loc = locate_points(basis.mesh, x)
     cells = loc.cells
+    if hasattr(basis.elem, "point_values"):  # the package's plate elements: grouped by triangle, CSR built directly
+        return _point_matrices(basis, x, cells, components)
     X = basis.mapping.invF(x[:, :, None], tind=cells)  # (2, n, 1)
     n = x.shape[1]
     data = {c: np.empty((basis.Nbfun, n)) for c in components}
@@ -140,6 +142,25 @@ def evaluation_matrices(basis, points: np.ndarray, components: tuple[str, ...] =
         c: sp.coo_matrix((data[c].ravel(), (rows, cols)), shape=(n, basis.N)).tocsr()
         for c in components
     }
+
+
+_POINT_INDEX = {"value": 0, "dx": 1, "dy": 2, "dxx": 3, "dxy": 4, "dyy": 5}
+
+
+def _point_matrices(basis, x: np.ndarray, cells: np.ndarray, components: tuple[str, ...]) -> dict[str, sp.csr_matrix]:
+    """:func:`evaluation_matrices` for an element with ``point_values``: each row holds its triangle's
+    ``Nbfun`` DOFs (distinct), so the CSR arrays are written directly, column indices sorted per row."""
+    vals = basis.elem.point_values(basis.mesh, x, cells)  # (6, Nbfun, n)
+    n, nb = cells.size, vals.shape[1]
+    cols = basis.element_dofs[:, cells].T  # (n, Nbfun)
+    order = np.argsort(cols, axis=1, kind="stable")
+    cols = np.take_along_axis(cols, order, axis=1)
+    indptr = np.arange(0, n * nb + 1, nb, dtype=np.int64)
+    out = {}
+    for c in components:
+        data = np.take_along_axis(vals[_POINT_INDEX[c]].T, order, axis=1)
+        out[c] = sp.csr_matrix((data.ravel(), cols.ravel(), indptr), shape=(n, basis.N))
+    return out
 
 
 def evaluation_matrix(basis, points: np.ndarray, derivative: str = "value") -> sp.csr_matrix:
