@@ -92,3 +92,23 @@ def test_bad_indices(plain_modes):
     grid = contact_polar_grid(SYSTEM.contact, 29)
     with pytest.raises(ParameterError, match="indices"):
         tabulate_fe(plain_modes, [99], grid)
+
+
+def test_inertia_integrals_by_fields_equal_assembly_and_the_rotation_operator(plain_modes):
+    r"""W1, W2 from the batched quadrature-point fields equal the two assembled bilinear forms to round-off; on
+    the axisymmetric disc W1 (the rotation :math:`\partial_\theta`) is skew and W2 (:math:`\partial_\theta^2`)
+    symmetric, and for unit-mass modes of order n, W2's diagonal is -n^2 (the inertia carries the 1e-5 mesh
+    error of the shapes only)."""
+    from discsqueal.fem.evaluate import nodal_diameters
+    from discsqueal.reduced.fe_projection import fe_inertia_integrals
+
+    idx = list(range(plain_modes.n_modes))
+    W1, W2 = fe_inertia_integrals(plain_modes, idx)
+    A1, A2 = fe_inertia_integrals(plain_modes, idx, method="assembly")
+    assert np.max(np.abs(W1 - A1)) <= 1e-12 * np.max(np.abs(A1))
+    assert np.max(np.abs(W2 - A2)) <= 1e-12 * np.max(np.abs(A2))
+    # skew / symmetric up to the boundary terms of the polygonal edges (n . e_theta != 0 on the chords): 3e-8
+    assert np.max(np.abs(W1 + W1.T)) <= 1e-6 * np.max(np.abs(W1))
+    assert np.max(np.abs(W2 - W2.T)) <= 1e-6 * np.max(np.abs(W2))
+    n = nodal_diameters(plain_modes.basis, plain_modes.vectors, 0.13)
+    assert np.allclose(np.diag(W2), -(n.astype(float) ** 2), rtol=1e-5, atol=1e-5), np.c_[n, np.diag(W2)]

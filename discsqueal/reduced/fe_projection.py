@@ -81,21 +81,31 @@ def fe_inertia_integrals(fe_modes: Any, indices: Sequence[int], *, method: str =
     if method != "fields":
         raise ParameterError("method", method, "", "'fields' or 'assembly'")
     X = np.asarray(basis.global_coordinates())
-    x, y = X[0], X[1]
-    wq = rho * geometry.thickness(x, y) * np.asarray(basis.dx)
+    x, y = X[0][:, None, :], X[1][:, None, :]  # (nel, 1, nq)
+    wq = rho * geometry.thickness(X[0], X[1]) * np.asarray(basis.dx)
     m = V.shape[1]
-    val = np.empty((m,) + x.shape)
-    d1 = np.empty_like(val)
-    d2 = np.empty_like(val)
-    for j in range(m):
-        f = basis.interpolate(V[:, j])
-        gx, gy = f.grad[0], f.grad[1]
-        H = f.hess
-        val[j] = f.value
-        d1[j] = x * gy - y * gx
-        d2[j] = x * x * H[1, 1] - 2 * x * y * H[0, 1] + y * y * H[0, 0] - x * gx - y * gy
-    vw = (val * wq).reshape(m, -1)
-    return vw @ d1.reshape(m, -1).T, vw @ d2.reshape(m, -1).T
+    F = _fields(basis, V)  # (nel, m, 6, nq): value, d/dx, d/dy, d2/dx2, d2/dxdy, d2/dy2 of every mode
+    val, gx, gy, hxx, hxy, hyy = (F[:, :, c] for c in range(6))
+    d1 = x * gy - y * gx
+    d2 = x * x * hyy - 2 * x * y * hxy + y * y * hxx - x * gx - y * gy
+    vw = np.swapaxes(val * wq[:, None, :], 0, 1).reshape(m, -1)
+    return vw @ np.swapaxes(d1, 0, 1).reshape(m, -1).T, vw @ np.swapaxes(d2, 0, 1).reshape(m, -1).T
+
+
+def _fields(basis: Any, V: np.ndarray) -> np.ndarray:
+    """Values and first and second derivatives of the DOF vectors ``V`` (columns) at the quadrature points,
+    shape (nel, m, 6, nq): one batched product per element of its basis tables and the modes' element
+    DOFs (what ``basis.interpolate`` gives one vector at a time)."""
+    nb = basis.Nbfun
+    f0 = basis.basis[0][0]
+    nel, nq = np.shape(f0.value)
+    T = np.empty((nel, nb, 6, nq))
+    for i in range(nb):
+        f = basis.basis[i][0]
+        T[:, i, 0], T[:, i, 1], T[:, i, 2] = f.value, f.grad[0], f.grad[1]
+        T[:, i, 3], T[:, i, 4], T[:, i, 5] = f.hess[0, 0], f.hess[0, 1], f.hess[1, 1]
+    Ve = np.transpose(V[basis.element_dofs], (1, 2, 0))  # (nel, m, nb)
+    return np.matmul(Ve, T.reshape(nel, nb, 6 * nq)).reshape(nel, V.shape[1], 6, nq)
 
 
 def _inertia_by_assembly(basis: Any, geometry: Any, rho: float, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
