@@ -20,8 +20,9 @@ analytic roots rescanned, new with the nominal mesh morphed onto each disc and
 the nominal modes as the starting block, the block solver, the quadrature-point
 integrals and the memoised roots --
 prints samples per minute of each, the ratio and the largest differences of
-the sampled numbers; then the new path on local worker processes (``--workers``,
-default 2; worker start-up included, paid once per study).
+the sampled numbers; then local worker processes (``--workers``, default 2;
+worker start-up included, paid once per study), meshing anew (the default)
+and with ``--morph`` (issue 13's target: 100 samples/min on 2 cores).
 
 Run::
 
@@ -96,10 +97,11 @@ def _compare(study, workers: list[int]) -> None:
         _legacy(False)
         par = []
         for k in workers:
-            with LocalExecutor(workers=k) as ex:
-                t0 = time.perf_counter()
-                res = run_study(study, ex, out=Path(tmp) / f"local{k}", write=False)
-                par.append((k, time.perf_counter() - t0, res))
+            for morph in (False, True):
+                with LocalExecutor(workers=k) as ex:
+                    t0 = time.perf_counter()
+                    res = run_study(study, ex, out=Path(tmp) / f"local{k}{morph}", write=False, morph=morph)
+                    par.append((k, morph, time.perf_counter() - t0, res))
     (cb, rb), (cn, rn) = rows["baseline"], rows["new"]
     print(f"five-bolt tolerance study, {n} samples, {rn.fe_solves} FE solves; load average {os.getloadavg()[0]:.1f}")
     print(f"one core, in process (CPU):  baseline {cb:.1f} s = {60 * n / cb:.1f} samples/min,  new {cn:.1f} s = "
@@ -119,8 +121,9 @@ def _compare(study, workers: list[int]) -> None:
           + ", ".join(f"{k} {v:.1e}" for k, v in diffs.items()) + f"; verdicts equal in {same} of {total} doublets")
     print("  (the baseline meshes every disc anew, the new path morphs the nominal mesh: they agree within the FE "
           "error, tests/test_morph.py)")
-    for k, dt, res in par:
-        print(f"local x {k} workers (wall, worker start-up included): {dt:.1f} s = {60 * n / dt:.1f} samples/min")
+    for k, morph, dt, res in par:
+        print(f"local x {k} workers, {'morphed (--morph)' if morph else 'meshed anew (default)'}, wall, worker start-up "
+              f"included: {dt:.1f} s = {60 * n / dt:.1f} samples/min")
 
 
 def main(argv: list[str] | None = None) -> None:
