@@ -18,7 +18,10 @@ exact value at order 2, docs/nmode.md):
   full Floquet spectrum by multiple shooting;
 * new: ``FloquetSettings(method="hill")``.
 
-Run: ``python benchmarks/bench_nmode_critical.py [--sizes 26 53] [--xtol 2e-5]``.
+``--refine 1440 2880`` also runs today's path at those steps: its critical value
+approaches Hill's as the discretisation error falls.
+
+Run: ``python benchmarks/bench_nmode_critical.py [--sizes 26 53] [--xtol 2e-5] [--refine 1440]``.
 """
 
 from __future__ import annotations
@@ -65,6 +68,8 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="+", default=[26, 53], choices=sorted(CANDIDATES))
     ap.add_argument("--xtol", type=float, default=2e-5, help="bisection tolerance (relative to upper = 1)")
     ap.add_argument("--skip-baseline", action="store_true", help="only the Hill path (no comparison)")
+    ap.add_argument("--refine", type=int, nargs="*", default=[], metavar="STEPS",
+                    help="also today's path at these steps per revolution (its convergence towards Hill's value)")
     args = ap.parse_args()
     print(f"n = 4 critical friction, derived readings, analytic modes, xtol {args.xtol:g}, "
           f"threshold {NOISE_FLOOR} 1/s on both sides; BLAS 1 thread")
@@ -79,6 +84,10 @@ def main() -> None:
             mu_t, tt = timed(model, FloquetSettings(steps=720), args.xtol, NOISE_FLOOR)
         print(f"{size:>5} {tm:>8.2f} {tt:>9.1f} {th:>8.2f} {tt / th:>7.1f} {mu_t:>10.5f} {mu_h:>10.5f} "
               f"{abs(mu_t - mu_h):>9.1e}", flush=True)
+        for k in args.refine:
+            mu_k, tk = timed(model, FloquetSettings(steps=k), args.xtol, NOISE_FLOOR)
+            print(f"      today's path at k = {k}: mu {mu_k:.5f} ({tk:.1f} s), |mu - mu Hill| {abs(mu_k - mu_h):.1e}",
+                  flush=True)
 
 
 if __name__ == "__main__":
