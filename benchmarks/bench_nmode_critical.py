@@ -19,7 +19,8 @@ exact value at order 2, docs/nmode.md):
 * new: ``FloquetSettings(method="hill")``.
 
 ``--refine 1440 2880`` also runs today's path at those steps: its critical value
-approaches Hill's as the discretisation error falls.
+approaches Hill's as the discretisation error falls (53 modes: 0.66984 at
+k = 720, 0.66993 at k = 1440, Hill 0.66996).
 
 Run: ``python benchmarks/bench_nmode_critical.py [--sizes 26 53] [--xtol 2e-5] [--refine 1440]``.
 """
