@@ -196,3 +196,31 @@ def test_thickness_harmonic_splits_only_matching_doublets():
         split[n] = (f[i[1]] - f[i[0]]) / f[i[0]]
     assert split[3] > 1e-4 and split[6] > 1e-5  # measured 2.9e-3 and 3.1e-4
     assert max(split[n] for n in (1, 2, 4, 5)) < 1e-9  # measured <= 1.5e-12
+
+
+@pytest.mark.parametrize("theory", ["kirchhoff", "mindlin"])
+def test_fe_solves_run_on_one_blas_thread(theory, monkeypatch):
+    """Both plate theories run their eigensolver with BLAS pinned to one thread (threadpoolctl) and release it
+    after: threaded BLAS on a busy 2-core machine cost 9.9 s CPU for a 6.2 s Mindlin `modes` run."""
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    from discsqueal.fem import eigen, mindlin
+
+    def blas_threads():
+        return {d["num_threads"] for d in threadpool_info() if d["user_api"] == "blas"}
+
+    seen = []
+    module = mindlin if theory == "mindlin" else eigen
+    real = module.shift_invert_modes
+
+    def spy(*a, **kw):
+        seen.append(blas_threads())
+        return real(*a, **kw)
+
+    monkeypatch.setattr(module, "shift_invert_modes", spy)
+    dm = mesh_disc(DiscGeometry(DISC), _coarse(0.01))
+    with threadpool_limits(limits=2, user_api="blas"):  # as an unpinned 2-core process (CI may pin the env to 1)
+        before = blas_threads()
+        (solve_mindlin_modes if theory == "mindlin" else solve_modes)(dm, n_modes=4)
+        after = blas_threads()
+    assert before == {2} and seen == [{1}] and after == before
