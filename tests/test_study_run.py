@@ -212,3 +212,24 @@ def test_example_tolerance_study_headline(tmp_path):
     st = {s.n: s for s in res.report.of(0)}
     assert set(st) == {4, 5} and res.fe_solves == 2
     assert st[4].unstable == 2  # docs/studies.md: n = 4 squeals in 32 of 32 samples at mu = 0.5 +- 0.05
+
+
+def test_in_process_fe_cache_keeps_morphed_and_meshed_anew_apart(tmp_path):
+    """A study run with --morph and then without in one process: the second solves its geometries anew (the
+    morphed stages, which differ within the mesh error, are cached under their own key) and gives the numbers
+    of a run in a fresh cache."""
+    from discsqueal.files.study import read_study
+    from discsqueal.study import runner
+
+    p = tmp_path / "small.toml"
+    p.write_text(study_text().replace("low = -2, high = 10", "low = -0.05, high = 0.05"), encoding="utf-8")
+    study = read_study(p)
+    runner._FE_CACHE.clear()  # noqa: SLF001
+    fresh = run_study(study, SerialExecutor(), out=tmp_path / "fresh", write=False)
+    runner._FE_CACHE.clear()  # noqa: SLF001
+    morphed = run_study(study, SerialExecutor(), out=tmp_path / "morphed", write=False, morph=True)
+    anew = run_study(study, SerialExecutor(), out=tmp_path / "anew", write=False)
+    assert morphed.fe_solves == anew.fe_solves == fresh.fe_solves == 3
+    strip = [json.dumps([{k: v for k, v in r.items() if k != "seconds"} for r in res.records])  # NaN-safe
+             for res in (fresh, anew, morphed)]
+    assert strip[1] == strip[0] and strip[2] != strip[0]

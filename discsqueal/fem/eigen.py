@@ -427,7 +427,7 @@ def _legacy_modes(
     return EigenSolution(omega=np.sqrt(np.clip(lam, 0.0, None)), vectors=V, sigma=sigma)
 
 
-def _one_blas_thread() -> Any:
+def one_blas_thread() -> Any:
     """Pin BLAS to one thread until ``.unregister()`` (threadpoolctl): the sparse solves and the
     small dense products gain nothing from threads, and threaded BLAS on a busy machine costs
     several times the CPU (issue 13: 41 s wall instead of 10 s)."""
@@ -487,7 +487,7 @@ def solve_modes(
         n_modes = 20
     begin, close = _reporter(progress)
     try:
-        limits = _one_blas_thread()
+        limits = one_blas_thread()
         begin("assembly")
         ps = system if system is not None else assemble_plate(disc_mesh, element)
         Kr, Mr = ps.reduced()

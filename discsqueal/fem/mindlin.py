@@ -51,7 +51,7 @@ from skfem import Basis, ElementTriP1, ElementTriP2, ElementTriP3, ElementTriP4
 
 from ..errors import ParameterError, check_int
 from ..meshes.gmsh_mesh import MeshSettings
-from .eigen import _one_blas_thread, shift_invert_modes
+from .eigen import one_blas_thread, shift_invert_modes
 from .evaluate import evaluation_matrices, locate_points
 from .mindlin_analytic import SHEAR_FACTOR
 from .plate import circle_centre, disc_of, thickness_at, plate_basis
@@ -376,7 +376,7 @@ def solve_mindlin_modes(disc_mesh: Any, *, n_modes: int | None = None, band_hz: 
         raise ParameterError("n_modes/band_hz", (n_modes, band_hz), "", "at most one of n_modes and band_hz")
     if n_modes is None and band_hz is None:
         n_modes = 20
-    limits = _one_blas_thread()  # as solve_modes: threaded BLAS on a busy machine costs CPU, no time
+    limits = one_blas_thread()  # as solve_modes: threaded BLAS on a busy machine costs CPU, no time
     try:
         ms = system if system is not None else assemble_mindlin(disc_mesh, shear_factor=shear_factor,
                                                                 shear_order=shear_order)

@@ -129,15 +129,17 @@ def _fe(task: Task) -> tuple[Any, int]:
     """
     from ..analysis.pipeline import fe_stage
 
+    # a morphed stage differs from one meshed anew (within the mesh error): never one for the other
+    ckey = task.key if task.nominal is None else f"{task.key}|morphed"
     with _FE_LOCK:
-        if task.key in _FE_CACHE:
-            _FE_CACHE.move_to_end(task.key)
-            return _FE_CACHE[task.key], 0
+        if ckey in _FE_CACHE:
+            _FE_CACHE.move_to_end(ckey)
+            return _FE_CACHE[ckey], 0
         st = task.variants[0][1].analysis
         nominal = _nominal(task, st) if task.nominal is not None else None
         stage = fe_stage(task.geometry, mesh_settings=task.mesh, band_hz=st.band_hz, element=st.element,
                          nominal=nominal)
-        _FE_CACHE[task.key] = stage
+        _FE_CACHE[ckey] = stage
         while len(_FE_CACHE) > FE_CACHE_SIZE:
             _FE_CACHE.popitem(last=False)
         return stage, 1
