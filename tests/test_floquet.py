@@ -240,3 +240,27 @@ def test_methods_listed():
     assert set(METHODS) == {"piecewise", "magnus4", "magnus6", "hill"}
     with pytest.raises(ParameterError, match="method = 'interaction'.*one of"):
         FloquetSettings(method="interaction")  # retired: it converged to a biased limit (docs/model.md)
+
+
+def test_damping_ratio_does_not_depend_on_which_conjugate_exponent_sorts_first():
+    """A conjugate pair of multipliers gives two exponents with one real part whose imaginary parts, each
+    resolved towards the reference frequency modulo 2 pi / T, differ: the damping ratio takes the one whose
+    multiplier has the positive phase, whichever order (and round-off of 1e-12 in the real parts) they come in."""
+    from discsqueal.floquet.result import FloquetResult
+
+    T = 2 * np.pi / 3.0
+    ref = 28738.5
+    theta = 2.56496701
+    pair = np.array([-9.91720629 + 1j * theta, -9.91720629 - 1j * theta, -128.48 + 2.18j, -128.48 - 2.18j])
+    res = [FloquetResult(log_multipliers=lm, period=T, steps=0, method="hill", reference_frequency=ref)
+           for lm in (pair, pair[[1, 0, 2, 3]], pair + np.array([0, 1e-11, 0, 0]), pair[[1, 0, 2, 3]] + 1e-11)]
+    z = [float(r.damping_ratio) for r in res]
+    up = res[0].exponents[0]  # the positive-phase member, resolved near ref
+    assert z == [pytest.approx(-up.real / abs(up), rel=1e-14)] * 4
+    lo = res[1].exponents[0]  # the other member sorts first here: its |lambda| differs by 0.55 rad/s
+    assert abs(abs(lo) - abs(up)) > 0.5 and -lo.real / abs(lo) != pytest.approx(z[0], rel=1e-6)
+    # a clear leader is taken as it is
+    lead = FloquetResult(log_multipliers=np.array([-1.0 - 2.0j, -9.9 + 2.5j]), period=T, steps=0, method="hill",
+                         reference_frequency=ref)
+    e = lead.exponents[0]
+    assert float(lead.damping_ratio) == pytest.approx(-e.real / abs(e), rel=1e-14)

@@ -137,20 +137,10 @@ def test_in_process_dask_worker_agrees_to_round_off(local_run, study_file, tmp_p
         res = run_study(read_study(study_file), DaskExecutor(client=client), out=tmp_path)
     a, b = _load(res.files["netcdf"]), _load(local_run.files["netcdf"])
     assert set(a.data_vars) == set(b.data_vars)
-    # the damping ratio -Re/|lambda| takes |lambda| of the first of the least stable exponents, whose imaginary
-    # part is known modulo Omega = 3 rad/s (resolved towards the reference frequency); where two exponents tie in
-    # real part to round-off (a conjugate pair, a doublet's two members) round-off can pick the other one.  After
-    # a Mindlin solve earlier in this process, one sample's damping ratio differed by 1.9e-5 relative (0.55 rad/s
-    # of 28.7e3) with its exponent equal to 1e-13: the tolerance is that ambiguity, Omega plus the split
-    omega = 3.0
     for name in a.data_vars:
         x, y = a[name].values, b[name].values
         if x.dtype.kind == "f":  # error estimates are differences of close numbers: round-off of their terms
-            rtol = 1e-8
-            if name == "damping_ratio":
-                split = np.nan_to_num(b["split_percent"].values) / 100 * 2 * np.pi * b["f_high_hz"].values
-                rtol = np.nanmax((omega + split) / (2 * np.pi * np.nan_to_num(b["f_low_hz"].values, nan=1.0)))
-            np.testing.assert_allclose(x, y, rtol=rtol, atol=1e-9 if "error" in name else 1e-12, equal_nan=True,
+            np.testing.assert_allclose(x, y, rtol=1e-8, atol=1e-9 if "error" in name else 1e-12, equal_nan=True,
                                        err_msg=name)
         else:
             np.testing.assert_array_equal(x, y, err_msg=name)

@@ -225,10 +225,26 @@ class FloquetResult:
 
     @cached_property
     def damping_ratio(self) -> np.ndarray:
-        r"""Equivalent damping ratio :math:`-\operatorname{Re}\lambda/|\lambda|` of the least stable exponent."""
-        lam = self.exponents[..., 0]
+        r"""Equivalent damping ratio :math:`-\operatorname{Re}\lambda/|\lambda|` of the least stable exponent.
+
+        The exponents of a conjugate pair of multipliers have one real part, and their imaginary parts,
+        each resolved towards :attr:`reference_frequency` modulo :math:`2\pi/T`, differ by up to
+        :math:`2\pi/T`; which of them sorted first was round-off's choice (one study sample's damping
+        ratio moved by 1.9e-5 between two runs).  Among the exponents whose real part ties with the
+        largest (to 1e-10 of :math:`|\lambda| T`, the round-off of an eigenvalue of that size: a complex
+        eigensolver's conjugate pairs differ there), the one whose multiplier has the largest phase is taken.
+        """
+        lam = self.exponents
+        lm = self.log_multipliers
+        re = lm.real
+        top = np.max(re, axis=-1, keepdims=True)
+        with np.errstate(invalid="ignore", over="ignore"):
+            scale = np.max(np.abs(lam), axis=-1, keepdims=True) * self.period
+            tied = re >= top - 1e-10 * np.where(np.isfinite(scale), scale, 0.0)
+        i = np.argmax(np.where(tied, lm.imag, -np.inf), axis=-1)
+        lead = np.take_along_axis(lam, i[..., None], axis=-1)[..., 0]
         with np.errstate(divide="ignore", invalid="ignore"):
-            return -lam.real / np.abs(lam)
+            return -lead.real / np.abs(lead)
 
     @cached_property
     def verdict(self) -> Any:
