@@ -38,6 +38,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any, Callable
 
 import numpy as np
 from scipy import optimize, special
@@ -140,6 +141,22 @@ def _is_root(disc: AnnularDisc, n: int, lam: float, step: float, rtol: float) ->
 #: Roots already found, per (disc, n, per_spacing, rtol): the root scan is deterministic and
 #: its first roots do not depend on how many are asked for, so a longer list answers shorter requests.
 _ROOTS: dict = {}
+#: Entries a root memo holds before it is emptied.
+MEMO_SIZE = 512
+
+
+def memoised_roots(store: dict, key: Any, count: int, scan: Callable[[int, Any], tuple[np.ndarray, Any]]) -> np.ndarray:
+    """The first ``count`` roots from ``store[key]``, scanned (``scan(count, state)`` -> ``(roots, state)``,
+    ``state`` the previous scan's or None) where the memo holds fewer; the memo keeps them read-only and
+    a copy is returned.  Used by the Kirchhoff and the Mindlin frequency equations."""
+    have = store.get(key)
+    if have is None or have[0].size < count:
+        roots, state = scan(count, None if have is None else have[1])
+        roots.setflags(write=False)
+        if len(store) > MEMO_SIZE:
+            store.clear()
+        have = store[key] = (roots, state)
+    return have[0][:count].copy()
 
 
 def _lambda_roots(disc: AnnularDisc, n: int, count: int, *, per_spacing: int = 40, rtol: float = 1e-7) -> np.ndarray:
@@ -149,14 +166,8 @@ def _lambda_roots(disc: AnnularDisc, n: int, count: int, *, per_spacing: int = 4
         hash(key)
     except TypeError:  # pragma: no cover - an unhashable disc-like object
         return _scan_roots(disc, n, count, per_spacing=per_spacing, rtol=rtol)
-    have = _ROOTS.get(key)
-    if have is None or have.size < count:
-        have = _scan_roots(disc, n, count, per_spacing=per_spacing, rtol=rtol)
-        have.setflags(write=False)
-        if len(_ROOTS) > 512:
-            _ROOTS.clear()
-        _ROOTS[key] = have
-    return have[:count].copy()
+    return memoised_roots(_ROOTS, key, count,
+                          lambda c, _: (_scan_roots(disc, n, c, per_spacing=per_spacing, rtol=rtol), None))
 
 
 def _scan_roots(disc: AnnularDisc, n: int, count: int, *, per_spacing: int = 40, rtol: float = 1e-7) -> np.ndarray:

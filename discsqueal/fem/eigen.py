@@ -428,13 +428,11 @@ def _legacy_modes(
 
 
 def one_blas_thread() -> Any:
-    """Pin BLAS to one thread until ``.unregister()`` (threadpoolctl): the sparse solves and the
-    small dense products gain nothing from threads, and threaded BLAS on a busy machine costs
-    several times the CPU (issue 13: 41 s wall instead of 10 s)."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - a dependency
-        return None
+    """Context manager pinning BLAS to one thread (threadpoolctl): the sparse solves and the small dense
+    products gain nothing from threads, and threaded BLAS on a busy machine costs several times the CPU
+    (issue 13: 41 s wall instead of 10 s).  Both plate theories' solvers run inside it."""
+    from threadpoolctl import threadpool_limits
+
     return threadpool_limits(limits=1, user_api="blas")
 
 
@@ -487,24 +485,22 @@ def solve_modes(
         n_modes = 20
     begin, close = _reporter(progress)
     try:
-        limits = one_blas_thread()
-        begin("assembly")
-        ps = system if system is not None else assemble_plate(disc_mesh, element)
-        Kr, Mr = ps.reduced()
-        band = None if band_hz is None else (2 * math.pi * band_hz[0], 2 * math.pi * band_hz[1])
-        disc = getattr(ps.geometry, "disc", ps.geometry)
-        sigma = None
-        if (disc.inner_edge, disc.outer_edge) == ("free", "free") and band is None:
-            # rigid-body modes make K singular: shift below zero by the plate's
-            # frequency scale D / (rho h b^4), a few per cent of the first elastic
-            # eigenvalue, so that the rigid modes do not swamp the operator
-            sigma = -disc.flexural_rigidity / (disc.mass_per_area * disc.outer_radius**4)
-        q0 = None if start is None else ps.P.T @ np.asarray(start)
-        sol = shift_invert_modes(Kr, Mr, n_modes=n_modes, band=band, sigma=sigma, on_stage=begin, method=method,
-                                 start=q0)
+        with one_blas_thread():
+            begin("assembly")
+            ps = system if system is not None else assemble_plate(disc_mesh, element)
+            Kr, Mr = ps.reduced()
+            band = None if band_hz is None else (2 * math.pi * band_hz[0], 2 * math.pi * band_hz[1])
+            disc = getattr(ps.geometry, "disc", ps.geometry)
+            sigma = None
+            if (disc.inner_edge, disc.outer_edge) == ("free", "free") and band is None:
+                # rigid-body modes make K singular: shift below zero by the plate's
+                # frequency scale D / (rho h b^4), a few per cent of the first elastic
+                # eigenvalue, so that the rigid modes do not swamp the operator
+                sigma = -disc.flexural_rigidity / (disc.mass_per_area * disc.outer_radius**4)
+            q0 = None if start is None else ps.P.T @ np.asarray(start)
+            sol = shift_invert_modes(Kr, Mr, n_modes=n_modes, band=band, sigma=sigma, on_stage=begin, method=method,
+                                     start=q0)
     finally:
-        if limits is not None:
-            limits.unregister()
         close()
     V = ps.P @ sol.vectors
     idx = np.argmax(np.abs(V), axis=0)

@@ -61,6 +61,7 @@ __all__ = ["MindlinModes", "MindlinSystem", "MindlinEvaluation", "assemble_mindl
            "shear_basis", "shear_order"]
 
 _LAGRANGE = {1: ElementTriP1, 2: ElementTriP2, 3: ElementTriP3, 4: ElementTriP4}
+_DEGREE = {v: k for k, v in _LAGRANGE.items()}
 
 
 def shear_basis(mesh: Any, order: int, intorder: int | None = None) -> Any:
@@ -71,7 +72,7 @@ def shear_basis(mesh: Any, order: int, intorder: int | None = None) -> Any:
 
 def shear_order(basis: Any) -> int:
     """Degree of the Lagrange element of a shear basis (:func:`shear_basis`, :attr:`MindlinModes.shear_basis`)."""
-    return {v: k for k, v in _LAGRANGE.items()}[type(basis.elem)]
+    return _DEGREE[type(basis.elem)]
 #: Polynomial degree of the shear-strain field gamma (see the module notes).
 DEFAULT_SHEAR_ORDER = 2
 #: Default mesh of the Mindlin plate (m): the clamp needs finer hub edges than
@@ -376,8 +377,7 @@ def solve_mindlin_modes(disc_mesh: Any, *, n_modes: int | None = None, band_hz: 
         raise ParameterError("n_modes/band_hz", (n_modes, band_hz), "", "at most one of n_modes and band_hz")
     if n_modes is None and band_hz is None:
         n_modes = 20
-    limits = one_blas_thread()  # as solve_modes: threaded BLAS on a busy machine costs CPU, no time
-    try:
+    with one_blas_thread():  # as solve_modes: threaded BLAS on a busy machine costs CPU, no time
         ms = system if system is not None else assemble_mindlin(disc_mesh, shear_factor=shear_factor,
                                                                 shear_order=shear_order)
         Kr, Mr = ms.reduced()
@@ -387,14 +387,11 @@ def solve_mindlin_modes(disc_mesh: Any, *, n_modes: int | None = None, band_hz: 
         if (disc.inner_edge, disc.outer_edge) == ("free", "free") and band is None:
             sigma = -disc.flexural_rigidity / (disc.mass_per_area * disc.outer_radius**4)
         sol = shift_invert_modes(Kr, Mr, n_modes=n_modes, band=band, sigma=sigma)
-    finally:
-        if limits is not None:
-            limits.unregister()
     V = ms.P @ sol.vectors
     nw = ms.basis.N
     idx = np.argmax(np.abs(V[:nw]), axis=0)
     V = V * np.sign(V[idx, np.arange(V.shape[1])])
-    order = {v: k for k, v in _LAGRANGE.items()}[type(ms.shear_basis.elem)]
+    order = _DEGREE[type(ms.shear_basis.elem)]  # (the argument shear_order shadows the function)
     return MindlinModes(omega=sol.omega, vectors=np.ascontiguousarray(V), basis=ms.basis, shear_basis=ms.shear_basis,
                         geometry=ms.geometry, ndofs=ms.ndofs, n_free=int(ms.P.shape[1]),
                         shear_factor=ms.shear_factor, element=f"argyris+P{order}")

@@ -68,7 +68,7 @@ from scipy import optimize
 
 from ..errors import ParameterError, check_choice, check_int, check_range
 from ..parameters import AnnularDisc
-from .analytic import bessel_basis, gauss_legendre
+from .analytic import bessel_basis, gauss_legendre, memoised_roots
 
 __all__ = ["SHEAR_FACTOR", "MindlinMode", "cutoff_frequency", "mindlin_frequency_roots", "mindlin_mode", "mindlin_modes"]
 
@@ -201,14 +201,12 @@ def _lam_roots(p: _Params, edges: tuple[str, str], n: int, count: int, per_spaci
                rtol: float = 1e-7) -> np.ndarray:
     """First ``count`` roots in lam1 = delta_1 b of the frequency determinant (memoised, resumable)."""
     key = (p, tuple(edges), int(n), int(per_spacing), float(rtol))
-    have = _ROOTS.get(key)
-    if have is None or have[0].size < count:
-        roots, lo = _scan_lam_roots(p, edges, n, count, per_spacing, rtol, state=have)
-        roots.setflags(write=False)
-        if len(_ROOTS) > 512:
-            _ROOTS.clear()
-        have = _ROOTS[key] = (roots, lo)
-    return have[0][:count].copy()
+
+    def scan(c: int, state: tuple[np.ndarray, float] | None) -> tuple[np.ndarray, tuple[np.ndarray, float]]:
+        roots, lo = _scan_lam_roots(p, edges, n, c, per_spacing, rtol, state=state)
+        return roots, (roots, lo)  # the state to resume from: the roots so far and where the scan stopped
+
+    return memoised_roots(_ROOTS, key, count, scan)
 
 
 def _scan_lam_roots(p: _Params, edges: tuple[str, str], n: int, count: int, per_spacing: int = 40,
