@@ -505,18 +505,27 @@ def test_contact_centre_rotation_is_a_time_shift(n, split, mu, centre, readings)
 @settings(max_examples=25, deadline=None)
 @given(n=st.integers(1, 7), split=st.floats(0.0, 2.0), kc=st.floats(0.0, 1e11), po=st.floats(0.0, 2e6),
        readings=st.sampled_from(["derived", "paper"]))
+# k = 720 piecewise steps put a spurious parametric resonance of the (symplectic) step map here: +1.5e-4 1/s
+# at k = 720, +1.0e-2 at 2880, 5e-14 at 11520, Hill 3e-12; its estimate says so (inf: unresolved)
+@example(n=1, split=1.28125, kc=35681447988.0, po=0.0, readings="paper")
 def test_frictionless_doublet_is_conservative(n, split, kc, po, readings):
     """mu = 0: only the (symmetric) contact stiffness remains, no damping and no
     follower force, so the system is Hamiltonian and its multipliers lie on the
-    unit circle."""
+    unit circle: the converged (Hill) exponent is zero to round-off or within its
+    error, and the paper's k = 720 stepping is either as close to zero or says it
+    is not resolved (never a confident instability)."""
     from discsqueal.floquet import floquet_analysis
     from discsqueal.reduced.doublet import doublet_system
     from discsqueal.reduced.readings import READINGS_PRESETS
 
     rd = READINGS_PRESETS[readings]
     ps = doublet_system(seo_kang_2025(), n, split, readings=rd, friction=0.0, stiffness=kc, pre_stress=po)
-    res = floquet_analysis(ps, FloquetSettings(steps=720, over="minimal"))
-    assert abs(float(res.floquet_exponent)) < 1e-9 * float(ps.reference_frequency)
+    tol = 1e-9 * float(ps.reference_frequency)
+    hill = floquet_analysis(ps, FloquetSettings(method="hill"), error_estimate=True)
+    assert abs(float(hill.floquet_exponent)) < max(tol, float(hill.error_estimate))
+    res = floquet_analysis(ps, FloquetSettings(steps=720, over="minimal"), error_estimate=True)
+    e, err = float(res.floquet_exponent), float(res.error_estimate)
+    assert abs(e) < tol or not abs(e) > err, (e, err)
 
 
 @settings(max_examples=15, deadline=None)
