@@ -343,8 +343,8 @@ def test_fe_doublet_friction_scan_never_sees_an_unresolved_truncation():
 
 
 @pytest.fixture(scope="module")
-def five_bolt_fe_model():
-    """Nine FE modes (n = 0..4) of the five-bolt disc, coarse mesh, as a reduced model."""
+def five_bolt_fe():
+    """FE stage and projection of the five-bolt disc (modes n = 0..4), coarse mesh."""
     from discsqueal.analysis.pipeline import fe_stage
     from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings
     from discsqueal.parameters import BrakeSystem, seo_kang_disc
@@ -356,7 +356,115 @@ def five_bolt_fe_model():
     fe = fe_stage(geometry, mesh_settings=MeshSettings(size=0.03, boundary_size=0.006), band_hz=(0.0, 5000.0))
     system = BrakeSystem(disc=geometry.disc, contact=SYSTEM.contact, operation=SYSTEM.operation)
     proj = fe_projection(fe.fe_modes, system, max_order=10, values=fe.tabulated(system.contact, default_n_time(10)))
-    return proj.model(list(range(9)))
+    return fe, proj
+
+
+@pytest.fixture(scope="module")
+def five_bolt_fe_model(five_bolt_fe):
+    """Nine FE modes (n = 0..4) of the five-bolt disc, coarse mesh, as a reduced model."""
+    return five_bolt_fe[1].model(list(range(9)))
+
+
+def test_fe_doublets_take_the_dense_rqi_path_and_match_the_dense_path(five_bolt_fe):
+    """The FE-backed 2x2 doublets n = 1..4 of the five-bolt disc carry harmonics up to 4..6 of the revolution
+    (block band 16..24 rows, too wide for the banded kernel): every entry is solved by the dense Rayleigh-quotient
+    path, and its exponents equal the dense eigen-decomposition's (real parts to 1e-9 relative or the dense error
+    estimate, imaginary parts modulo the fundamental), at K = 12 and through floquet_analysis's ladder."""
+    from discsqueal.floquet.hill import active_fourier, choose_frame, dense_rqi_applicable
+    from discsqueal.parameters import ModalDamping
+
+    fe, proj = five_bolt_fe
+    for d in fe.table.doublets:
+        if not 1 <= d.n <= 4:
+            continue
+        ps = periodic_system(proj.model([d.low, d.high], doublet_n=d.n), friction=np.array([0.2, 0.5, 0.8]),
+                             readings=DERIVED, damping=ModalDamping(ratio=2e-4))
+        k, _, omega, _ = active_fourier(ps, choose_frame(ps, frame_pairs(ps.labels, ps.n_modes)))
+        assert dense_rqi_applicable(k, 4) and 4 * int(np.max(np.abs(k))) > hill_module.FAST_MAX_BAND
+        f, g = hill_exponents(ps, 12), hill_exponents(ps, 12, fast=False)
+        assert np.all(f.fast), d.n
+        tol = np.maximum(1e-9 * np.abs(g.exponents.real), g.errors)
+        assert np.all(np.abs(f.exponents.real - g.exponents.real) <= tol), d.n
+        wrap = np.angle(np.exp(2j * math.pi * (np.sort(f.exponents.imag) - np.sort(g.exponents.imag)) / omega))
+        assert np.all(np.abs(wrap) * omega / (2 * math.pi) <= 1e-9 * np.abs(g.exponents)), d.n
+        assert np.all(f.errors <= 10 * np.maximum(g.errors, 1e-12 * np.abs(g.exponents)))
+        a = floquet_analysis(ps, FloquetSettings(method="hill"), error_estimate=True)
+        b = _hill_analysis(ps, FloquetSettings(method="hill"), True, fast=False)
+        assert np.array_equal(a.harmonics_used, b.harmonics_used)
+        assert np.all(np.abs(a.floquet_exponent - b.floquet_exponent)
+                      <= np.maximum(1e-9 * np.abs(b.floquet_exponent), b.error_estimate))
+
+
+def test_dense_rqi_falls_back_bit_for_bit_and_needs_numba(five_bolt_fe, monkeypatch):
+    """With one solve allowed nothing converges and the dense path answers, bit for bit; without numba the dense
+    Rayleigh-quotient path is not tried."""
+    from discsqueal.floquet import hill_kernels
+    from discsqueal.floquet.hill import dense_rqi_applicable
+    from discsqueal.parameters import ModalDamping
+
+    fe, proj = five_bolt_fe
+    d = next(d for d in fe.table.doublets if d.n == 2)
+    ps = periodic_system(proj.model([d.low, d.high], doublet_n=2), friction=np.array([0.3, 0.6]), readings=DERIVED,
+                         damping=ModalDamping(ratio=2e-4))
+    assert np.all(hill_exponents(ps, 12).fast)
+    monkeypatch.setattr(hill_module, "FAST_MAXIT", 1)
+    assert not np.any(_same_as_dense(ps, 12).fast)
+    monkeypatch.setattr(hill_kernels, "AVAILABLE", False)
+    assert not dense_rqi_applicable(np.arange(-6, 7), 4)
+
+
+def test_unitary_real_basis_and_real_hill_matrix():
+    """The real basis of the dense RQI path is orthonormal (norms kept, round trip exact), and the Hill matrix of a
+    real system in it is real and is U^H H U applied to any vector."""
+    from discsqueal.floquet.hill import _hill_matrix, _unitary_harmonic, _unitary_real, _unitary_real_hill
+
+    rng = np.random.default_rng(5)
+    K, ns = 7, 4
+    M = (2 * K + 1) * ns
+    w = rng.standard_normal(M) + 1j * rng.standard_normal(M)
+    assert np.linalg.norm(_unitary_real(w, K, ns)) == pytest.approx(np.linalg.norm(w), rel=1e-14)
+    assert np.allclose(_unitary_harmonic(_unitary_real(w, K, ns), K, ns), w, rtol=0, atol=1e-14)
+    k = np.arange(-9, 10)  # reaches beyond 2K on purpose: those harmonics do not couple within the truncation
+    B = rng.standard_normal((k.size, ns, ns)) + 1j * rng.standard_normal((k.size, ns, ns))
+    B[k < 0] = np.conj(B[k > 0][::-1])
+    B[k == 0] = B[k == 0].real
+    H = _hill_matrix(k, B, 1.3, K)
+    R = _unitary_real_hill(k, B, 1.3, K)
+    x = rng.standard_normal(M)
+    image = _unitary_real(H @ _unitary_harmonic(x + 0j, K, ns), K, ns)
+    assert np.max(np.abs(image.imag)) <= 1e-13 * np.max(np.abs(image))
+    assert np.allclose(R @ x, image.real, rtol=0, atol=1e-12 * np.max(np.abs(image)))
+
+
+@pytest.mark.parametrize("case", ["random", "pivots", "singular"])
+def test_hessenberg_shifted_solve_against_lapack(case):
+    """(T - s I) y = z for a real upper Hessenberg T and complex s: the O(M^2) elimination of the dense RQI path
+    against numpy's LU; with tiny diagonals (every step pivots on the next row) and at an exact eigenvalue (the
+    zero pivot replaced by the floor: a finite, huge solution along the eigenvector)."""
+    from discsqueal.floquet.hill_kernels import _hess_solve
+
+    rng = np.random.default_rng({"random": 0, "pivots": 1, "singular": 2}[case])
+    M = 30
+    T = np.triu(rng.standard_normal((M, M)), -1)
+    s = 0.7 + 0.3j
+    if case == "pivots":
+        T[np.arange(M), np.arange(M)] = 1e-6
+        s = 0.0 + 1e-7j
+    tiny = 1e-300
+    if case == "singular":  # upper triangular, T[0, 0] = s: the first pivot is exactly 0, e_0 the eigenvector
+        T = np.triu(T)
+        T[0, 0] = 2.0
+        s, tiny = 2.0 + 0.0j, 1e-12
+    z = rng.standard_normal(M) + 1j * rng.standard_normal(M)
+    U, w, y = np.empty((M, M), complex), np.empty(M, complex), np.empty(M, complex)
+    _hess_solve(np.ascontiguousarray(T), s, z, tiny, U, w, y)
+    A = T - s * np.eye(M)
+    if case == "singular":
+        assert np.all(np.isfinite(y)) and np.linalg.norm(A @ y) <= 1e-9 * np.linalg.norm(y)
+        assert abs(y[0]) == pytest.approx(np.linalg.norm(y), rel=1e-9)
+    else:
+        ref = np.linalg.solve(A, z)
+        assert np.allclose(y, ref, rtol=1e-10, atol=1e-10 * np.max(np.abs(ref)))
 
 
 def test_fe_round_off_harmonics_are_dropped_and_bounded(five_bolt_fe_model):

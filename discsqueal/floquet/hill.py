@@ -65,7 +65,7 @@ import math
 import re
 import sys
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -104,6 +104,14 @@ FAST_MAXSHIFT = 4
 #: Fast path: the tries per entry, each the number of first solves at the fixed start shift before the
 #: Rayleigh quotient takes over (an entry whose two starts found one exponent is retried with the next).
 FAST_TRIES = (0, 2, 5)
+#: Dense Rayleigh-quotient path (:func:`_dense_rqi`): systems of at most this many states whose block band is
+#: too wide for the banded kernel (an FE-backed doublet: 4 states, harmonics up to 48 of the revolution, so
+#: K = 48 gives 388 rows).  One complex LU of 388 rows costs 1/12 of the dense real-form eigenvalues (5 against
+#: 60 ms, one BLAS thread), and a wanted exponent takes 2-5 of them.
+DENSE_RQI_MAX_STATES = 8
+#: Fast paths: a pivot of magnitude exactly 0 is replaced by this times the matrix scale (an exact eigenvalue as
+#: shift).
+PIVOT_TINY = 2.0 ** -52
 #: Fast path: two exponents closer than this times the matrix scale are one exponent found twice.
 FAST_DUPLICATE = 1e-9
 #: Fast path: the real parts must sum to Re tr B_0 (Liouville) within this many times the summed error
@@ -361,17 +369,36 @@ def _hill_matrix(k: np.ndarray, B: np.ndarray, omega: float, K: int) -> np.ndarr
     ns = B.shape[-1]
     nh = 2 * K + 1
     batch = B.shape[:-3]
-    H = np.zeros(batch + (nh, ns, nh, ns), complex)
-    pos = {int(x): c for c, x in enumerate(k)}
-    for a in range(nh):
-        for b in range(nh):
-            c = pos.get(a - b)
-            if c is not None:
-                H[..., a, :, b, :] = B[..., c, :, :]
+    inside = np.abs(k) <= 2 * K
+    ext = np.zeros(batch + (4 * K + 1, ns, ns), complex)  # B_d, d = -2K..2K (zeros where absent)
+    ext[..., k[inside] + 2 * K, :, :] = B[..., inside, :, :]
+    a = np.arange(nh)
+    H = np.swapaxes(ext[..., a[:, None] - a[None, :] + 2 * K, :, :], -3, -2)  # batch + (nh, ns, nh, ns)
+    H = np.ascontiguousarray(H)
     eye = np.eye(ns)
-    for a in range(nh):
-        H[..., a, :, a, :] -= 1j * (a - K) * omega * eye
+    for r in range(nh):
+        H[..., r, :, r, :] -= 1j * (r - K) * omega * eye
     return H.reshape(batch + (nh * ns, nh * ns))
+
+
+def _unitary_real_hill(k: np.ndarray, B: np.ndarray, omega: float, K: int) -> np.ndarray:
+    r"""The Hill matrix of one real system ``B`` ``(nk, ns, ns)`` in the orthonormal real basis of
+    :func:`_unitary_real`: :math:`U^H H U`, real (M, M)."""
+    ns = B.shape[-1]
+    nh = 2 * K + 1
+    H = _hill_matrix(k, B, omega, K).reshape(nh, ns, nh, ns)
+    j = np.arange(1, K + 1)
+    p, q = K + j, K - j
+    r2 = math.sqrt(2.0)
+    C = np.empty_like(H)
+    C[:, :, 0] = H[:, :, K]
+    C[:, :, 1::2] = (H[:, :, p] + H[:, :, q]) / r2
+    C[:, :, 2::2] = 1j * (H[:, :, q] - H[:, :, p]) / r2
+    R = np.empty_like(C)
+    R[0] = C[K]
+    R[1::2] = (C[p] + C[q]) / r2
+    R[2::2] = 1j * (C[p] - C[q]) / r2
+    return R.real.reshape(nh * ns, nh * ns)
 
 
 def _central(H: np.ndarray, ns: int, K: int, vectors: bool) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
@@ -494,6 +521,121 @@ def _solve(k: np.ndarray, B: np.ndarray, omega: float, K: int, vectors: bool
             cen.reshape(batch))
 
 
+def dense_rqi_applicable(k: np.ndarray, ns: int) -> bool:
+    """Whether the dense Rayleigh-quotient path (:func:`_dense_rqi`) can be tried: a time-varying system of at
+    most :data:`DENSE_RQI_MAX_STATES` states whose block band is too wide for the banded kernel."""
+    if k.size <= 1 or ns > DENSE_RQI_MAX_STATES or ns * int(np.max(np.abs(k))) <= FAST_MAX_BAND:
+        return False
+    from .hill_kernels import AVAILABLE
+    return AVAILABLE
+
+
+def _unitary_real(x: np.ndarray, K: int, ns: int) -> np.ndarray:
+    r"""Coordinates ``(..., M)`` in the orthonormal real basis 1, cos, sin of the harmonic-basis vectors ``x``
+    (the basis of :func:`_real_form` with unit columns: :math:`(e_j + e_{-j})/\sqrt 2`,
+    :math:`i(e_{-j} - e_j)/\sqrt 2`)."""
+    xh = x.reshape(x.shape[:-1] + (2 * K + 1, ns))
+    j = np.arange(1, K + 1)
+    xp, xq = xh[..., K + j, :], xh[..., K - j, :]
+    wa, wb = (xp + xq) / math.sqrt(2.0), 1j * (xp - xq) / math.sqrt(2.0)
+    return np.concatenate([xh[..., K:K + 1, :], np.stack([wa, wb], -2).reshape(xh.shape[:-2] + (2 * K, ns))],
+                          -2).reshape(x.shape)
+
+
+def _unitary_harmonic(w: np.ndarray, K: int, ns: int) -> np.ndarray:
+    """Inverse of :func:`_unitary_real`."""
+    wh = w.reshape(w.shape[:-1] + (2 * K + 1, ns))
+    wa, wb = wh[..., 1::2, :], wh[..., 2::2, :]
+    xh = np.empty_like(wh, dtype=complex)
+    j = np.arange(1, K + 1)
+    xh[..., K, :] = wh[..., 0, :]
+    xh[..., K + j, :] = (wa - 1j * wb) / math.sqrt(2.0)
+    xh[..., K - j, :] = (wa + 1j * wb) / math.sqrt(2.0)
+    return xh.reshape(w.shape)
+
+
+def _real_times(Q: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``Q @ z`` for a real matrix and a complex vector, without a complex copy of ``Q``."""
+    return np.ascontiguousarray(Q @ z.real + 1j * (Q @ z.imag))
+
+
+def _dense_rqi(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, sig: np.ndarray, X: np.ndarray,
+               rule: np.ndarray, centre: np.ndarray, scale: np.ndarray, tol: float, maxit: int, maxshift: int,
+               fixed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    r"""The iteration of :func:`.hill_kernels.hill_rqi` for a Hill matrix whose band is most of the matrix.
+
+    Same arguments as :func:`.hill_kernels.rqi` except the coefficients (``k``, ``Bf`` ``(nb, nk, ns, ns)``
+    of real systems, instead of the band blocks), same returns ``lam, X, status, iters, moves`` and the same statuses: 0 on
+    the wanted copy, 1 no convergence in ``maxit`` solves, 2 off the wanted copy after ``maxshift`` moves,
+    3 a non-finite solve.
+
+    The Hill matrix is reduced once per entry, :math:`H = G T G^H` with :math:`G = U Q` unitary (U the
+    orthonormal real basis of :func:`_unitary_real`, in which H is real, and Q its Hessenberg reduction,
+    LAPACK ``dgehrd``/``dorghr``), so that every shift-invert solve of the iteration is an O(M^2)
+    elimination on the real Hessenberg T (:func:`.hill_kernels.hess_rqi`) instead of an O(M^3) LU.  Norms and
+    Rayleigh quotients are those of the harmonic basis (G is unitary); the copy rules and moves act on
+    :math:`x = G z`.
+    """
+    from scipy.linalg import hessenberg
+
+    from .hill_kernels import hess_rqi
+
+    nb, ne, M = X.shape
+    ns = Bf.shape[-1]
+    nh = 2 * K + 1
+    X = np.array(X, dtype=complex)
+    lam = np.empty((nb, ne), complex)
+    status = np.ones((nb, ne), np.int64)
+    iters = np.zeros((nb, ne), np.int64)
+    moves = np.zeros((nb, ne), np.int64)
+    harm = np.arange(-K, K + 1, dtype=float)
+    Uw, ww, yw = np.empty((M, M), complex), np.empty(M, complex), np.empty(M, complex)
+    for b in range(nb):
+        T, Q = hessenberg(_unitary_real_hill(k, Bf[b], omega, K), calc_q=True, overwrite_a=True, check_finite=False)
+        T = np.ascontiguousarray(T)
+        sc = float(scale[b])
+        for e in range(ne):
+            x = X[b, e]
+            nx = float(np.linalg.norm(x))
+            if not (nx > 0.0 and math.isfinite(nx)):
+                lam[b, e], status[b, e] = sig[b, e], 3
+                continue
+            z = _real_times(Q.T, _unitary_real(x / nx, K, ns))
+            s = complex(sig[b, e])
+            it = shifts = 0
+            while True:
+                s, st, used = hess_rqi(T, s, z, tol * sc, maxit - it, max(fixed - it, 0), PIVOT_TINY * sc, Uw, ww, yw)
+                it += used
+                x = _unitary_harmonic(_real_times(Q, z), K, ns)
+                if st != 0:
+                    break
+                if rule[b] == 1:
+                    c = float(centre[b])
+                    m = (int(math.floor((c + 0.5 * omega - s.imag) / omega)) if s.imag > 0.0
+                         else int(math.ceil((-c - 0.5 * omega - s.imag) / omega)))
+                else:
+                    w = np.sum(np.abs(x.reshape(nh, ns)) ** 2, axis=-1)
+                    m = int(math.ceil(float(harm @ w / np.sum(w)) - 0.5))
+                if m == 0:
+                    break
+                if shifts >= maxshift:
+                    st = 2
+                    break
+                xh = np.zeros((nh, ns), complex)  # the copy lambda + i m omega: c_j -> c_{j+m}
+                src = np.arange(nh) + m
+                inside = (src >= 0) & (src < nh)
+                xh[inside] = x.reshape(nh, ns)[src[inside]]
+                nx = float(np.linalg.norm(xh))
+                if not nx > 0.0:
+                    st = 2
+                    break
+                z = _real_times(Q.T, _unitary_real(xh.reshape(M) / nx, K, ns))
+                s = s + 1j * m * omega
+                shifts += 1
+            lam[b, e], X[b, e], status[b, e], iters[b, e], moves[b, e] = s, x, st, it, shifts
+    return lam, X, status, iters, moves
+
+
 def fast_applicable(k: np.ndarray, ns: int, batch: int = FAST_MIN_BATCH) -> bool:
     """Whether the fast path can be tried: a time-varying system with a narrow block band (numba installed),
     and a batch of at least :data:`FAST_MIN_BATCH` entries unless numba is loaded already."""
@@ -534,7 +676,8 @@ def _halves(Bf: np.ndarray, k: np.ndarray, mu: np.ndarray, i0: int) -> np.ndarra
 
 
 def _fast_solve(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, mu: np.ndarray, V: np.ndarray,
-                sel: np.ndarray, half: bool, start: tuple[np.ndarray, np.ndarray, int] | None, vectors: bool
+                sel: np.ndarray, half: bool, start: tuple[np.ndarray, np.ndarray, int] | None, vectors: bool,
+                dense: bool = False
                 ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, tuple[np.ndarray, np.ndarray, int]]:
     r"""The N exponents of each truncated Hill matrix by Rayleigh-quotient iteration (:mod:`.hill_kernels`).
 
@@ -544,19 +687,27 @@ def _fast_solve(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, mu: np.ndar
     B_0 (``mu``, ``V``; vector at harmonic 0), or ``start`` (eigenvalues, Hill eigenvectors and their K:
     the K result as start of K + 4, the vectors padded with zeros).  The copy kept is that of the dense
     path: the window rule where it applies (:func:`_window_rule`) and no modes are asked for, else the
-    eigenvector rule (centroid in (-1/2, 1/2]).
+    eigenvector rule (centroid in (-1/2, 1/2]).  ``dense``: the same iteration on the dense matrix
+    (:func:`_dense_rqi`, for a band too wide for the banded kernel).
 
     Returns exponents ``(nb, N)`` (unsorted), the Floquet modes at t = 0 ``(nb, N, N)`` (columns) or None,
     ``ok`` ``(nb,)`` (every start converged on its wanted copy, the conjugate halves are in their half
     planes, no exponent was found twice) and the start for the next truncation.
     """
-    from .hill_kernels import rqi
-
     nb, _, ns, _ = Bf.shape
     p = int(np.max(np.abs(k)))
     nh = 2 * K + 1
-    C = np.zeros((nb, 2 * p + 1, ns, ns), complex)
-    C[:, k + p] = Bf
+    if dense:
+        def kernel(idx: np.ndarray, *args: Any) -> tuple[np.ndarray, ...]:
+            return _dense_rqi(k, Bf[idx], omega, K, *args)
+    else:
+        from .hill_kernels import rqi
+
+        C = np.zeros((nb, 2 * p + 1, ns, ns), complex)
+        C[:, k + p] = Bf
+
+        def kernel(idx: np.ndarray, *args: Any) -> tuple[np.ndarray, ...]:
+            return rqi(C[idx], p, K, omega, *args)
     ne = sel.shape[-1]
     if start is None:
         sig = np.take_along_axis(mu, sel, axis=-1)
@@ -576,8 +727,8 @@ def _fast_solve(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, mu: np.ndar
     ok = np.zeros(nb, bool)
     todo = np.arange(nb)
     for fixed in FAST_TRIES:
-        l, x, status, _, _ = rqi(C[todo], p, K, omega, sig[todo], X[todo], rule[todo], centre[todo], scale[todo],
-                                 FAST_RTOL, FAST_MAXIT, FAST_MAXSHIFT, fixed)
+        l, x, status, _, _ = kernel(todo, sig[todo], X[todo], rule[todo], centre[todo], scale[todo],
+                                    FAST_RTOL, FAST_MAXIT, FAST_MAXSHIFT, fixed)
         good = np.all(status == 0, axis=-1)
         if half:
             good &= np.all(l.imag > 0.0, axis=-1)
@@ -669,19 +820,23 @@ def hill_exponents(
     Bf = B.reshape((nb,) + B.shape[-3:])
     eig0 = None
     done = np.zeros(nb, bool)
-    if fast and not constant and fast_applicable(k, ns, nb):
+    banded = fast and not constant and fast_applicable(k, ns, nb)
+    dense = fast and not constant and not banded and dense_rqi_applicable(k, ns)
+    if banded or dense:
         eig0 = np.linalg.eig(Bf[:, i0])
         mu, V = eig0
         sel = _halves(Bf, k, mu, i0)
         half = sel is not None
         if not half:
             sel = np.tile(np.arange(ns), (nb, 1))
-        lam_f, vec_f, done, (l0, x0, _) = _fast_solve(k, Bf, omega, K, mu, V, sel, half, None, vectors)
+        dense = dense and half  # the real basis needs a real system
+    if banded or dense:
+        lam_f, vec_f, done, (l0, x0, _) = _fast_solve(k, Bf, omega, K, mu, V, sel, half, None, vectors, dense)
         if estimate and np.any(done):  # K + 4 from the K eigenpairs
             idx = np.flatnonzero(done)
             lam2_f = np.zeros_like(lam_f)
             lam2_f[idx], _, done[idx], _ = _fast_solve(k, Bf[idx], omega, K + EXTRA_HARMONICS, mu[idx], V[idx],
-                                                       sel[idx], half, (l0[idx], x0[idx], K), False)
+                                                       sel[idx], half, (l0[idx], x0[idx], K), False, dense)
     lam = np.empty((nb, ns), complex)
     vec = np.empty((nb, ns, ns), complex) if vectors else None
     cen = np.ones(nb, bool)

@@ -41,15 +41,14 @@ import math
 
 import numpy as np
 
+from .hill import PIVOT_TINY as _TINY  # the same pivot floor as the dense path (hill._dense_rqi)
+
 try:  # pragma: no cover - exercised when numba is installed
     from numba import njit
 except ImportError:  # pragma: no cover
     njit = None
 
 AVAILABLE = njit is not None
-
-#: Pivot of magnitude exactly 0 is replaced by this times the matrix scale (an exact eigenvalue as shift).
-_TINY = 2.0 ** -52
 
 
 def _jit(fn):
@@ -267,3 +266,82 @@ def rqi(C: np.ndarray, p: int, K: int, omega: float, sig: np.ndarray, X: np.ndar
              np.ascontiguousarray(centre, np.float64), np.ascontiguousarray(scale, np.float64), float(tol),
              np.int64(maxit), np.int64(maxshift), np.int64(fixed), lam, status, iters, moves)
     return lam, X, status, iters, moves
+
+
+@_jit
+def _hess_solve(T, s, z, tiny, U, w, y):
+    """``y = (T - s I)^{-1} z`` for a real upper Hessenberg ``T``: Gaussian elimination with partial pivoting
+    between adjacent rows (one pass, O(M^2)); ``U`` (M, M) and ``w`` (M,) are workspaces."""
+    M = T.shape[0]
+    for j in range(M):
+        w[j] = T[0, j]
+    w[0] -= s
+    rw = z[0]
+    for c in range(M - 1):
+        a = w[c]
+        b = T[c + 1, c]
+        if abs(b) > abs(a.real) + abs(a.imag):  # the next row pivots
+            lf = a / b
+            for j in range(c, M):
+                t = T[c + 1, j] + 0.0j
+                if j == c + 1:
+                    t -= s
+                U[c, j] = t
+                w[j] = w[j] - lf * t
+            y[c] = z[c + 1]
+            rw = rw - lf * z[c + 1]
+        else:
+            if a.real == 0.0 and a.imag == 0.0:
+                a = tiny + 0.0j
+                w[c] = a
+            lf = b / a
+            for j in range(c, M):
+                U[c, j] = w[j]
+            for j in range(c + 1, M):
+                t = T[c + 1, j] + 0.0j
+                if j == c + 1:
+                    t -= s
+                w[j] = t - lf * U[c, j]
+            y[c] = rw
+            rw = z[c + 1] - lf * rw
+    d = w[M - 1]
+    if d.real == 0.0 and d.imag == 0.0:
+        d = tiny + 0.0j
+    U[M - 1, M - 1] = d
+    y[M - 1] = rw
+    for c in range(M - 1, -1, -1):
+        acc = y[c]
+        for j in range(c + 1, M):
+            acc -= U[c, j] * y[j]
+        y[c] = acc / U[c, c]
+
+
+@_jit
+def hess_rqi(T, s, z, tol, maxit, fixed, tiny, U, w, y):
+    """Rayleigh-quotient iteration ``y = (T - s I)^{-1} z``, ``s += y^H z / y^H y``, ``z = y / |y|`` on a real
+    upper Hessenberg ``T`` (the unitarily reduced Hill matrix, :func:`.hill._dense_rqi`), from the unit vector
+    ``z`` (overwritten) and shift ``s``; the first ``fixed`` solves keep the shift.  Stops when the residual
+    ``1 / |y|`` of the pair before the update is at most ``tol`` (absolute).  Returns ``(s, status, solves)``:
+    status 0 converged, 1 not within ``maxit`` solves, 3 a non-finite solve."""
+    M = T.shape[0]
+    count = 0
+    while count < maxit:
+        _hess_solve(T, s, z, tiny, U, w, y)
+        count += 1
+        ny = 0.0
+        yz = 0.0 + 0.0j
+        for r in range(M):
+            ny += y[r].real * y[r].real + y[r].imag * y[r].imag
+            yz += y[r].conjugate() * z[r]
+        if not (math.isfinite(ny) and ny > 0.0):
+            return s, 3, count
+        if count > fixed:
+            s = s + yz / ny
+        ny = math.sqrt(ny)
+        for r in range(M):
+            z[r] = y[r] / ny
+        if not (math.isfinite(s.real) and math.isfinite(s.imag)):
+            return s, 3, count
+        if count > fixed and 1.0 / ny <= tol:
+            return s, 0, count
+    return s, 1, count
