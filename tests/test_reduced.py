@@ -176,3 +176,23 @@ def test_derived_drops_the_fixed_frame_sliding_term():
     a = critical_boundary(s, 5, sp, readings=DERIVED.with_(po_stiffness="nRR+nRC"), xtol=1e-6).critical
     b = critical_boundary(s, 5, sp, readings=DERIVED, xtol=1e-6).critical
     assert np.all(np.abs(a - b) < 4e-4) and np.all(np.abs(a - b) > 0)
+
+
+@pytest.mark.parametrize("layout", ["modes-first", "modes-last"])
+def test_contact_products_equal_the_einsum(layout):
+    """The contact matrices' weighted products (one batched matrix product per sample) against the plain einsum,
+    for the analytic fields' layout (mode axis first) and the FE fields' (mode axis innermost), m != m'."""
+    from discsqueal.reduced.contact import _weighted_products
+
+    rng = np.random.default_rng(3)
+    m, mb, nt, nx, ny = 3, 5, 7, 4, 6
+    if layout == "modes-first":
+        a, b = rng.standard_normal((m, nt, nx, ny)), rng.standard_normal((mb, nt, nx, ny))
+    else:
+        a = np.moveaxis(rng.standard_normal((nt, nx, ny, m)), -1, 0)
+        b = np.moveaxis(rng.standard_normal((nt, nx, ny, mb)), -1, 0)
+    w = rng.random((nx, ny))
+    ref = np.einsum("itxy,jtxy,xy->tij", a, b, w)
+    got = _weighted_products(a, b, w)
+    assert got.shape == (nt, m, mb)
+    assert np.allclose(got, ref, rtol=0, atol=1e-13 * np.max(np.abs(ref)))

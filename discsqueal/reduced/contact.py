@@ -140,6 +140,18 @@ def default_n_time(max_order: int, sectors: int = 1) -> int:
     return n
 
 
+def _weighted_products(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """``einsum("itxy,jtxy,xy->tij", a, b, w)`` as one batched matrix product per sample (BLAS).
+
+    The FE mode fields come with the mode axis innermost (strides ``(8, ...)``), where the plain einsum
+    ran 4x (2 modes) to 10x (30 modes) slower than this; the analytic ones mode-first, where both cost the same.
+    """
+    m, nt = a.shape[:2]
+    A = np.moveaxis(a, 0, -1).reshape(nt, -1, m)  # (t, xy, i): free for the FE layout, a copy otherwise
+    B = np.moveaxis(b, 0, -1).reshape(nt, -1, b.shape[0])
+    return np.swapaxes(A * w.reshape(1, -1, 1), -1, -2) @ B
+
+
 def contact_terms(
     shapes: ModeShapes,
     quadrature: ContactQuadrature,
@@ -177,11 +189,11 @@ def contact_terms(
     inv_r = 1.0 / quadrature.r[:, None]
     h = float(thickness)
     samples = {
-        "N": 2.0 * np.einsum("itxy,jtxy,xy->tij", v.w, v.w, w),
-        "F": -h * np.einsum("itxy,jtxy,xy->tij", rtp, v.w, w * inv_r),
-        "D": 0.5 * h * h * np.einsum("itxy,jtxy,xy->tij", tr, tr, w * inv_r),
-        "P": -0.5 * h * h * np.einsum("itxy,jtxy,xy->tij", tr, trp, w * inv_r),
-        "V": -0.5 * h * h * np.einsum("itxy,jtxy,xy->tij", tr, rtp, w * inv_r**2),
+        "N": 2.0 * _weighted_products(v.w, v.w, w),
+        "F": -h * _weighted_products(rtp, v.w, w * inv_r),
+        "D": 0.5 * h * h * _weighted_products(tr, tr, w * inv_r),
+        "P": -0.5 * h * h * _weighted_products(tr, trp, w * inv_r),
+        "V": -0.5 * h * h * _weighted_products(tr, rtp, w * inv_r**2),
     }
     cos, sin = {}, {}
     harm = None
