@@ -112,3 +112,24 @@ def test_inertia_integrals_by_fields_equal_assembly_and_the_rotation_operator(pl
     assert np.max(np.abs(W2 - W2.T)) <= 1e-6 * np.max(np.abs(W2))
     n = nodal_diameters(plain_modes.basis, plain_modes.vectors, 0.13)
     assert np.allclose(np.diag(W2), -(n.astype(float) ** 2), rtol=1e-5, atol=1e-5), np.c_[n, np.diag(W2)]
+
+
+@pytest.mark.parametrize("theory", ["kirchhoff", "mindlin"])
+def test_polar_values_gather_equals_fancy_indexing(theory):
+    """PolarModeValues.evaluate (a take from a point-by-mode table) returns the tables indexed at the grid radii
+    and angles, angles wrapped around the circle, for every field (the Mindlin rotations too), three modes."""
+    from discsqueal.reduced.polar import PolarModeValues
+
+    rng = np.random.default_rng(7)
+    grid = contact_polar_grid(SYSTEM.contact, 21)
+    m, shape = 3, (3, grid.r.size, grid.n_phi)
+    fields = {k: rng.standard_normal(shape) for k in ("w", "dr", "dphi", "drdphi")}
+    if theory == "mindlin":
+        fields.update({k: rng.standard_normal(shape) for k in ("rot_r", "rot_phi", "rot_r_dphi")})
+    pv = PolarModeValues(grid=grid, omegas=np.ones(m), labels=("a", "b", "c"), W1=np.zeros((m, m)),
+                         W2=np.zeros((m, m)), **fields)
+    ir = rng.integers(0, grid.r.size, (5, 4))
+    ip = rng.integers(-2 * grid.n_phi, 2 * grid.n_phi, (5, 4))
+    v = pv.evaluate(grid.r[ir], grid.phi0 + ip * grid.dphi)
+    for k, F in fields.items():
+        assert np.array_equal(getattr(v, k), F[:, ir, ip % grid.n_phi]), k
