@@ -287,6 +287,36 @@ def test_points_outside_chords_are_extrapolated(coarse):
     assert not inner.extrapolated.any()
 
 
+def test_located_cells_carry_over_to_a_morphed_mesh(coarse, monkeypatch):
+    """On a mesh with the same triangles and moved nodes, locating from the remembered cells gives what a fresh
+    search gives (cells and extrapolation flags, points on the outer circle included), and only the points
+    that left their remembered triangle, or sit on its edges, are searched again."""
+    import skfem
+
+    from discsqueal.fem import evaluate
+
+    dm, _ = coarse
+    rng = np.random.default_rng(11)
+    r = np.sqrt(rng.uniform(DISC.inner_radius ** 2, DISC.outer_radius ** 2, 3000))
+    phi = rng.uniform(0, 2 * np.pi, 3000)
+    pts = np.concatenate([r * [np.cos(phi), np.sin(phi)], dm.mesh.p[:, :200]], axis=1)  # nodes: on edges
+    pts = np.concatenate([pts, DISC.outer_radius * np.array([np.cos(phi[:100]), np.sin(phi[:100])])], axis=1)
+    evaluate._LOCATIONS.clear()
+    first = locate_points(dm.mesh, pts)
+    h = np.min(np.linalg.norm(dm.mesh.p[:, dm.mesh.facets[0]] - dm.mesh.p[:, dm.mesh.facets[1]], axis=0))
+    moved = skfem.MeshTri(dm.mesh.p + 0.05 * h * rng.standard_normal(dm.mesh.p.shape), dm.mesh.t)
+    searched = []
+    real = evaluate._search
+    monkeypatch.setattr(evaluate, "_search", lambda mesh, x, todo, *a: searched.append(todo.size) or real(mesh, x, todo, *a))
+    again = locate_points(moved, pts)
+    assert searched and 200 <= searched[0] < 0.5 * pts.shape[1]  # the nodes at least, far from all points
+    evaluate._LOCATIONS.clear()
+    fresh = locate_points(moved, pts)
+    assert np.array_equal(again.cells, fresh.cells) and np.array_equal(again.extrapolated, fresh.extrapolated)
+    assert not np.array_equal(first.cells, fresh.cells)  # the nodes moved enough to change some cells
+    assert again.extrapolated[-100:].any()
+
+
 def test_point_values_equal_the_mapped_basis_and_the_nodal_dofs(coarse, monkeypatch):
     """Evaluation matrices from the grouped point_values equal scikit-fem's mapped basis (gbasis at the inverse-
     mapped points, the earlier path) to round-off, inside triangles and extrapolated outside the chords, and give

@@ -19,6 +19,9 @@ there; :attr:`PointEvaluation.extrapolated` flags them.
 
 from __future__ import annotations
 
+import hashlib
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,8 +62,31 @@ def _barycentric(mesh, x: np.ndarray, cells: np.ndarray) -> np.ndarray:
     return np.array([1.0 - l1 - l2, l1, l2])
 
 
+#: Located points kept per (triangulation, point set): a morphed mesh (same triangles, moved nodes; the study
+#: samples of ``--morph``) starts from the cells found on the previous one.
+LOCATION_CACHE_SIZE = 8
+#: A point whose smallest barycentric coordinate in its remembered triangle is above this lies strictly inside
+#: it: no other triangle of a valid mesh holds it, so the search would return that triangle.
+INSIDE_MARGIN = 1e-9
+_LOCATIONS: "OrderedDict[bytes, np.ndarray]" = OrderedDict()
+_LOCATIONS_LOCK = threading.Lock()
+
+
+def _location_key(mesh, x: np.ndarray) -> bytes:
+    h = hashlib.blake2b(digest_size=16)
+    for a in (np.ascontiguousarray(mesh.t), np.ascontiguousarray(x)):
+        h.update(str((a.shape, a.dtype.str)).encode())
+        h.update(a.data)
+    return h.digest()
+
+
 def locate_points(mesh, points: np.ndarray, *, candidates: int = 12, tol: float = 1e-12) -> PointLocation:
     """Find the triangle of each point; see the module docstring for outside points.
+
+    The search is per point.  The cells found are remembered per triangulation and point set
+    (:data:`LOCATION_CACHE_SIZE`); on a mesh with the same triangles (a morphed one) every point strictly
+    inside its remembered triangle (:data:`INSIDE_MARGIN`) keeps it, which is the triangle the search
+    returns, and only the others are searched.
 
     Parameters
     ----------
@@ -76,12 +102,32 @@ def locate_points(mesh, points: np.ndarray, *, candidates: int = 12, tol: float 
     x = np.asarray(points, dtype=float)
     if x.ndim != 2 or x.shape[0] != 2:
         raise ParameterError("points", f"array of shape {x.shape}", "m", "shape (2, n)")
+    key = _location_key(mesh, x)
+    with _LOCATIONS_LOCK:
+        hint = _LOCATIONS.get(key)
+    n = x.shape[1]
+    if hint is None:
+        loc = _search(mesh, x, np.arange(n), np.zeros(n, dtype=np.int64), np.full(n, -np.inf), candidates, tol)
+    else:
+        score = _barycentric(mesh, x, hint).min(axis=0)
+        cells = hint.copy()
+        score = np.where(score > INSIDE_MARGIN, score, -np.inf)
+        loc = _search(mesh, x, np.flatnonzero(~(score > INSIDE_MARGIN)), cells, score, candidates, tol)
+    with _LOCATIONS_LOCK:
+        _LOCATIONS[key] = loc.cells.copy()
+        _LOCATIONS.move_to_end(key)
+        while len(_LOCATIONS) > LOCATION_CACHE_SIZE:
+            _LOCATIONS.popitem(last=False)
+    return loc
+
+
+def _search(mesh, x: np.ndarray, todo: np.ndarray, cells: np.ndarray, score: np.ndarray, candidates: int,
+            tol: float) -> PointLocation:
+    """The candidate search for the points ``todo`` (``cells``, ``score`` hold the others' results)."""
+    if todo.size == 0:
+        return PointLocation(cells=cells, extrapolated=score < -tol)
     centroids = mesh.p[:, mesh.t].mean(axis=1).T
     tree = cKDTree(centroids)
-    n = x.shape[1]
-    cells = np.zeros(n, dtype=np.int64)
-    score = np.full(n, -np.inf)
-    todo = np.arange(n)
     for k in (candidates, 8 * candidates):
         k = min(k, mesh.t.shape[1])
         _, cand = tree.query(x[:, todo].T, k=k)
