@@ -196,9 +196,9 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
     mnorm = float(abs(Mc).sum(axis=1).max())
     p = int(min(BLOCK_SIZE, max(1, n // 4))) if start is None else int(min(max(1, start.shape[1]), max(1, n // 4)))
     max_dim = int(min(n - 1, max(10 * want + 4 * p, 12 * p)))
-    Q = np.empty((n, max_dim))
-    MQ = np.empty((n, max_dim))
-    KQ = np.empty((n, max_dim))
+    Q = np.empty((n, max_dim), order="F")  # column blocks contiguous: the skinny products read Q[:, :k] in place
+    MQ = np.empty((n, max_dim), order="F")
+    KQ = np.empty((n, max_dim), order="F")
     A = np.zeros((max_dim, max_dim))
     B = np.zeros((max_dim, max_dim))
     rng = np.random.default_rng(seed)
