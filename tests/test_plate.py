@@ -287,6 +287,34 @@ def test_points_outside_chords_are_extrapolated(coarse):
     assert not inner.extrapolated.any()
 
 
+def test_scatter_pattern_equals_coo_assembly(coarse):
+    """Element matrices summed into the CSR pattern of the DOF map equal SciPy's COO -> CSR to round-off, with the
+    same sorted structure, for two matrices at once; from the cached pattern the same bits as when it was built."""
+    import scipy.sparse as sp
+
+    from discsqueal.fem import plate
+
+    dm, _ = coarse
+    basis = plate.plate_basis(dm.mesh, "argyris", None)
+    rng = np.random.default_rng(2)
+    Ke = rng.standard_normal((dm.mesh.t.shape[1], basis.Nbfun, basis.Nbfun))
+    Me = rng.standard_normal(Ke.shape)
+    plate._PATTERNS.clear()
+    first = plate._scatter(basis, Ke, Me)
+    assert len(plate._PATTERNS) == 1
+    second = plate._scatter(basis, Ke, Me)
+    dofs = basis.element_dofs
+    rows = np.broadcast_to(dofs.T[:, :, None], Ke.shape).ravel()
+    cols = np.broadcast_to(dofs.T[:, None, :], Ke.shape).ravel()
+    for A, B, E in zip(first, second, (Ke, Me)):
+        ref = sp.coo_matrix((E.ravel(), (rows, cols)), shape=(basis.N, basis.N)).tocsr()
+        ref.sort_indices()
+        assert B.has_canonical_format
+        assert np.array_equal(B.indptr, ref.indptr) and np.array_equal(B.indices, ref.indices)
+        assert np.allclose(B.data, ref.data, rtol=0, atol=1e-13 * np.abs(ref.data).max())
+        assert np.array_equal(A.data, B.data)
+
+
 def test_located_cells_carry_over_to_a_morphed_mesh(coarse, monkeypatch):
     """On a mesh with the same triangles and moved nodes, locating from the remembered cells gives what a fresh
     search gives (cells and extrapolation flags, points on the outer circle included), and only the points

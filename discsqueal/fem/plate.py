@@ -46,6 +46,9 @@ a curved edge (n = 1: -2.5e-3 instead of -5.2e-4).  Do not clamp curved edges.
 
 from __future__ import annotations
 
+import hashlib
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
 
@@ -99,12 +102,46 @@ class PlateSystem:
         return (PT @ self.K @ self.P).tocsr(), (PT @ self.M @ self.P).tocsr()
 
 
-def _scatter(basis, Ke: np.ndarray) -> sp.csr_matrix:
-    """Global sparse matrix from element matrices Ke (n_el, Nbfun, Nbfun)."""
-    dofs = basis.element_dofs  # (Nbfun, n_el)
-    rows = np.broadcast_to(dofs.T[:, :, None], Ke.shape).ravel()
-    cols = np.broadcast_to(dofs.T[:, None, :], Ke.shape).ravel()
-    return sp.coo_matrix((Ke.ravel(), (rows, cols)), shape=(basis.N, basis.N)).tocsr()
+#: Sparsity patterns of :func:`_scatter`, per element-DOF map (shared by K and M, and by every morph of a mesh:
+#: the study samples of ``--morph``).  Building one costs 100 ms on the study mesh, summing a matrix into it 3 ms,
+#: against 25 ms per matrix for SciPy's COO -> CSR.
+PATTERN_CACHE_SIZE = 4
+_PATTERNS: "OrderedDict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]]" = OrderedDict()
+_PATTERNS_LOCK = threading.Lock()
+
+
+def _pattern(dofs: np.ndarray, N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """CSR ``indptr``, ``indices`` of the assembled matrix and the position in its data of every element entry
+    (cached per DOF map, :data:`PATTERN_CACHE_SIZE`)."""
+    h = hashlib.blake2b(digest_size=16)
+    a = np.ascontiguousarray(dofs)
+    h.update(str((a.shape, a.dtype.str, int(N))).encode())
+    h.update(a.data)
+    key = h.digest()
+    with _PATTERNS_LOCK:
+        hit = _PATTERNS.get(key)
+        if hit is not None:
+            _PATTERNS.move_to_end(key)
+            return hit
+    nb, ne = dofs.shape
+    rows = np.broadcast_to(dofs.T[:, :, None], (ne, nb, nb)).ravel()
+    cols = np.broadcast_to(dofs.T[:, None, :], (ne, nb, nb)).ravel()
+    uniq, pos = np.unique(rows.astype(np.int64) * N + cols, return_inverse=True)
+    out = (np.searchsorted(uniq // N, np.arange(N + 1)).astype(np.int64), (uniq % N).astype(np.int64),
+           pos.astype(np.int64).ravel())
+    with _PATTERNS_LOCK:
+        _PATTERNS[key] = out
+        while len(_PATTERNS) > PATTERN_CACHE_SIZE:
+            _PATTERNS.popitem(last=False)
+    return out
+
+
+def _scatter(basis, *element_matrices: np.ndarray) -> list[sp.csr_matrix]:
+    """Global sparse matrices from element matrices (n_el, Nbfun, Nbfun) on the basis's DOF map: each entry summed
+    into the map's CSR pattern (:func:`_pattern`) in element order, the same bits whether the pattern was cached."""
+    indptr, indices, pos = _pattern(basis.element_dofs, basis.N)
+    return [sp.csr_matrix((np.bincount(pos, weights=Ke.ravel(), minlength=indices.size), indices, indptr),
+                          shape=(basis.N, basis.N)) for Ke in element_matrices]
 
 
 def element_matrices(basis, D: np.ndarray, nu: float, rhoh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -246,7 +283,7 @@ def assemble_plate(disc_mesh, element: str = "argyris", *, intorder: int | None 
     h = thickness_at(geometry, x)
     D = mat.youngs_modulus * h**3 / (12.0 * (1.0 - mat.poisson_ratio**2))
     Ke, Me = element_matrices(basis, D, mat.poisson_ratio, mat.density * h)
-    K, M = _scatter(basis, Ke), _scatter(basis, Me)
+    K, M = _scatter(basis, Ke, Me)
     del Ke, Me
     masses = tuple(getattr(geometry, "point_masses", ()) or ())
     if masses:
