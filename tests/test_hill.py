@@ -480,8 +480,13 @@ def test_fe_round_off_harmonics_are_dropped_and_bounded(five_bolt_fe_model):
     pairs = choose_frame(ps, frame_pairs(ps.labels, ps.n_modes))
     Omega = 2 * math.pi / ps.revolution_period
     assert rotated_fourier(ps, pairs)[2] == pytest.approx(Omega)  # every order present at round-off
-    k, _, omega, (w, nrm) = active_fourier(ps, pairs)
-    assert omega == pytest.approx(5 * Omega) and w.size > 0 and np.all(np.round(w / Omega) % 5 != 0)
+    k, B, omega, (w, nrm) = active_fourier(ps, pairs)
+    assert omega == pytest.approx(5 * Omega) and w.size > 0
+    # dropped: the round-off orders, and at most the highest physical ones (multiples of 5) whose norms, summed
+    # with them, stay below DROP_RTOL of the mean (30 Omega at 4e-11 of it, dropped or not as the round-off goes)
+    physical = np.round(w / Omega) % 5 == 0
+    assert np.sum(~physical) >= 40
+    assert np.sum(nrm[physical]) <= hill_module.DROP_RTOL * np.linalg.norm(B[int(np.flatnonzero(k == 0)[0])])
     spec = hill_spectrum(ps, FloquetSettings(method="hill"))
     assert spec.method == "hill" and np.all(spec.resolved)
     m1, m2 = (np.sort(floquet_spectrum(ps, FloquetSettings(method="magnus4", steps=s)).exponents) for s in (5760, 11520))

@@ -51,8 +51,8 @@ def test_selection_rule(count):
         if (2 * n) % count == 0:
             assert eps > 100 * fl, (count, n, eps, fl)
             assert eps > 1e-3  # a physical split, percent
-        else:
-            assert eps < 10 * fl, (count, n, eps, fl)
+        else:  # round-off: near the hole-free floor (itself one draw of round-off, 3e-10 to 2e-9 %), far below 1e-3
+            assert eps < max(10 * fl, 1e-7), (count, n, eps, fl)
 
 
 if __name__ == "__main__":  # pragma: no cover - prints the docs/fe.md table
