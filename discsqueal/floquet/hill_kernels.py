@@ -130,6 +130,17 @@ def _band_solve(AB, M, kl, ns, p, piv, y):
 
 
 @_jit
+def _norm_dot(y, x):
+    """``(|y|^2, y^H x)`` of one shift-invert step (the Rayleigh-quotient update of both kernels)."""
+    ny = 0.0
+    yx = 0.0 + 0.0j
+    for r in range(y.shape[0]):
+        ny += y[r].real * y[r].real + y[r].imag * y[r].imag
+        yx += y[r].conjugate() * x[r]
+    return ny, yx
+
+
+@_jit
 def _centroid(x, K, ns):
     num = 0.0
     den = 0.0
@@ -193,11 +204,7 @@ def hill_rqi(C, p, K, omega, sig, X, rule, centre, scale, tol, maxit, maxshift, 
                 _factor(AB, M, kl, ns, p, piv, tiny)
                 _band_solve(AB, M, kl, ns, p, piv, y)
                 it += 1
-                ny = 0.0
-                yx = 0.0 + 0.0j
-                for r in range(M):
-                    ny += y[r].real * y[r].real + y[r].imag * y[r].imag
-                    yx += y[r].conjugate() * x[r]
+                ny, yx = _norm_dot(y, x)
                 if not (math.isfinite(ny) and ny > 0.0):
                     st = 3
                     break
@@ -328,11 +335,7 @@ def hess_rqi(T, s, z, tol, maxit, fixed, tiny, U, w, y):
     while count < maxit:
         _hess_solve(T, s, z, tiny, U, w, y)
         count += 1
-        ny = 0.0
-        yz = 0.0 + 0.0j
-        for r in range(M):
-            ny += y[r].real * y[r].real + y[r].imag * y[r].imag
-            yz += y[r].conjugate() * z[r]
+        ny, yz = _norm_dot(y, z)
         if not (math.isfinite(ny) and ny > 0.0):
             return s, 3, count
         if count > fixed:
