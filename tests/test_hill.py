@@ -575,6 +575,8 @@ def test_single_point_stays_off_numba_until_it_is_loaded():
             "from discsqueal.reduced.doublet import doublet_system\n"
             "s = seo_kang_2025()\n"
             "floquet_analysis(doublet_system(s, 4, 0.5, friction=0.3), FloquetSettings(method='hill'))\n"
+            "from discsqueal.floquet.hill import hill_exponents\n"
+            "assert bool(hill_exponents(doublet_system(s, 4, 0.5, friction=0.3), 12).fast)  # the LU path\n"
             "one = 'numba' in sys.modules\n"
             "mu = np.linspace(0.1, 0.5, FAST_MIN_BATCH)\n"
             "floquet_analysis(doublet_system(s, 4, 0.5, friction=mu), FloquetSettings(method='hill'))\n"
@@ -612,3 +614,25 @@ def test_hill_skips_2k_where_the_error_is_far_above_its_tolerance(monkeypatch):
         assert float(ladder.floquet_exponent) == float(jumped.floquet_exponent)
     assert abs(float(ladder.floquet_exponent) - float(jumped.floquet_exponent)) <= (
         float(ladder.error_estimate) + float(jumped.error_estimate))
+
+
+@pytest.mark.parametrize("n", [1, 4, 6])
+def test_lu_path_of_a_single_point_matches_the_banded_and_dense_paths(n, monkeypatch):
+    """A single doublet point while numba is not loaded (the banded kernel refused): the LAPACK-LU iteration solves
+    it, with the banded kernel's exponents (same iteration, to 1e-10 relative) and the dense path's (to 1e-9
+    relative or its error estimate); with one solve allowed it falls back to the dense path, bit for bit."""
+    from discsqueal.floquet.hill import _fast_mode
+
+    ps = doublet_system(SYSTEM, n, 0.5, readings=PAPER, friction=0.3)
+    banded = hill_exponents(ps, 12)
+    dense = hill_exponents(ps, 12, fast=False)
+    monkeypatch.setattr(hill_module, "fast_applicable", lambda k, ns, batch=8: False)
+    assert _fast_mode(np.array([-1, 0, 1]), 4, 1, 12) == "lu"
+    lu = hill_exponents(ps, 12)
+    assert bool(lu.fast) and bool(banded.fast)
+    assert np.allclose(lu.exponents.real, banded.exponents.real, rtol=1e-10, atol=1e-12)
+    assert np.all(np.abs(lu.exponents.real - dense.exponents.real)
+                  <= np.maximum(1e-9 * np.abs(dense.exponents.real), dense.errors))
+    assert np.all(lu.errors <= 10 * np.maximum(dense.errors, 1e-12 * np.abs(dense.exponents)))
+    monkeypatch.setattr(hill_module, "FAST_MAXIT", 1)
+    assert not bool(_same_as_dense(ps, 12).fast)

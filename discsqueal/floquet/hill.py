@@ -48,7 +48,11 @@ only the N wanted exponents are computed, by shift-invert / Rayleigh-quotient
 iteration on the banded Hill matrix (:func:`_fast_solve`, compiled kernel
 :mod:`.hill_kernels`), started from the eigenpairs of the mean matrix B_0 (the
 vector at harmonic 0), N / 2 of them for a real system (the rest by
-conjugation); K + 4 starts from the K eigenpairs.  The copy kept is the dense
+conjugation); K + 4 starts from the K eigenpairs.  The same iteration runs
+on the dense Hill matrix where the band is too wide for the banded kernel
+(FE-backed doublets: a Hessenberg reduction, then O(M^2) solves) and, with
+a LAPACK LU per solve, on small matrices while numba is not loaded (a single
+point): :func:`_fast_mode`.  The copy kept is the dense
 path's: the window rule where it applies (:func:`_window_rule`), else the
 eigenvector rule.  An entry takes the dense eigen-decomposition instead when
 an iteration does not converge, does not settle on the wanted copy, two
@@ -93,7 +97,7 @@ CHUNK_BYTES = 64 * 2**20
 #: (state size times the highest active harmonic: 4 for the doublet); larger ones take the dense path.
 FAST_MAX_BAND = 8
 #: Smallest batch for which the fast path loads numba (its import and cache load cost 1.5-4 s) when it is
-#: not loaded yet: a single-point ``discsqueal stability`` stays on the dense path (16-50 ms), as
+#: not loaded yet: a single-point ``discsqueal stability`` takes the LU path (:data:`LU_RQI_MAX_ROWS`), as
 #: :data:`~discsqueal.floquet.expm.COMPILED_MIN_BATCH` keeps single points off the compiled expm.
 FAST_MIN_BATCH = 8
 #: Fast path: an eigenpair has converged when its residual is at most this times the matrix scale.
@@ -109,6 +113,11 @@ FAST_TRIES = (0, 2, 5)
 #: K = 48 gives 388 rows).  One complex LU of 388 rows costs 1/12 of the dense real-form eigenvalues (5 against
 #: 60 ms, one BLAS thread), and a wanted exponent takes 2-5 of them.
 DENSE_RQI_MAX_STATES = 8
+#: LAPACK-LU Rayleigh-quotient path (:func:`_dense_rqi` ``solver="lu"``): Hill matrices (at K + 4) of at most
+#: this many rows of systems the compiled kernels do not take (numba not loaded for a single point, or not
+#: installed): a single doublet point has 100 and 116 rows at K = 12 and 16, 0.2 ms per LU against 11-22 ms
+#: for the dense path's eigen-decomposition with vectors.
+LU_RQI_MAX_ROWS = 200
 #: Fast paths: a pivot of magnitude exactly 0 is replaced by this times the matrix scale (an exact eigenvalue as
 #: shift).
 PIVOT_TINY = 2.0 ** -52
@@ -559,9 +568,43 @@ def _real_times(Q: np.ndarray, z: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(Q @ z.real + 1j * (Q @ z.imag))
 
 
+def _lu_rqi(H: np.ndarray, s: complex, z: np.ndarray, tol: float, maxit: int, fixed: int, tiny: float
+            ) -> tuple[complex, int, int]:
+    """:func:`.hill_kernels.hess_rqi` on the dense complex Hill matrix, a LAPACK LU per solve (no compiled code):
+    ``z`` overwritten, returns ``(s, status, solves)``."""
+    import warnings
+
+    from scipy.linalg import LinAlgWarning, lu_factor, lu_solve
+
+    diag = np.arange(H.shape[0])
+    count = 0
+    while count < maxit:
+        A = H.copy()
+        A[diag, diag] -= s
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", LinAlgWarning)
+            lu, piv = lu_factor(A, overwrite_a=True, check_finite=False)
+        zero = diag[lu[diag, diag] == 0.0]
+        lu[zero, zero] = tiny  # an exact eigenvalue as shift, as the kernels
+        y = lu_solve((lu, piv), z, check_finite=False)
+        count += 1
+        ny = float(np.vdot(y, y).real)
+        if not (math.isfinite(ny) and ny > 0.0):
+            return s, 3, count
+        if count > fixed:
+            s = s + complex(np.vdot(y, z)) / ny
+        z[:] = y / math.sqrt(ny)
+        if not (math.isfinite(s.real) and math.isfinite(s.imag)):
+            return s, 3, count
+        if count > fixed and 1.0 / math.sqrt(ny) <= tol:
+            return s, 0, count
+    return s, 1, count
+
+
 def _dense_rqi(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, sig: np.ndarray, X: np.ndarray,
                rule: np.ndarray, centre: np.ndarray, scale: np.ndarray, tol: float, maxit: int, maxshift: int,
-               fixed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+               fixed: int = 0, solver: str = "hessenberg"
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     r"""The iteration of :func:`.hill_kernels.hill_rqi` for a Hill matrix whose band is most of the matrix.
 
     Same arguments as :func:`.hill_kernels.rqi` except the coefficients (``k``, ``Bf`` ``(nb, nk, ns, ns)``
@@ -574,12 +617,9 @@ def _dense_rqi(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, sig: np.ndar
     LAPACK ``dgehrd``/``dorghr``), so that every shift-invert solve of the iteration is an O(M^2)
     elimination on the real Hessenberg T (:func:`.hill_kernels.hess_rqi`) instead of an O(M^3) LU.  Norms and
     Rayleigh quotients are those of the harmonic basis (G is unitary); the copy rules and moves act on
-    :math:`x = G z`.
+    :math:`x = G z`.  ``solver="lu"``: the iteration on H itself with a LAPACK LU per solve
+    (:func:`_lu_rqi`, no compiled code: small matrices while numba is not loaded).
     """
-    from scipy.linalg import hessenberg
-
-    from .hill_kernels import hess_rqi
-
     nb, ne, M = X.shape
     ns = Bf.shape[-1]
     nh = 2 * K + 1
@@ -589,24 +629,50 @@ def _dense_rqi(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, sig: np.ndar
     iters = np.zeros((nb, ne), np.int64)
     moves = np.zeros((nb, ne), np.int64)
     harm = np.arange(-K, K + 1, dtype=float)
-    Uw, ww, yw = np.empty((M, M), complex), np.empty(M, complex), np.empty(M, complex)
+    if solver == "hessenberg":
+        from scipy.linalg import hessenberg
+
+        from .hill_kernels import hess_rqi
+
+        Uw, ww, yw = np.empty((M, M), complex), np.empty(M, complex), np.empty(M, complex)
     for b in range(nb):
-        T, Q = hessenberg(_unitary_real_hill(k, Bf[b], omega, K), calc_q=True, overwrite_a=True, check_finite=False)
-        T = np.ascontiguousarray(T)
         sc = float(scale[b])
+        if solver == "hessenberg":
+            T, Q = hessenberg(_unitary_real_hill(k, Bf[b], omega, K), calc_q=True, overwrite_a=True,
+                              check_finite=False)
+            T = np.ascontiguousarray(T)
+
+            def inward(x: np.ndarray) -> np.ndarray:  # harmonic basis -> Hessenberg coordinates
+                return _real_times(Q.T, _unitary_real(x, K, ns))
+
+            def outward(z: np.ndarray) -> np.ndarray:
+                return _unitary_harmonic(_real_times(Q, z), K, ns)
+
+            def run(s: complex, z: np.ndarray, n: int, f: int) -> tuple[complex, int, int]:
+                return hess_rqi(T, s, z, tol * sc, n, f, PIVOT_TINY * sc, Uw, ww, yw)
+        else:
+            H = _hill_matrix(k, Bf[b:b + 1], omega, K)[0]
+
+            def inward(x: np.ndarray) -> np.ndarray:
+                return np.array(x, dtype=complex)
+
+            outward = inward
+
+            def run(s: complex, z: np.ndarray, n: int, f: int) -> tuple[complex, int, int]:
+                return _lu_rqi(H, s, z, tol * sc, n, f, PIVOT_TINY * sc)
         for e in range(ne):
             x = X[b, e]
             nx = float(np.linalg.norm(x))
             if not (nx > 0.0 and math.isfinite(nx)):
                 lam[b, e], status[b, e] = sig[b, e], 3
                 continue
-            z = _real_times(Q.T, _unitary_real(x / nx, K, ns))
+            z = inward(x / nx)
             s = complex(sig[b, e])
             it = shifts = 0
             while True:
-                s, st, used = hess_rqi(T, s, z, tol * sc, maxit - it, max(fixed - it, 0), PIVOT_TINY * sc, Uw, ww, yw)
+                s, st, used = run(s, z, maxit - it, max(fixed - it, 0))
                 it += used
-                x = _unitary_harmonic(_real_times(Q, z), K, ns)
+                x = outward(z)
                 if st != 0:
                     break
                 if rule[b] == 1:
@@ -629,11 +695,22 @@ def _dense_rqi(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, sig: np.ndar
                 if not nx > 0.0:
                     st = 2
                     break
-                z = _real_times(Q.T, _unitary_real(xh.reshape(M) / nx, K, ns))
+                z = inward(xh.reshape(M) / nx)
                 s = s + 1j * m * omega
                 shifts += 1
             lam[b, e], X[b, e], status[b, e], iters[b, e], moves[b, e] = s, x, st, it, shifts
     return lam, X, status, iters, moves
+
+
+def _fast_mode(k: np.ndarray, ns: int, batch: int, K: int) -> str | None:
+    """The fast path's solver (:func:`_fast_solve`) for a time-varying system, or None (the dense path)."""
+    if fast_applicable(k, ns, batch):
+        return "banded"
+    if dense_rqi_applicable(k, ns):
+        return "hessenberg"
+    if ns <= DENSE_RQI_MAX_STATES and ns * (2 * (K + EXTRA_HARMONICS) + 1) <= LU_RQI_MAX_ROWS:
+        return "lu"
+    return None
 
 
 def fast_applicable(k: np.ndarray, ns: int, batch: int = FAST_MIN_BATCH) -> bool:
@@ -677,7 +754,7 @@ def _halves(Bf: np.ndarray, k: np.ndarray, mu: np.ndarray, i0: int) -> np.ndarra
 
 def _fast_solve(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, mu: np.ndarray, V: np.ndarray,
                 sel: np.ndarray, half: bool, start: tuple[np.ndarray, np.ndarray, int] | None, vectors: bool,
-                dense: bool = False
+                mode: str = "banded"
                 ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, tuple[np.ndarray, np.ndarray, int]]:
     r"""The N exponents of each truncated Hill matrix by Rayleigh-quotient iteration (:mod:`.hill_kernels`).
 
@@ -687,8 +764,9 @@ def _fast_solve(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, mu: np.ndar
     B_0 (``mu``, ``V``; vector at harmonic 0), or ``start`` (eigenvalues, Hill eigenvectors and their K:
     the K result as start of K + 4, the vectors padded with zeros).  The copy kept is that of the dense
     path: the window rule where it applies (:func:`_window_rule`) and no modes are asked for, else the
-    eigenvector rule (centroid in (-1/2, 1/2]).  ``dense``: the same iteration on the dense matrix
-    (:func:`_dense_rqi`, for a band too wide for the banded kernel).
+    eigenvector rule (centroid in (-1/2, 1/2]).  ``mode``: ``"banded"`` (the banded kernel), or the same
+    iteration on the dense matrix (:func:`_dense_rqi`), ``"hessenberg"`` for a band too wide for the banded
+    kernel, ``"lu"`` for a small matrix while the compiled kernels are not loaded.
 
     Returns exponents ``(nb, N)`` (unsorted), the Floquet modes at t = 0 ``(nb, N, N)`` (columns) or None,
     ``ok`` ``(nb,)`` (every start converged on its wanted copy, the conjugate halves are in their half
@@ -697,9 +775,9 @@ def _fast_solve(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, mu: np.ndar
     nb, _, ns, _ = Bf.shape
     p = int(np.max(np.abs(k)))
     nh = 2 * K + 1
-    if dense:
+    if mode != "banded":
         def kernel(idx: np.ndarray, *args: Any) -> tuple[np.ndarray, ...]:
-            return _dense_rqi(k, Bf[idx], omega, K, *args)
+            return _dense_rqi(k, Bf[idx], omega, K, *args, solver=mode)
     else:
         from .hill_kernels import rqi
 
@@ -820,23 +898,23 @@ def hill_exponents(
     Bf = B.reshape((nb,) + B.shape[-3:])
     eig0 = None
     done = np.zeros(nb, bool)
-    banded = fast and not constant and fast_applicable(k, ns, nb)
-    dense = fast and not constant and not banded and dense_rqi_applicable(k, ns)
-    if banded or dense:
+    mode = _fast_mode(k, ns, nb, K) if fast and not constant else None
+    if mode is not None:
         eig0 = np.linalg.eig(Bf[:, i0])
         mu, V = eig0
         sel = _halves(Bf, k, mu, i0)
         half = sel is not None
         if not half:
             sel = np.tile(np.arange(ns), (nb, 1))
-        dense = dense and half  # the real basis needs a real system
-    if banded or dense:
-        lam_f, vec_f, done, (l0, x0, _) = _fast_solve(k, Bf, omega, K, mu, V, sel, half, None, vectors, dense)
+        if mode == "hessenberg" and not half:  # its real basis needs a real system
+            mode = None
+    if mode is not None:
+        lam_f, vec_f, done, (l0, x0, _) = _fast_solve(k, Bf, omega, K, mu, V, sel, half, None, vectors, mode)
         if estimate and np.any(done):  # K + 4 from the K eigenpairs
             idx = np.flatnonzero(done)
             lam2_f = np.zeros_like(lam_f)
             lam2_f[idx], _, done[idx], _ = _fast_solve(k, Bf[idx], omega, K + EXTRA_HARMONICS, mu[idx], V[idx],
-                                                       sel[idx], half, (l0[idx], x0[idx], K), False, dense)
+                                                       sel[idx], half, (l0[idx], x0[idx], K), False, mode)
     lam = np.empty((nb, ns), complex)
     vec = np.empty((nb, ns, ns), complex) if vectors else None
     cen = np.ones(nb, bool)
