@@ -371,3 +371,19 @@ def test_point_values_equal_the_mapped_basis_and_the_nodal_dofs(coarse, monkeypa
     dofs = modes.basis.nodal_dofs
     assert np.max(np.abs(at["value"] @ V - V[dofs[0, vid]])) <= 1e-13 * np.max(np.abs(V[dofs[0]]))
     assert np.max(np.abs(at["dxx"] @ V - V[dofs[3, vid]])) <= 1e-11 * np.max(np.abs(V[dofs[3]]))
+
+
+def test_array_memo_keys_on_contents_and_drops_the_least_recent():
+    """The FE path's in-process memo: equal contents give the key, another shape or dtype of the same bytes does
+    not; beyond its size the least recently used entry goes."""
+    from discsqueal.fem.memo import ArrayMemo
+
+    a = np.arange(6, dtype=np.int64)
+    assert ArrayMemo.key(a) == ArrayMemo.key(a.copy())
+    assert ArrayMemo.key(a) != ArrayMemo.key(a.reshape(2, 3)) != ArrayMemo.key(a.view(np.float64))
+    memo = ArrayMemo(2)
+    memo.put(b"1", 1)
+    memo.put(b"2", 2)
+    assert memo.get(b"1") == 1  # now the most recent
+    memo.put(b"3", 3)
+    assert memo.get(b"2") is None and memo.get(b"1") == 1 and memo.get(b"3") == 3 and len(memo) == 2

@@ -19,9 +19,6 @@ there; :attr:`PointEvaluation.extrapolated` flags them.
 
 from __future__ import annotations
 
-import hashlib
-import threading
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,6 +26,7 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from ..errors import ParameterError, check_choice
+from .memo import ArrayMemo
 
 COMPONENTS: tuple[str, ...] = ("value", "dx", "dy", "dxx", "dxy", "dyy")
 _GROUPS = {"value": ("value",), "grad": ("dx", "dy"), "hess": ("dxx", "dxy", "dyy")}
@@ -68,16 +66,7 @@ LOCATION_CACHE_SIZE = 8
 #: A point whose smallest barycentric coordinate in its remembered triangle is above this lies strictly inside
 #: it: no other triangle of a valid mesh holds it, so the search would return that triangle.
 INSIDE_MARGIN = 1e-9
-_LOCATIONS: "OrderedDict[bytes, np.ndarray]" = OrderedDict()
-_LOCATIONS_LOCK = threading.Lock()
-
-
-def _location_key(mesh, x: np.ndarray) -> bytes:
-    h = hashlib.blake2b(digest_size=16)
-    for a in (np.ascontiguousarray(mesh.t), np.ascontiguousarray(x)):
-        h.update(str((a.shape, a.dtype.str)).encode())
-        h.update(a.data)
-    return h.digest()
+_LOCATIONS = ArrayMemo(LOCATION_CACHE_SIZE)
 
 
 def locate_points(mesh, points: np.ndarray, *, candidates: int = 12, tol: float = 1e-12) -> PointLocation:
@@ -102,22 +91,17 @@ def locate_points(mesh, points: np.ndarray, *, candidates: int = 12, tol: float 
     x = np.asarray(points, dtype=float)
     if x.ndim != 2 or x.shape[0] != 2:
         raise ParameterError("points", f"array of shape {x.shape}", "m", "shape (2, n)")
-    key = _location_key(mesh, x)
-    with _LOCATIONS_LOCK:
-        hint = _LOCATIONS.get(key)
+    key = ArrayMemo.key(mesh.t, x)
+    hint = _LOCATIONS.get(key)
     n = x.shape[1]
     if hint is None:
         loc = _search(mesh, x, np.arange(n), np.zeros(n, dtype=np.int64), np.full(n, -np.inf), candidates, tol)
     else:
         score = _barycentric(mesh, x, hint).min(axis=0)
-        cells = hint.copy()
-        score = np.where(score > INSIDE_MARGIN, score, -np.inf)
-        loc = _search(mesh, x, np.flatnonzero(~(score > INSIDE_MARGIN)), cells, score, candidates, tol)
-    with _LOCATIONS_LOCK:
-        _LOCATIONS[key] = loc.cells.copy()
-        _LOCATIONS.move_to_end(key)
-        while len(_LOCATIONS) > LOCATION_CACHE_SIZE:
-            _LOCATIONS.popitem(last=False)
+        inside = score > INSIDE_MARGIN
+        loc = _search(mesh, x, np.flatnonzero(~inside), hint.copy(), np.where(inside, score, -np.inf), candidates,
+                      tol)
+    _LOCATIONS.put(key, loc.cells.copy())
     return loc
 
 

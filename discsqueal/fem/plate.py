@@ -46,9 +46,6 @@ a curved edge (n = 1: -2.5e-3 instead of -5.2e-4).  Do not clamp curved edges.
 
 from __future__ import annotations
 
-import hashlib
-import threading
-from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
 
@@ -59,6 +56,7 @@ from skfem import Basis
 from ..errors import ParameterError
 from .elements import make_element
 from .evaluate import evaluation_matrix
+from .memo import ArrayMemo
 
 #: Quadrature orders.  Argyris: degree 6 is exact for the stiffness at constant
 #: thickness; 8 leaves room for D(x) and changes the frequencies by 1e-11 against
@@ -106,33 +104,23 @@ class PlateSystem:
 #: the study samples of ``--morph``).  Building one costs 100 ms on the study mesh, summing a matrix into it 3 ms,
 #: against 25 ms per matrix for SciPy's COO -> CSR.
 PATTERN_CACHE_SIZE = 4
-_PATTERNS: "OrderedDict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]]" = OrderedDict()
-_PATTERNS_LOCK = threading.Lock()
+_PATTERNS = ArrayMemo(PATTERN_CACHE_SIZE)
 
 
 def _pattern(dofs: np.ndarray, N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """CSR ``indptr``, ``indices`` of the assembled matrix and the position in its data of every element entry
     (cached per DOF map, :data:`PATTERN_CACHE_SIZE`)."""
-    h = hashlib.blake2b(digest_size=16)
-    a = np.ascontiguousarray(dofs)
-    h.update(str((a.shape, a.dtype.str, int(N))).encode())
-    h.update(a.data)
-    key = h.digest()
-    with _PATTERNS_LOCK:
-        hit = _PATTERNS.get(key)
-        if hit is not None:
-            _PATTERNS.move_to_end(key)
-            return hit
+    key = ArrayMemo.key(dofs, np.array([N]))
+    hit = _PATTERNS.get(key)
+    if hit is not None:
+        return hit
     nb, ne = dofs.shape
     rows = np.broadcast_to(dofs.T[:, :, None], (ne, nb, nb)).ravel()
     cols = np.broadcast_to(dofs.T[:, None, :], (ne, nb, nb)).ravel()
     uniq, pos = np.unique(rows.astype(np.int64) * N + cols, return_inverse=True)
     out = (np.searchsorted(uniq // N, np.arange(N + 1)).astype(np.int64), (uniq % N).astype(np.int64),
            pos.astype(np.int64).ravel())
-    with _PATTERNS_LOCK:
-        _PATTERNS[key] = out
-        while len(_PATTERNS) > PATTERN_CACHE_SIZE:
-            _PATTERNS.popitem(last=False)
+    _PATTERNS.put(key, out)
     return out
 
 

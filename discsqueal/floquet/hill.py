@@ -108,10 +108,10 @@ FAST_MAXSHIFT = 4
 #: Fast path: the tries per entry, each the number of first solves at the fixed start shift before the
 #: Rayleigh quotient takes over (an entry whose two starts found one exponent is retried with the next).
 FAST_TRIES = (0, 2, 5)
-#: Dense Rayleigh-quotient path (:func:`_dense_rqi`): systems of at most this many states whose block band is
-#: too wide for the banded kernel (an FE-backed doublet: 4 states, harmonics up to 48 of the revolution, so
-#: K = 48 gives 388 rows).  One complex LU of 388 rows costs 1/12 of the dense real-form eigenvalues (5 against
-#: 60 ms, one BLAS thread), and a wanted exponent takes 2-5 of them.
+#: Dense Rayleigh-quotient paths (:func:`_dense_rqi`): systems of at most this many states (N / 2 exponents
+#: iterated, each against one dense eigen-decomposition of all).  The Hessenberg one serves blocks too wide for
+#: the banded kernel (an FE-backed doublet: 4 states, harmonics up to 48 of the revolution, so K = 48 gives 388
+#: rows): one reduction (14 ms) and O(M^2) solves, 31-39 ms an entry against about 100 ms dense.
 DENSE_RQI_MAX_STATES = 8
 #: LAPACK-LU Rayleigh-quotient path (:func:`_dense_rqi` ``solver="lu"``): Hill matrices (at K + 4) of at most
 #: this many rows of systems the compiled kernels do not take (numba not loaded for a single point, or not
@@ -531,8 +531,9 @@ def _solve(k: np.ndarray, B: np.ndarray, omega: float, K: int, vectors: bool
 
 
 def dense_rqi_applicable(k: np.ndarray, ns: int) -> bool:
-    """Whether the dense Rayleigh-quotient path (:func:`_dense_rqi`) can be tried: a time-varying system of at
-    most :data:`DENSE_RQI_MAX_STATES` states whose block band is too wide for the banded kernel."""
+    """Whether the Hessenberg Rayleigh-quotient path (:func:`_dense_rqi`) can be tried: a time-varying system of
+    at most :data:`DENSE_RQI_MAX_STATES` states whose block band is too wide for the banded kernel (numba
+    installed)."""
     if k.size <= 1 or ns > DENSE_RQI_MAX_STATES or ns * int(np.max(np.abs(k))) <= FAST_MAX_BAND:
         return False
     from .hill_kernels import AVAILABLE
