@@ -1,4 +1,4 @@
-r"""The one critical-value search: bracketing scan plus bisection.
+r"""The one critical-value search: bracketing scan plus ITP bracket refinement.
 
 .. math::
 
@@ -8,6 +8,18 @@ for the largest Floquet exponent :math:`\sigma` (of a doublet, or of the
 Floquet modes dominated by one group of an N-mode model) and the round-off
 threshold :math:`\tau`.  Every critical friction or stiffness of the package
 comes from :func:`critical_value`.
+
+The scan brackets the crossing in one cell; the cell is then narrowed by the
+ITP method (interpolate, truncate, project: Oliveira & Takahashi, ACM TOMS 47,
+2021) instead of plain bisection.  Each step evaluates a point between the
+regula-falsi point of the bracket's two exponents and its midpoint, projected
+so close to the midpoint that the bracket is never wider than bisection's
+would be one step later.  So the final bracket is the bisection's (the error
+bound :func:`bisection_resolution` is unchanged) after at most one step more
+than bisection, and after far fewer on an exponent that is smooth in the
+parameter (2 to 4 instead of 9 on the verdict's friction searches:
+``tests/test_critical.py``).  Each step is one Floquet analysis, a full N-mode
+spectrum in the verdict's searches.
 """
 
 from __future__ import annotations
@@ -17,9 +29,19 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import check_int, check_positive
+from ..errors import check_choice, check_int, check_positive
 
-__all__ = ["bisection_resolution", "critical_value"]
+__all__ = ["ITP_SLACK", "bisection_resolution", "critical_value"]
+
+#: Refinements of :func:`critical_value`'s scan cell.
+REFINEMENTS: tuple[str, ...] = ("itp", "bisection")
+#: ITP: steps allowed beyond bisection's count (n_0 of the method); the final bracket is bisection's.
+ITP_SLACK = 1
+#: ITP truncation :math:`\delta = \kappa_1 w^{\kappa_2}` for a bracket of width w, with
+#: :math:`\kappa_1` = ITP_KAPPA1 / (width of the scan cell) and :math:`\kappa_2` = ITP_KAPPA2 (the
+#: method's suggested values).
+ITP_KAPPA1 = 0.2
+ITP_KAPPA2 = 2.0
 
 Exponent = Callable[[np.ndarray], np.ndarray]
 
@@ -50,6 +72,7 @@ def critical_value(
     batch: int = 1,
     sequential: bool = False,
     progress: Callable[[int, int], None] | None = None,
+    refine: str = "itp",
 ) -> np.ndarray:
     """Smallest parameter value in ``[0, upper]`` whose exponent exceeds ``threshold``, per row.
 
@@ -65,7 +88,8 @@ def critical_value(
     scan
         Equally spaced values of the bracketing scan (>= 3), including 0 and ``upper``.
     xtol
-        Bisection tolerance relative to ``upper``.
+        Bracket tolerance relative to ``upper``: the returned value is the midpoint of a final
+        bracket no wider than bisection to ``xtol`` would leave (:func:`bisection_resolution`).
     batch
         Number of rows.
     sequential
@@ -73,7 +97,10 @@ def critical_value(
         of every row (for expensive, unbatched exponents); otherwise the whole
         scan is one call.
     progress
-        Called with ``(done, total)`` bisection steps.
+        Called with ``(done, at most)`` refinement steps.
+    refine
+        ``"itp"`` (default) or ``"bisection"`` (the earlier search, one more halving per step: the
+        baseline of ``benchmarks/bench_critical_search.py``); both end with the same bracket width.
 
     Returns
     -------
@@ -84,6 +111,7 @@ def critical_value(
     scan = check_int("scan", scan, 3, 10**5)
     upper = check_positive("upper", upper)
     xtol = check_positive("xtol", xtol)
+    check_choice("refine", refine, REFINEMENTS)
     thr = np.broadcast_to(np.asarray(threshold, float), (batch,))
     grid = np.linspace(0.0, upper, scan)
     if sequential:
@@ -103,16 +131,47 @@ def critical_value(
     if idx.size:
         a = grid[first[idx] - 1].copy()
         b = grid[first[idx]].copy()
-        n_iter = _bisections(grid[1] - grid[0], xtol * upper)
+        fa = E[idx, first[idx] - 1] - thr[idx]
+        fb = E[idx, first[idx]] - thr[idx]
+        cell = grid[1] - grid[0]
+        n_half = _bisections(cell, xtol * upper)
+        half = 0.5 * cell / 2.0**n_half  # the half-width bisection would end with
+        n_max = n_half + (ITP_SLACK if refine == "itp" else 0)
         full = np.zeros((batch, 1))
-        for it in range(n_iter):
-            c = 0.5 * (a + b)
+        full[idx, 0] = b  # rows already narrow enough repeat an evaluated point
+        for it in range(n_max):
+            live = (b - a) > 2.0 * half * (1.0 + 1e-9)
+            if not np.any(live):
+                break
+            c = _itp_point(a, b, fa, fb, half, n_max - it, ITP_KAPPA1 / cell) if refine == "itp" else 0.5 * (a + b)
+            c = np.where(live, c, b)
             full[idx, 0] = c
-            fc = np.asarray(exponent(full), float).reshape(batch)[idx]
-            up = fc > thr[idx]
-            b = np.where(up, c, b)
-            a = np.where(up, a, c)
+            fc = np.asarray(exponent(full), float).reshape(batch)[idx] - thr[idx]
+            up = live & (fc > 0.0)
+            down = live & ~(fc > 0.0)
+            b, fb = np.where(up, c, b), np.where(up, fc, fb)
+            a, fa = np.where(down, c, a), np.where(down, fc, fa)
             if progress is not None:
-                progress(it + 1, n_iter)
+                progress(it + 1, n_max)
         crit[idx] = 0.5 * (a + b)
     return crit
+
+
+def _itp_point(a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray, half: float, left: int,
+               kappa1: float) -> np.ndarray:
+    r"""The next ITP point of brackets ``[a, b]`` with ``fa <= 0 < fb`` (exponent minus threshold), per row.
+
+    ``left`` steps remain of the budget :math:`n_{1/2} + n_0`; the point lies within
+    :math:`r = \epsilon\,2^{\text{left}} - (b-a)/2` of the midpoint, so the bracket after it is at most
+    :math:`2\epsilon\,2^{\text{left}-1}` wide whichever side it falls on (``half`` = :math:`\epsilon`).
+    Non-finite exponents at an end: the midpoint (bisection).
+    """
+    w = b - a
+    mid = 0.5 * (a + b)
+    ok = np.isfinite(fa) & np.isfinite(fb) & (fb > fa)
+    xf = np.where(ok, (b * fa - a * fb) / np.where(ok, fa - fb, -1.0), mid)  # regula falsi
+    sigma = np.sign(mid - xf)
+    delta = kappa1 * w**ITP_KAPPA2
+    xt = np.where(delta <= np.abs(mid - xf), xf + sigma * delta, mid)  # truncated towards the midpoint
+    r = np.maximum(half * 2.0**left - 0.5 * w, 0.0)
+    return np.where(np.abs(xt - mid) <= r, xt, mid - sigma * r)  # projected onto the minmax interval
