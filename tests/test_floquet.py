@@ -264,3 +264,24 @@ def test_damping_ratio_does_not_depend_on_which_conjugate_exponent_sorts_first()
                          reference_frequency=ref)
     e = lead.exponents[0]
     assert float(lead.damping_ratio) == pytest.approx(-e.real / abs(e), rel=1e-14)
+
+
+def test_fourier_series_evaluation_against_einsum():
+    """K(t), C(t) of a batched PeriodicSystem (one matrix product over the harmonics) equal the direct sum
+    over the harmonics to round-off, for batched, broadcast and single systems."""
+    from discsqueal.reduced.periodic import PeriodicSystem
+
+    rng = np.random.default_rng(3)
+    for batch, H, m in (((), 1, 2), ((4,), 3, 4), ((2, 3), 5, 3)):
+        Kc, Ks = rng.standard_normal(batch + (H, m, m)), rng.standard_normal(batch + (H, m, m))
+        Cc = rng.standard_normal((H, m, m))  # broadcast against the batch
+        ps = PeriodicSystem(period=0.7, harmonics=np.arange(0, 2 * H, 2), K_cos=Kc, K_sin=Ks, C_cos=Cc,
+                            C_sin=np.zeros((H, m, m)))
+        t = np.linspace(-0.3, 1.1, 17)
+        w = ps.harmonics * ps.omega0
+        ref = sum(np.cos(w[h] * t)[:, None, None] * Kc[..., h:h + 1, :, :]
+                  + np.sin(w[h] * t)[:, None, None] * Ks[..., h:h + 1, :, :] for h in range(H))
+        assert ps.K(t).shape == batch + (t.size, m, m)
+        assert np.allclose(ps.K(t), ref, rtol=0, atol=1e-13)
+        refc = sum(np.cos(w[h] * t)[:, None, None] * Cc[h] for h in range(H))
+        assert np.allclose(ps.C(t), np.broadcast_to(refc, batch + refc.shape), rtol=0, atol=1e-13)

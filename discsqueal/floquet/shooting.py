@@ -39,6 +39,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from ..errors import ParameterError
 from .expm import normalise
@@ -142,12 +143,11 @@ def _one(F: np.ndarray, lF: np.ndarray, extra_eps: float) -> tuple[np.ndarray, n
         for i in range(M - 1):
             Z[(i + 1) * N:(i + 2) * N, i * N:(i + 1) * N] = F[i]
         Z[:N, (M - 1) * N:] = F[M - 1]
-    z, V = np.linalg.eig(Z)
-    try:
-        W = np.linalg.inv(V)
-        kappa = np.linalg.norm(V, axis=0) * np.linalg.norm(W, axis=1)
-    except np.linalg.LinAlgError:
-        kappa = np.full(z.shape, np.inf)
+    # left and right eigenvectors from one LAPACK call (unit 2-norm each): kappa_j = 1 / |w_j^H v_j|, the
+    # root condition numbers, without inverting V (1.4-2.5 s of a 35- or 79-mode FE spectrum)
+    z, WL, V = scipy.linalg.eig(Z, left=True, right=True, check_finite=False)
+    with np.errstate(divide="ignore"):
+        kappa = 1.0 / np.abs(np.sum(WL.conj() * V, axis=0))
     with np.errstate(divide="ignore"):
         lz = np.log(z.astype(complex))
     a = M * lz.imag  # in (-M pi, M pi]; every root of one multiplier gives the same a mod 2 pi
@@ -164,7 +164,7 @@ def _one(F: np.ndarray, lF: np.ndarray, extra_eps: float) -> tuple[np.ndarray, n
     vec = V[:N, sel]
     nrm = np.linalg.norm(vec, axis=0)
     vec = vec / np.where(nrm > 0, nrm, 1.0)
-    normZ = np.linalg.norm(Z, 2)
+    normZ = float(np.max(np.linalg.norm(F, 2, axis=(-2, -1))))  # Z permutes the blocks of diag(F_i): same norm
     with np.errstate(divide="ignore", invalid="ignore"):
         err = M * (_EPS * (M * N) + extra_eps) * normZ * kappa[sel] / np.abs(z[sel])
     err = np.where(np.isfinite(lz.real[sel]), err, np.inf)

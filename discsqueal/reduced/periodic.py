@@ -133,10 +133,12 @@ class PeriodicSystem:
     def _series(self, cos: np.ndarray, sin: np.ndarray, t: np.ndarray) -> np.ndarray:
         t = np.asarray(t, dtype=float).reshape(-1)
         ph = np.outer(t, self.harmonics * self.omega0)  # (nt, H)
-        # batch + (H, m, m) x (nt, H) -> batch + (nt, m, m)
-        return np.einsum("...hij,th->...tij", cos, np.cos(ph)) + np.einsum(
-            "...hij,th->...tij", sin, np.sin(ph)
-        )
+        # batch + (H, m, m) x (nt, H) -> batch + (nt, m, m): one matrix product over the harmonics (BLAS; einsum
+        # took 1.2 s of a 79-mode spectrum's 12 s for its 720 step times)
+        H, m = cos.shape[-3], cos.shape[-1]
+        b = cos.shape[:-3]
+        out = np.matmul(np.cos(ph), cos.reshape(b + (H, m * m))) + np.matmul(np.sin(ph), sin.reshape(b + (H, m * m)))
+        return out.reshape(b + (t.size, m, m))
 
     def K(self, t: np.ndarray) -> np.ndarray:
         """K at times t (s): shape ``batch + (len(t), m, m)``."""
