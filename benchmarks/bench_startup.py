@@ -5,8 +5,10 @@ median of ``--repeat`` runs):
 
 * baseline (the path before issue 13): every process imports numba and
   compiles the expm kernel (the old closures never hit numba's on-disk
-  cache); reproduced by forcing the compiled path for every batch and giving
-  numba an empty cache directory on every run;
+  cache); reproduced by the time-stepping method of then (``--method
+  piecewise``: today's default, Hill's method, never reaches the expm kernel
+  for a single point), the compiled path forced for every batch and an empty
+  numba cache directory on every run;
 * new: a single point stays on numpy (numba not imported); a map large
   enough for the compiled kernel loads it from numba's on-disk cache.
 
@@ -70,7 +72,7 @@ def main(argv: list[str] | None = None) -> None:
         warm = str(Path(tmp) / "numba")
         out = str(Path(tmp) / "out")
         os.makedirs(out)
-        old = [timed(POINT, tempfile.mkdtemp(dir=tmp), True, out) for _ in range(a.repeat)]
+        old = [timed(POINT + ["--method", "piecewise"], tempfile.mkdtemp(dir=tmp), True, out) for _ in range(a.repeat)]
         new = [timed(POINT, warm, False, out) for _ in range(a.repeat)]
         first_map = timed(MAP + ["--out", out], warm, False, out)
         files = sorted(p.name for p in Path(warm).rglob("*") if p.is_file())

@@ -77,6 +77,21 @@ def test_mathieu_stability_intervals_and_magnus4(a, stable):
     assert float(h.floquet_exponent) == pytest.approx(float(ref.floquet_exponent), abs=1e-9)
 
 
+@pytest.mark.parametrize("a", [-0.8, 0.0, 1.0, 4.1])
+def test_mathieu_tongue_keeps_each_exponent_once_at_every_truncation(a):
+    """In a resonance tongue both exponents sit at Im = omega / 2, their copies at +-omega / 2 have harmonic
+    centroids near +-1/2, and round-off decided which came first: the eigenvector rule kept one exponent
+    twice at 8 of these (a, K) (a = 0: +0.281 twice at K = 13 and 17, -0.281 twice at K = 20, a stable
+    verdict for an unstable point).  Copies of a kept exponent are now skipped: the pair is +-sigma at
+    every K (Liouville: the trace is 0) and the largest is magnus4's."""
+    ref = float(floquet_analysis(mathieu(a, 1.0), FloquetSettings(steps=2000, method="magnus4",
+                                                                  over="revolution")).floquet_exponent)
+    for K in range(8, 33):
+        h = hill_exponents(mathieu(a, 1.0), K, fast=False)
+        assert abs(float(np.sum(h.exponents.real))) < 1e-8, (K, h.exponents)
+        assert float(h.floquet_exponent) == pytest.approx(ref, abs=1e-8), (K, h.exponents)
+
+
 def test_liouville_trace_identity():
     """Sum of all exponents = time average of trace A (central copies are one per exponent)."""
     ps = random_system(seed=5, m=3, damping=0.4)

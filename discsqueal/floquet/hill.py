@@ -410,8 +410,21 @@ def _unitary_real_hill(k: np.ndarray, B: np.ndarray, omega: float, K: int) -> np
     return R.real.reshape(nh * ns, nh * ns)
 
 
-def _central(H: np.ndarray, ns: int, K: int, vectors: bool) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
-    """The N centred eigenvalues of each Hill matrix (and the Floquet modes at t = 0)."""
+#: Two kept eigenvalues are copies of one exponent when they differ by i m omega (m != 0) within this times
+#: (omega + |lambda|): :func:`_central`.
+COPY_RTOL = 1e-7
+
+
+def _central(H: np.ndarray, ns: int, K: int, vectors: bool, omega: float
+             ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+    """The N centred eigenvalues of each Hill matrix (and the Floquet modes at t = 0).
+
+    Eigenvalues are taken in the order of their harmonic centroid's distance from 0, those in (-1/2, 1/2]
+    first, skipping a copy (a difference of i m omega, m != 0, :data:`COPY_RTOL`) of one already kept.  The
+    skip matters where exponents sit at Im = omega / 2 (a parametric resonance tongue: the Mathieu
+    equation's, multipliers real and negative): the copies at +-omega / 2 both have centroids near +-1/2, and
+    round-off decided which of them came first, so that one exponent could be kept twice and the other lost.
+    """
     nh = 2 * K + 1
     if K == 0:
         if vectors:
@@ -425,15 +438,54 @@ def _central(H: np.ndarray, ns: int, K: int, vectors: bool) -> tuple[np.ndarray,
     cen = np.einsum("...hm,h->...m", w, j) / np.sum(w, axis=-2)
     inside = (cen > -0.5) & (cen <= 0.5)
     key = np.where(inside, np.abs(cen), 1.0 + np.abs(cen))
-    sel = np.argsort(key, axis=-1, kind="stable")[..., :ns]
+    order = np.argsort(key, axis=-1, kind="stable")
+    sel = order[..., :ns].copy()
     centred = np.sum(inside, axis=-1) == ns
     lam_s = np.take_along_axis(lam, sel, axis=-1)
+    dup = _copies(lam_s, omega)
+    if np.any(dup):
+        flat_sel = sel.reshape(-1, ns)
+        flat_order = order.reshape(-1, order.shape[-1])
+        flat_lam = lam.reshape(-1, lam.shape[-1])
+        flat_in = inside.reshape(-1, inside.shape[-1])
+        flat_c = centred.reshape(-1)
+        for e in np.flatnonzero(dup.reshape(-1)):
+            kept: list[int] = []
+            for i in flat_order[e]:
+                z = flat_lam[e, i]
+                if not any(_is_copy(z, flat_lam[e, j], omega) for j in kept):
+                    kept.append(int(i))
+                    if len(kept) == ns:
+                        break
+            if len(kept) == ns:
+                flat_sel[e] = kept
+                flat_c[e] = bool(np.all(flat_in[e, kept]))
+        sel = flat_sel.reshape(sel.shape)
+        centred = flat_c.reshape(centred.shape)
+        lam_s = np.take_along_axis(lam, sel, axis=-1)
     if not vectors:
         return lam_s, None, centred
     x0 = np.sum(Vh, axis=-3)  # batch + (ns, M): sum over harmonics = the mode at t = 0
     x0 = np.take_along_axis(x0, sel[..., None, :], axis=-1)
     x0 = x0 / np.linalg.norm(x0, axis=-2, keepdims=True)
     return lam_s, x0, centred
+
+
+def _is_copy(a: complex, b: complex, omega: float) -> bool:
+    """Whether ``a - b`` is ``i m omega`` with m != 0 (within :data:`COPY_RTOL`)."""
+    d = a - b
+    m = round(d.imag / omega)
+    tol = COPY_RTOL * (omega + abs(a))
+    return m != 0 and abs(d.real) <= tol and abs(d.imag - m * omega) <= tol
+
+
+def _copies(lam: np.ndarray, omega: float) -> np.ndarray:
+    """Per entry of ``batch + (N,)``: whether two of the N values are copies of one exponent (:func:`_is_copy`)."""
+    d = lam[..., :, None] - lam[..., None, :]
+    m = np.round(d.imag / omega)
+    tol = COPY_RTOL * (omega + np.abs(lam))[..., :, None]
+    c = (m != 0) & (np.abs(d.real) <= tol) & (np.abs(d.imag - m * omega) <= tol)
+    return np.any(c, axis=(-2, -1))
 
 
 def _real_form(H: np.ndarray, ns: int, K: int) -> np.ndarray:
@@ -510,7 +562,7 @@ def _solve(k: np.ndarray, B: np.ndarray, omega: float, K: int, vectors: bool
     for s in range(0, nb, chunk):
         H = _hill_matrix(k, Bf[s:s + chunk], omega, K)
         if vectors:
-            l, v, c = _central(H, ns, K, True)
+            l, v, c = _central(H, ns, K, True, omega)
         else:
             l = np.empty((H.shape[0], ns), complex)
             c = np.zeros(H.shape[0], bool)
@@ -519,7 +571,7 @@ def _solve(k: np.ndarray, B: np.ndarray, omega: float, K: int, vectors: bool
                 l[app], c[app] = _windowed(H[app], centre[app], ns, K, omega)
             if not np.all(c):
                 bad = np.flatnonzero(~c)
-                l[bad], _, c[bad] = _central(H[bad], ns, K, False)
+                l[bad], _, c[bad] = _central(H[bad], ns, K, False, omega)
             v = None
         order = np.argsort(-l.real, axis=-1, kind="stable")
         lam[s:s + chunk] = np.take_along_axis(l, order, axis=-1)
