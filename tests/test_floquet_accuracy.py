@@ -302,3 +302,27 @@ def test_piecewise_bad_input(kw):
     args.update(kw)
     with pytest.raises(ParameterError):
         piecewise_system(args["durations"], args["K"], args["C"])
+
+
+def test_spectrum_runs_with_blas_pinned(monkeypatch):
+    """The N-mode spectra run with BLAS on one thread (discsqueal.threads): with two threads the five-bolt
+    verdict's 35- to 79-mode spectra were slower on an idle 2-core machine and far slower on a busy one."""
+    from threadpoolctl import threadpool_info
+
+    from discsqueal.floquet import shooting, spectrum
+
+    seen = []
+    real = shooting.product_eigen
+
+    def spy(*a, **k):
+        seen.append({i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"})
+        return real(*a, **k)
+
+    monkeypatch.setattr(spectrum, "product_eigen", spy)
+    K0 = np.diag([1.7, 5.3, 9.1])
+    K1 = 0.1 * np.array([[1.0, 0.5, 0.2], [0.5, -1.0, 0.3], [0.2, 0.3, 0.4]])
+    z = np.zeros((2, 3, 3))
+    sys = PeriodicSystem(period=math.pi, harmonics=np.arange(2), K_cos=np.stack([K0, K1]), K_sin=z, C_cos=z,
+                         C_sin=z, reference_frequency=2.0)
+    floquet_spectrum(sys, FloquetSettings(steps=64, method="magnus4"))
+    assert seen == [{1}]

@@ -33,6 +33,7 @@ import scipy.linalg as scipy_linalg
 import scipy.sparse.linalg as sla
 
 from ..errors import ParameterError, check_choice, check_int, check_nonnegative
+from ..threads import one_blas_thread  # noqa: F401 - both plate theories' solvers run inside it (re-exported)
 from .plate import PlateSystem, assemble_plate
 
 #: Stages reported to a progress callback, in order.
@@ -425,15 +426,6 @@ def _legacy_modes(
     V = S @ Y
     V /= np.sqrt(np.einsum("ij,ij->j", V, M @ V))
     return EigenSolution(omega=np.sqrt(np.clip(lam, 0.0, None)), vectors=V, sigma=sigma)
-
-
-def one_blas_thread() -> Any:
-    """Context manager pinning BLAS to one thread (threadpoolctl): the sparse solves and the small dense
-    products gain nothing from threads, and threaded BLAS on a busy machine costs several times the CPU
-    (issue 13: 41 s wall instead of 10 s).  Both plate theories' solvers run inside it."""
-    from threadpoolctl import threadpool_limits
-
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 def solve_modes(

@@ -34,6 +34,7 @@ import numpy as np
 
 from ..errors import ParameterError, check_int
 from ..reduced.periodic import PeriodicSystem, PiecewiseSystem
+from ..threads import one_blas_thread
 from .monodromy import minimal_period, step_propagators, stepper
 from .product import tree_product
 from .result import roundoff_threshold
@@ -160,8 +161,13 @@ def floquet_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: Floquet
         raise ParameterError("system", getattr(system, "batch_shape", None), "", "one unbatched PeriodicSystem")
     if not isinstance(settings, FloquetSettings):
         raise ParameterError("settings", type(settings).__name__, "", "a FloquetSettings")
-    if settings.method == "hill" and isinstance(system, PeriodicSystem):
-        return hill_spectrum(system, settings, atol=atol)
+    with one_blas_thread():  # the lifted eigen-decomposition of a 35-mode FE model: 1610 rows
+        if settings.method == "hill" and isinstance(system, PeriodicSystem):
+            return hill_spectrum(system, settings, atol=atol)
+        return _shooting_spectrum(system, settings)
+
+
+def _shooting_spectrum(system: PeriodicSystem | PiecewiseSystem, settings: FloquetSettings) -> FloquetSpectrum:
     E, ls, sys_min, _ = step_propagators(system, settings)
     F, lF, per = group_factors(E, ls)
     pe = product_eigen(F, lF, factor_eps=np.finfo(float).eps * per)
