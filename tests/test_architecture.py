@@ -2,13 +2,14 @@
 
 Layers, bottom to top (a module may import its own layer and the ones below)::
 
-    errors, output, quantities < parameters < meshes < fem < reduced < floquet
+    errors, output, quantities, threads < parameters < meshes < fem < reduced < floquet
         < analysis < study < files < plotting < report < cli
 
 Also checked: no module imports another module's private name (``_x``); the
 numerics (every layer below ``files``) import neither plotting, the CLI,
 argparse nor matplotlib; the floquet kernels import only
-``discsqueal.reduced.periodic``, ``discsqueal.errors`` and ``discsqueal.floquet``.
+``discsqueal.reduced.periodic``, ``discsqueal.errors``, ``discsqueal.threads`` (BLAS threads) and
+``discsqueal.floquet``.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import pytest
 PKG = Path(__file__).resolve().parents[1] / "discsqueal"
 
 LAYERS = {
-    "errors": 0, "output": 0, "quantities": 0,
+    "errors": 0, "output": 0, "quantities": 0, "threads": 0,
     "parameters": 1,
     "meshes": 2,
     "fem": 3,
@@ -120,7 +121,7 @@ def test_numerics_never_import_plotting_or_cli(name, path):
 
 
 def test_floquet_kernels_import_only_periodic_and_errors():
-    allowed = ("discsqueal.reduced.periodic", "discsqueal.errors", "discsqueal.floquet")
+    allowed = ("discsqueal.reduced.periodic", "discsqueal.errors", "discsqueal.threads", "discsqueal.floquet")
     for name, path in MODULES:
         if not name.startswith("discsqueal.floquet"):
             continue
