@@ -99,7 +99,7 @@ def critical_value(
     progress
         Called with ``(done, at most)`` refinement steps.
     refine
-        ``"itp"`` (default) or ``"bisection"`` (the earlier search, one more halving per step: the
+        ``"itp"`` (default) or ``"bisection"`` (the earlier search, the cell halved at every step: the
         baseline of ``benchmarks/bench_critical_search.py``); both end with the same bracket width.
 
     Returns
