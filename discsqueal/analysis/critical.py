@@ -17,8 +17,8 @@ so close to the midpoint that the bracket is never wider than bisection's
 would be one step later.  So the final bracket is the bisection's (the error
 bound :func:`bisection_resolution` is unchanged) after at most one step more
 than bisection, and after far fewer on an exponent that is smooth in the
-parameter (2 to 4 instead of 9 on the verdict's friction searches:
-``tests/test_critical.py``).  Each step is one Floquet analysis, a full N-mode
+parameter (4-5 instead of 9 at the verdict's tolerance: ``tests/test_critical.py``,
+``benchmarks/bench_critical_search.py``).  Each step is one Floquet analysis, a full N-mode
 spectrum in the verdict's searches.
 """
 

@@ -442,7 +442,7 @@ def _central(H: np.ndarray, ns: int, K: int, vectors: bool, omega: float
     sel = order[..., :ns].copy()
     centred = np.sum(inside, axis=-1) == ns
     lam_s = np.take_along_axis(lam, sel, axis=-1)
-    dup = _copies(lam_s, omega)
+    dup = np.any(_copy_of(lam_s[..., :, None], lam_s[..., None, :], omega), axis=(-2, -1))
     if np.any(dup):
         flat_sel = sel.reshape(-1, ns)
         flat_order = order.reshape(-1, order.shape[-1])
@@ -453,7 +453,7 @@ def _central(H: np.ndarray, ns: int, K: int, vectors: bool, omega: float
             kept: list[int] = []
             for i in flat_order[e]:
                 z = flat_lam[e, i]
-                if not any(_is_copy(z, flat_lam[e, j], omega) for j in kept):
+                if not np.any(_copy_of(z, flat_lam[e, kept], omega)):
                     kept.append(int(i))
                     if len(kept) == ns:
                         break
@@ -471,21 +471,12 @@ def _central(H: np.ndarray, ns: int, K: int, vectors: bool, omega: float
     return lam_s, x0, centred
 
 
-def _is_copy(a: complex, b: complex, omega: float) -> bool:
-    """Whether ``a - b`` is ``i m omega`` with m != 0 (within :data:`COPY_RTOL`)."""
-    d = a - b
-    m = round(d.imag / omega)
-    tol = COPY_RTOL * (omega + abs(a))
-    return m != 0 and abs(d.real) <= tol and abs(d.imag - m * omega) <= tol
-
-
-def _copies(lam: np.ndarray, omega: float) -> np.ndarray:
-    """Per entry of ``batch + (N,)``: whether two of the N values are copies of one exponent (:func:`_is_copy`)."""
-    d = lam[..., :, None] - lam[..., None, :]
+def _copy_of(a: np.ndarray | complex, b: np.ndarray | complex, omega: float) -> np.ndarray:
+    """Whether ``a - b`` is ``i m omega`` with m != 0 within :data:`COPY_RTOL` (broadcast)."""
+    d = np.asarray(a) - np.asarray(b)
     m = np.round(d.imag / omega)
-    tol = COPY_RTOL * (omega + np.abs(lam))[..., :, None]
-    c = (m != 0) & (np.abs(d.real) <= tol) & (np.abs(d.imag - m * omega) <= tol)
-    return np.any(c, axis=(-2, -1))
+    tol = COPY_RTOL * (omega + np.abs(a))
+    return (m != 0) & (np.abs(d.real) <= tol) & (np.abs(d.imag - m * omega) <= tol)
 
 
 def _real_form(H: np.ndarray, ns: int, K: int) -> np.ndarray:

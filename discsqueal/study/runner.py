@@ -30,6 +30,7 @@ from ..meshes.geometry import DiscGeometry
 from ..meshes.gmsh_mesh import MeshSettings
 from ..output import FolderLock, check_output_folder, remove_temporaries
 from ..parameters import BrakeSystem
+from ..threads import one_blas_thread
 from .journal import open_journal
 from .sampling import apply_geometry, draw, sample_conditions
 from .design import FIGURES, Study
@@ -148,14 +149,10 @@ def _fe(task: Task) -> tuple[Any, int]:
 def run_task(task: Task) -> dict[str, Any]:
     """Worker side: all samples of one geometry.  A failing sample becomes a record with its error.
 
-    BLAS runs single-threaded inside the task (threadpoolctl), whatever the
+    BLAS runs single-threaded inside the task (:func:`discsqueal.threads.one_blas_thread`), whatever the
     process it runs in, so that every executor gives the same bits.
     """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - a dependency; without it rely on the executors' environment
-        return _run_task(task)
-    with threadpool_limits(limits=1, user_api="blas"):
+    with one_blas_thread():
         return _run_task(task)
 
 
