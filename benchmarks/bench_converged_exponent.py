@@ -6,8 +6,9 @@
     the relative error must be <= 1e-6.
 (b) Cost of one point, Hill (converged, estimate included) against the naive
     k = 720 per-point loop of scipy expm (the paper's method, about 2e-3
-    accurate; ``benchmarks/bench_maps.py``).  Hill runs its fast path
-    (Rayleigh-quotient iteration on the banded Hill matrix, dense fallback);
+    accurate; ``benchmarks/bench_maps.py``).  Hill runs its fast path (the
+    matrix continued fraction for rotating-frame doublets, Rayleigh-quotient
+    iteration on the banded Hill matrix otherwise, dense fallback);
     the column "dense ms" is the dense eigen-decomposition path alone
     (``fast=False``), the earlier implementation.
 (c) A 41x41 (split 0..1 %, mu 0..1) map for n = 4: Hill with the estimate

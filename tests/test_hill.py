@@ -111,13 +111,26 @@ DOP853 = {1: -0.48494175668519307, 2: -2.1999066544395083, 3: -6.082182923829150
 
 
 @pytest.mark.parametrize("n", sorted(DOP853))
-def test_doublet_against_dop853(n):
+def test_doublet_against_dop853(n, monkeypatch):
+    """The converged exponent and its estimate against DOP853 at 1e-12, through the fast path: for n <= 4 (the
+    rotating frame) the continued fraction resolves every start, for n >= 5 the shift-invert kernel."""
     import discsqueal.floquet.hill_kernels  # noqa: F401 - numba loaded: single points take the fast path too
+    from discsqueal.floquet import continued_fraction
     from discsqueal.floquet.hill import FAST_MIN_BATCH, fast_applicable
 
+    statuses = []
+    real_mcf = continued_fraction.mcf
+
+    def recorded(*a, **kw):
+        out = real_mcf(*a, **kw)
+        statuses.append(out[2])
+        return out
+
+    monkeypatch.setattr(continued_fraction, "mcf", recorded)
     ps = doublet_system(SYSTEM, n, 0.5, readings=PAPER, friction=0.3)
     assert fast_applicable(np.array([-1, 0, 1]), 4, 1) and FAST_MIN_BATCH > 1
     res = floquet_analysis(ps, FloquetSettings(method="hill"), error_estimate=True)
+    assert (len(statuses) >= 2 and all(np.all(st == 0) for st in statuses)) if n <= 4 else not statuses
     x = float(res.floquet_exponent)
     assert x == pytest.approx(DOP853[n], rel=1e-6)
     err = float(res.error_estimate)
@@ -271,7 +284,9 @@ def test_fast_path_batch_equals_per_point():
         h = hill_exponents(pi, 12, frame=hb.pairs)
         assert bool(h.fast) == bool(hb.fast[i])
         assert np.allclose(h.exponents, hb.exponents[i], rtol=1e-12, atol=1e-12)
-        assert np.allclose(h.errors, hb.errors[i], rtol=1e-9, atol=1e-15)
+        # the estimates are |lambda_K - lambda_K+4| plus the floor: in a batch the continued fraction starts
+        # from the neighbour's exponents, which moves both by round-off of |lambda| (1e-16 of 6e4 rad/s)
+        assert np.allclose(h.errors, hb.errors[i], rtol=1e-9, atol=1e-15 * np.max(np.abs(h.exponents)))
         r = floquet_analysis(pi, FloquetSettings(method="hill"), error_estimate=True)
         assert int(r.harmonics_used) == int(rb.harmonics_used[i])
         assert float(r.floquet_exponent) == pytest.approx(float(rb.floquet_exponent[i]), rel=1e-12, abs=1e-12)
@@ -302,7 +317,9 @@ def test_fast_path_checks_catch_a_wrong_exponent(monkeypatch):
     """Derived n = 6, split 0.5 %, mu = 0.6: from the mean matrix's eigenpairs both upper starts converge on
     the exponent at -114 1/s (the one at -72 is missed).  With the retries disabled the duplicate check sends
     the entry to the dense path; with the duplicate check disabled too the trace identity still does; with
-    one solve allowed nothing time-varying converges.  Every time the result is the dense one."""
+    one solve allowed nothing time-varying converges.  Every time the result is the dense one.  (The checks
+    of the shift-invert kernel: the continued fraction, which finds both exponents here, is switched off.)"""
+    monkeypatch.setattr(hill_module, "mcf_coefficients", lambda k, B: None)
     ps = doublet_system(SYSTEM, 6, 0.5, readings=DERIVED, friction=0.6)
     ok = hill_exponents(ps, 12)
     assert bool(ok.fast)  # rescued by the retry with fixed first shifts
@@ -315,6 +332,7 @@ def test_fast_path_checks_catch_a_wrong_exponent(monkeypatch):
     wrong = hill_exponents(ps, 12)
     assert bool(wrong.fast) and wrong.exponents.real[0] == pytest.approx(-114.03281092, rel=1e-9)
     monkeypatch.undo()
+    monkeypatch.setattr(hill_module, "mcf_coefficients", lambda k, B: None)
     monkeypatch.setattr(hill_module, "FAST_MAXIT", 1)
     batch = doublet_system(SYSTEM, 4, SPLITS[1:, None], readings=PAPER, friction=FRICTIONS[None, :])
     f = _same_as_dense(batch, 12)
@@ -651,3 +669,34 @@ def test_lu_path_of_a_single_point_matches_the_banded_and_dense_paths(n, monkeyp
     assert np.all(lu.errors <= 10 * np.maximum(dense.errors, 1e-12 * np.abs(dense.exponents)))
     monkeypatch.setattr(hill_module, "FAST_MAXIT", 1)
     assert not bool(_same_as_dense(ps, 12).fast)
+
+
+def test_too_large_for_hill_skips_the_fourier_data(monkeypatch):
+    """30 analytic modes (60 states): no truncation K >= 2 fits HILL_MAX_SIZE.  Axisymmetric (equal doublet
+    frequencies) the rotating frame is constant and K = 0 is exact, and _varies says so; with one doublet split
+    it certainly varies, and the spectrum goes to time stepping without computing the Fourier data (a 79-mode
+    FE spectrum spent 0.4 s on them): the same exponents as the time-stepping path called directly."""
+    from discsqueal.floquet.spectrum import HILL_SPECTRUM_FALLBACK, _varies, hill_spectrum
+
+    model = nmode_model([(n, m) for n in range(8) for m in (0, 1)])
+    assert model.n_modes == 30
+    settings = FloquetSettings(method="hill")
+    ps = periodic_system(model, friction=0.4, readings=DERIVED)
+    pairs = hill_module.choose_frame(ps, frame_pairs(ps.labels, ps.n_modes))
+    assert not _varies(ps, pairs)
+    exact = hill_spectrum(ps, settings)
+    assert exact.method == "hill" and exact.segments == 1  # K = 0
+    om = model.omegas.copy()
+    om[3] *= 1.002
+    split = periodic_system(model, friction=0.4, omegas=om, readings=DERIVED)
+    assert _varies(split, hill_module.choose_frame(split, frame_pairs(split.labels, split.n_modes)))
+
+    def refuse(*a, **k):
+        raise AssertionError("the Fourier data were computed")
+
+    monkeypatch.setattr(hill_module, "active_fourier", refuse)
+    spec = hill_spectrum(split, settings)
+    monkeypatch.undo()
+    direct = floquet_spectrum(split, settings.with_(method=HILL_SPECTRUM_FALLBACK))
+    assert spec.method == direct.method == "shooting"
+    assert np.array_equal(spec.exponents, direct.exponents)

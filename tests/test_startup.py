@@ -29,23 +29,33 @@ def test_stability_point_does_not_import_numba():
     assert out.split() == ["0", "False"]
 
 
-KERNEL_RUN = """
-import json, numpy as np
-from discsqueal.floquet import kernels
-X = np.random.default_rng(1).standard_normal((64, 4, 4))
-E, logs = kernels.expm_scaled_small(X)
-st = kernels.expm_scaled_batch.stats
-print(json.dumps({"hits": sum(st.cache_hits.values()), "misses": sum(st.cache_misses.values())}))
-"""
+#: Code run in fresh processes: one call of a compiled kernel, then the kernel's on-disk cache statistics.
+CACHE_RUNS = {
+    "expm": ("from discsqueal.floquet import kernels\n"
+             "X = np.random.default_rng(1).standard_normal((64, 4, 4))\n"
+             "kernels.expm_scaled_small(X)\n", "kernels.expm_scaled_batch"),
+    "continued fraction": ("from discsqueal.floquet import continued_fraction as cf\n"
+                           "B = np.random.default_rng(1).standard_normal((2, 3, 4, 4)) + 0j\n"
+                           "B[:, [0, 2], :2, :] = 0.0\n"
+                           "C = cf.coefficients(np.array([-1, 0, 1]), B)\n"
+                           "cf.mcf(C, 4, 1.0, np.ones((2, 1), complex), np.array([-1, 0]), np.zeros(2, int), "
+                           "np.zeros(2), np.ones(2), 1e-12, 20, 4, 1e-9)\n", "cf.hill_mcf"),
+}
 
 
 @pytest.mark.skipif(not __import__("discsqueal.floquet.kernels", fromlist=["AVAILABLE"]).AVAILABLE,
                     reason="numba not installed")
-def test_kernel_cache_hits_and_does_not_grow(tmp_path):
-    first = json.loads(_python(KERNEL_RUN, NUMBA_CACHE_DIR=str(tmp_path)))
+@pytest.mark.parametrize("kernel", CACHE_RUNS)
+def test_kernel_cache_hits_and_does_not_grow(tmp_path, kernel):
+    """Each compiled kernel (the batched expm of maps, the continued fraction of the 2x2 Hill path) is compiled
+    once per machine: three fresh processes on one cache directory."""
+    call, name = CACHE_RUNS[kernel]
+    code = ("import json, numpy as np\n" + call + f"st = {name}.stats\n"
+            "print(json.dumps({'hits': sum(st.cache_hits.values()), 'misses': sum(st.cache_misses.values())}))\n")
+    first = json.loads(_python(code, NUMBA_CACHE_DIR=str(tmp_path)))
     files = sorted(p.name for p in tmp_path.rglob("*") if p.is_file())
-    second = json.loads(_python(KERNEL_RUN, NUMBA_CACHE_DIR=str(tmp_path)))
-    third = json.loads(_python(KERNEL_RUN, NUMBA_CACHE_DIR=str(tmp_path)))
+    second = json.loads(_python(code, NUMBA_CACHE_DIR=str(tmp_path)))
+    third = json.loads(_python(code, NUMBA_CACHE_DIR=str(tmp_path)))
     assert first["misses"] >= 1  # compiled once ...
     assert second == third == {"hits": 1, "misses": 0}  # ... then loaded from the cache by every new process
     assert sorted(p.name for p in tmp_path.rglob("*") if p.is_file()) == files  # no file per run
@@ -67,3 +77,4 @@ def test_compiled_and_numpy_paths_agree():
     a, b = E1 * np.exp(l1)[:, None, None], E2 * np.exp(l2)[:, None, None]
     scale = np.abs(b).max(axis=(1, 2))[:, None, None]
     assert np.max(np.abs(a - b) / scale) < 1e-12  # round-off of up to 9 squarings
+

@@ -48,7 +48,13 @@ only the N wanted exponents are computed, by shift-invert / Rayleigh-quotient
 iteration on the banded Hill matrix (:func:`_fast_solve`, compiled kernel
 :mod:`.hill_kernels`), started from the eigenpairs of the mean matrix B_0 (the
 vector at harmonic 0), N / 2 of them for a real system (the rest by
-conjugation); K + 4 starts from the K eigenpairs.  The same iteration runs
+conjugation); K + 4 starts from the K eigenpairs.  Where the system's first
+block row is constant (the rotating-frame doublet: y2 of each harmonic follows
+from y1 of the same harmonic), a matrix continued fraction on 2 x 2 blocks with
+Newton's method comes first (:mod:`.continued_fraction`, each entry of a batch
+started from its neighbour's exponents, :func:`_neighbours`): the same
+truncated Hill eigenvalues, about 10x cheaper per map; what it does not resolve
+goes to the shift-invert iteration.  The same iteration runs
 on the dense Hill matrix where the band is too wide for the banded kernel
 (FE-backed doublets: a Hessenberg reduction, then O(M^2) solves) and, with
 a LAPACK LU per solve, on small matrices while numba is not loaded (a single
@@ -77,7 +83,7 @@ from ..errors import ParameterError, check_int
 from ..reduced.periodic import PeriodicSystem
 
 __all__ = ["DEFAULT_HARMONICS", "DROP_RTOL", "EXTRA_HARMONICS", "HillExponents", "active_fourier", "choose_frame",
-           "frame_pairs", "hill_exponents", "rotated_fourier"]
+           "frame_pairs", "hill_exponents", "rotated_fourier", "transformed_state"]
 
 #: Default truncation K (harmonics of the minimal period on each side of 0).
 DEFAULT_HARMONICS = 12
@@ -102,6 +108,8 @@ FAST_MAX_BAND = 8
 FAST_MIN_BATCH = 8
 #: Fast path: an eigenpair has converged when its residual is at most this times the matrix scale.
 FAST_RTOL = 1e-12
+#: Fast path, continued fraction (:mod:`.continued_fraction`): at most this many Newton passes per start.
+MCF_MAXIT = 20
 #: Fast path: at most this many shift-invert solves per exponent, and moves to the wanted copy.
 FAST_MAXIT = 40
 FAST_MAXSHIFT = 4
@@ -215,23 +223,46 @@ def _samples(system: PeriodicSystem, n_max: int) -> tuple[np.ndarray, np.ndarray
 
 
 def _transform(A: np.ndarray, t: np.ndarray, m: int, pairs: Sequence[tuple[int, int, int]], Omega: float) -> np.ndarray:
-    """:math:`P^TAP - P^T\\dot P` at the sample times (P = diag(R, R), rotation s n Omega t per pair)."""
+    r""":math:`P^TAP - P^T\dot P` at the sample times (P = diag(R, R), rotation s n Omega t per pair).
+
+    The rotations act on disjoint coordinate pairs, so each is applied to its rows and columns in turn
+    (elementwise, instead of batched 2m x 2m products)."""
     if not pairs:
         return A
-    ns = 2 * m
-    P = np.broadcast_to(np.eye(ns), (t.size, ns, ns)).copy()
-    D = np.zeros((ns, ns))
+    # samples on the last axis (contiguous), so that each row and column operation is a run of them
+    B = np.ascontiguousarray(np.moveaxis(A, -3, -1), dtype=np.result_type(A, float))
     for i, j, sn in pairs:
         a = sn * Omega * t
         c, s = np.cos(a), np.sin(a)
-        for off in (0, m):
-            P[:, i + off, i + off] = c
-            P[:, i + off, j + off] = -s
-            P[:, j + off, i + off] = s
-            P[:, j + off, j + off] = c
-            D[i + off, j + off] = -sn * Omega
-            D[j + off, i + off] = sn * Omega
-    return np.swapaxes(P, -1, -2) @ A @ P - D
+        for off in (0, m):  # P^T B: rows
+            ri, rj = B[..., i + off, :, :].copy(), B[..., j + off, :, :].copy()
+            B[..., i + off, :, :] = c * ri + s * rj
+            B[..., j + off, :, :] = c * rj - s * ri
+        for off in (0, m):  # B P: columns
+            ci, cj = B[..., :, i + off, :].copy(), B[..., :, j + off, :].copy()
+            B[..., :, i + off, :] = c * ci + s * cj
+            B[..., :, j + off, :] = c * cj - s * ci
+        for off in (0, m):  # - P^T dP/dt (constant)
+            B[..., i + off, j + off, :] += sn * Omega
+            B[..., j + off, i + off, :] -= sn * Omega
+    return np.moveaxis(B, -1, -3)
+
+
+def transformed_state(system: PeriodicSystem, t: np.ndarray, pairs: Sequence[tuple[int, int, int]]) -> np.ndarray:
+    r"""The state matrix of ``system`` at times ``t`` (s) in the frame of ``pairs`` (:func:`choose_frame`):
+    :math:`P^TAP - P^T\dot P`, shape ``batch + (len(t), 2m, 2m)``."""
+    t = np.asarray(t, dtype=float).reshape(-1)
+    return _transform(system.state_matrix(t), t, system.n_modes, pairs, 2.0 * math.pi / float(system.revolution_period))
+
+
+def _dft(B: np.ndarray) -> np.ndarray:
+    """Fourier coefficients over the sample axis -3 (``np.fft.fft(B, axis=-3) / N``, in its order); a real ``B`` by
+    the real transform and conjugate symmetry (odd N)."""
+    N = B.shape[-3]
+    if np.iscomplexobj(B) or N % 2 == 0:
+        return np.fft.fft(B, axis=-3) / N
+    Fr = np.fft.rfft(B, axis=-3) / N
+    return np.concatenate([Fr, np.conj(Fr[..., :0:-1, :, :])], axis=-3)
 
 
 def rotated_fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]]
@@ -270,7 +301,7 @@ def _fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]], drop
     Omega = 2.0 * math.pi / float(system.revolution_period)
     B = _transform(A, t, system.n_modes, pairs, Omega)
     N = t.size
-    F = np.fft.fft(B, axis=-3) / N
+    F = _dft(B)
     k = np.fft.fftfreq(N, d=1.0 / N).astype(int)
     mag = np.max(np.abs(F), axis=tuple(range(F.ndim - 3)) + (-2, -1)) if F.ndim > 3 else np.max(np.abs(F), axis=(-2, -1))
     scale = max(float(np.max(mag)), 1e-300)
@@ -357,9 +388,8 @@ def choose_frame(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]], 
         best, score = None, math.inf
         for sn in (-n, n, 0):
             B = _transform(Ab, t, 2, [(0, 1, sn)] if sn else [], Omega)
-            F = np.fft.fft(B, axis=-3) / t.size
-            F[..., 0, :, :] = 0.0
-            r = float(np.sqrt(np.sum(np.abs(F) ** 2)))
+            # norm of the non-constant Fourier coefficients, by Parseval: the samples less their mean
+            r = float(np.sqrt(np.sum(np.abs(B - np.mean(B, axis=-3, keepdims=True)) ** 2) / t.size))
             if best is None or r < 0.5 * score:
                 best, score = sn, r
         if best:
@@ -798,7 +828,7 @@ def _halves(Bf: np.ndarray, k: np.ndarray, mu: np.ndarray, i0: int) -> np.ndarra
 
 def _fast_solve(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, mu: np.ndarray, V: np.ndarray,
                 sel: np.ndarray, half: bool, start: tuple[np.ndarray, np.ndarray, int] | None, vectors: bool,
-                mode: str = "banded"
+                mode: str = "banded", prev: np.ndarray | None = None, coeffs: np.ndarray | None = None
                 ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, tuple[np.ndarray, np.ndarray, int]]:
     r"""The N exponents of each truncated Hill matrix by Rayleigh-quotient iteration (:mod:`.hill_kernels`).
 
@@ -808,7 +838,12 @@ def _fast_solve(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, mu: np.ndar
     B_0 (``mu``, ``V``; vector at harmonic 0), or ``start`` (eigenvalues, Hill eigenvectors and their K:
     the K result as start of K + 4, the vectors padded with zeros).  The copy kept is that of the dense
     path: the window rule where it applies (:func:`_window_rule`) and no modes are asked for, else the
-    eigenvector rule (centroid in (-1/2, 1/2]).  ``mode``: ``"banded"`` (the banded kernel), or the same
+    eigenvector rule (centroid in (-1/2, 1/2]).  With ``mode="banded"`` and ``coeffs`` (a constant first block
+    row: :func:`mcf_coefficients`, computed once per :func:`hill_exponents` call) the continued fraction (:mod:`.continued_fraction`) runs first, each entry
+    started from ``prev`` (its neighbour's exponents, :func:`_neighbours`; only without ``start``), and only
+    the entries it leaves unresolved take the shift-invert tries (their Hill vectors are returned; those
+    of the continued fraction's entries are zero, and a later truncation starts them from the mean
+    matrix's eigenvectors).  ``mode``: ``"banded"`` (the banded kernel), or the same
     iteration on the dense matrix (:func:`_dense_rqi`), ``"hessenberg"`` for a band too wide for the banded
     kernel, ``"lu"`` for a small matrix while the compiled kernels are not loaded.
 
@@ -831,45 +866,88 @@ def _fast_solve(k: np.ndarray, Bf: np.ndarray, omega: float, K: int, mu: np.ndar
         def kernel(idx: np.ndarray, *args: Any) -> tuple[np.ndarray, ...]:
             return rqi(C[idx], p, K, omega, *args)
     ne = sel.shape[-1]
+    X = np.zeros((nb, ne, nh, ns), complex)
+    mean_vectors = np.swapaxes(np.take_along_axis(V, sel[:, None, :], axis=-1), -1, -2)  # (nb, ne, ns)
     if start is None:
         sig = np.take_along_axis(mu, sel, axis=-1)
-        X = np.zeros((nb, ne, nh, ns), complex)
-        X[:, :, K, :] = np.swapaxes(np.take_along_axis(V, sel[:, None, :], axis=-1), -1, -2)
+        X[:, :, K, :] = mean_vectors
     else:
         sig, Xp, Kp = start
-        X = np.zeros((nb, ne, nh, ns), complex)
         X[:, :, K - Kp:K + Kp + 1, :] = Xp.reshape(nb, ne, 2 * Kp + 1, ns)
+        blank = ~np.any(Xp != 0.0, axis=-1)  # entries the continued fraction solved: no Hill vector
+        X[blank, K, :] = mean_vectors[blank]
     rule, centre = _window_rule(mu, K, omega)
     if vectors:  # as the dense path (:func:`_solve`): with the modes, the eigenvector rule throughout
         rule = np.zeros_like(rule)
     scale = _matrix_scale(Bf, K, omega)
     X = X.reshape(nb, ne, nh * ns)
     lam = np.empty((nb, ne), complex)
-    Xo = np.empty_like(X)
+    Xo = np.zeros_like(X)
     ok = np.zeros(nb, bool)
     todo = np.arange(nb)
-    for fixed in FAST_TRIES:
-        l, x, status, _, _ = kernel(todo, sig[todo], X[todo], rule[todo], centre[todo], scale[todo],
-                                    FAST_RTOL, FAST_MAXIT, FAST_MAXSHIFT, fixed)
+    x0 = np.zeros((nb, ne, ns), complex) if vectors else None
+
+    def checked(idx: np.ndarray, l: np.ndarray, status: np.ndarray) -> np.ndarray:
         good = np.all(status == 0, axis=-1)
         if half:
             good &= np.all(l.imag > 0.0, axis=-1)
         full = np.concatenate([l, np.conj(l)], axis=-1) if half else l
         d = np.abs(full[:, :, None] - full[:, None, :]) + np.where(np.eye(ns, dtype=bool), np.inf, 0.0)
-        good &= np.all(d > FAST_DUPLICATE * scale[todo, None, None], axis=(-2, -1))
+        return good & np.all(d > FAST_DUPLICATE * scale[idx, None, None], axis=(-2, -1))
+
+    if coeffs is not None and mode == "banded":  # the continued fraction first; the rest to shift-invert
+        from .continued_fraction import mcf
+
+        l, v, status, _, _ = mcf(coeffs, K, omega, sig, prev if start is None and prev is not None
+                                 else np.full(nb, -1), rule, centre, scale, FAST_RTOL, MCF_MAXIT, FAST_MAXSHIFT,
+                                 FAST_DUPLICATE, vectors)
+        ok = checked(todo, l, status)
+        lam[:] = l
+        if vectors:
+            x0[ok] = v[ok]
+        todo = np.flatnonzero(~ok)
+    for fixed in FAST_TRIES if todo.size else ():
+        l, x, status, _, _ = kernel(todo, sig[todo], X[todo], rule[todo], centre[todo], scale[todo],
+                                    FAST_RTOL, FAST_MAXIT, FAST_MAXSHIFT, fixed)
+        good = checked(todo, l, status)
         lam[todo], Xo[todo], ok[todo] = l, x, good
+        if vectors:
+            x0[todo] = np.sum(x.reshape(todo.size, ne, nh, ns), axis=-2)  # the Floquet mode at t = 0
         todo = todo[~good]
         if not todo.size:
             break
-    Xh = Xo.reshape(nb, ne, nh, ns)
     full = np.concatenate([lam, np.conj(lam)], axis=-1) if half else lam
     vec = None
     if vectors:
-        x0 = np.sum(Xh, axis=-2)  # (nb, ne, ns): the Floquet mode at t = 0
         if half:
             x0 = np.concatenate([x0, np.conj(x0)], axis=1)
         vec = np.swapaxes(x0 / np.linalg.norm(x0, axis=-1, keepdims=True), -1, -2)
     return full, vec, ok, (lam, Xo, K)
+
+
+def mcf_coefficients(k: np.ndarray, Bf: np.ndarray) -> np.ndarray | None:
+    """The continued-fraction kernel's coefficients (:func:`.continued_fraction.coefficients`) where it applies
+    (a doublet-sized system, 4 states, harmonics 0 and +-1 only, a constant first block row; numba installed),
+    else None."""
+    if Bf.shape[-1] != 4 or k.size <= 1 or int(np.max(np.abs(k))) != 1:
+        return None
+    from . import continued_fraction
+
+    return continued_fraction.coefficients(k, Bf) if continued_fraction.AVAILABLE else None
+
+
+def _neighbours(batch: tuple[int, ...]) -> np.ndarray | None:
+    """Per entry of a C-ordered batch, the entry one step back along its last axis with a nonzero index (the
+    continued fraction's start, :mod:`.continued_fraction`); -1 for the first entry; None for a single one."""
+    nb = int(np.prod(batch, dtype=int))
+    if nb <= 1:
+        return None
+    idx = np.arange(nb)
+    prev = np.full(nb, -1)
+    strides = np.cumprod((1,) + tuple(batch[::-1]))[:-1][::-1]
+    for a, i in enumerate(np.unravel_index(idx, batch)):
+        prev = np.where(i > 0, idx - strides[a], prev)
+    return prev
 
 
 def _trace_ok(lam: np.ndarray, B0: np.ndarray, slack: np.ndarray, scale: np.ndarray) -> np.ndarray:
@@ -944,7 +1022,8 @@ def hill_exponents(
     done = np.zeros(nb, bool)
     mode = _fast_mode(k, ns, nb, K) if fast and not constant else None
     if mode is not None:
-        eig0 = np.linalg.eig(Bf[:, i0])
+        B0 = Bf[:, i0]
+        eig0 = np.linalg.eig(B0.real if not np.any(B0.imag) else B0)  # real: half the cost
         mu, V = eig0
         sel = _halves(Bf, k, mu, i0)
         half = sel is not None
@@ -953,12 +1032,15 @@ def hill_exponents(
         if mode == "hessenberg" and not half:  # its real basis needs a real system
             mode = None
     if mode is not None:
-        lam_f, vec_f, done, (l0, x0, _) = _fast_solve(k, Bf, omega, K, mu, V, sel, half, None, vectors, mode)
+        coeffs = mcf_coefficients(k, Bf) if mode == "banded" else None
+        lam_f, vec_f, done, (l0, x0, _) = _fast_solve(k, Bf, omega, K, mu, V, sel, half, None, vectors, mode,
+                                                      _neighbours(batch), coeffs)
         if estimate and np.any(done):  # K + 4 from the K eigenpairs
             idx = np.flatnonzero(done)
             lam2_f = np.zeros_like(lam_f)
             lam2_f[idx], _, done[idx], _ = _fast_solve(k, Bf[idx], omega, K + EXTRA_HARMONICS, mu[idx], V[idx],
-                                                       sel[idx], half, (l0[idx], x0[idx], K), False, mode)
+                                                       sel[idx], half, (l0[idx], x0[idx], K), False, mode,
+                                                       None, None if coeffs is None else coeffs[idx])
     lam = np.empty((nb, ns), complex)
     vec = np.empty((nb, ns, ns), complex) if vectors else None
     cen = np.ones(nb, bool)

@@ -51,11 +51,13 @@ except ImportError:  # pragma: no cover
 AVAILABLE = njit is not None
 
 
-def _jit(fn):
+def compiled(fn):
+    """``numba.njit(cache=True)`` of ``fn`` (compiled once per machine into numba's on-disk cache), or ``fn``
+    itself where numba is not installed: the one numba adapter of the fast Hill path's kernels."""
     return njit(cache=True)(fn) if AVAILABLE else fn
 
 
-@_jit
+@compiled
 def _base_band(C, b, p, ns, K, omega, kl, ku, AB):
     """Band storage of H (no shift): ``AB[r, j - r + kl]`` = H[r, j] for j in [r - kl, r + kl + ku]."""
     nh = 2 * K + 1
@@ -74,7 +76,7 @@ def _base_band(C, b, p, ns, K, omega, kl, ku, AB):
         AB[r, kl] -= 1j * (a - K) * omega
 
 
-@_jit
+@compiled
 def _factor(AB, M, kl, ns, p, piv, tiny):
     """Banded LU with partial pivoting, in place; column c reaches rows up to the last of block c // ns + p
     (the block band), the pivot rows columns up to the last of block c // ns + 2p (with the fill)."""
@@ -110,7 +112,7 @@ def _factor(AB, M, kl, ns, p, piv, tiny):
                     AB[r, j - r + kl] -= l * AB[c, j - c + kl]
 
 
-@_jit
+@compiled
 def _band_solve(AB, M, kl, ns, p, piv, y):
     for c in range(M):
         q = piv[c]
@@ -129,7 +131,7 @@ def _band_solve(AB, M, kl, ns, p, piv, y):
         y[c] = s / AB[c, kl]
 
 
-@_jit
+@compiled
 def _norm_dot(y, x):
     """``(|y|^2, y^H x)`` of one shift-invert step (the Rayleigh-quotient update of both kernels)."""
     ny = 0.0
@@ -140,7 +142,7 @@ def _norm_dot(y, x):
     return ny, yx
 
 
-@_jit
+@compiled
 def _centroid(x, K, ns):
     num = 0.0
     den = 0.0
@@ -154,7 +156,7 @@ def _centroid(x, K, ns):
     return num / den
 
 
-@_jit
+@compiled
 def hill_rqi(C, p, K, omega, sig, X, rule, centre, scale, tol, maxit, maxshift, fixed, lam, status, iters, moves):
     """Eigenpairs of the truncated Hill matrices of a batch, one per start (see the module docstring).
 
@@ -275,7 +277,7 @@ def rqi(C: np.ndarray, p: int, K: int, omega: float, sig: np.ndarray, X: np.ndar
     return lam, X, status, iters, moves
 
 
-@_jit
+@compiled
 def _hess_solve(T, s, z, tiny, U, w, y):
     """``y = (T - s I)^{-1} z`` for a real upper Hessenberg ``T``: Gaussian elimination with partial pivoting
     between adjacent rows (one pass, O(M^2)); ``U`` (M, M) and ``w`` (M,) are workspaces."""
@@ -323,7 +325,7 @@ def _hess_solve(T, s, z, tiny, U, w, y):
         y[c] = acc / U[c, c]
 
 
-@_jit
+@compiled
 def hess_rqi(T, s, z, tol, maxit, fixed, tiny, U, w, y):
     """Rayleigh-quotient iteration ``y = (T - s I)^{-1} z``, ``s += y^H z / y^H y``, ``z = y / |y|`` on a real
     upper Hessenberg ``T`` (the unitarily reduced Hill matrix, :func:`.hill._dense_rqi`), from the unit vector

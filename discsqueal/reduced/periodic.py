@@ -291,7 +291,10 @@ def state_matrix_from(K: np.ndarray, C: np.ndarray, frequency_scale: float, form
         A[..., m:, m:] = -C
     else:
         c2 = 0.25 if form == "symmetric" else 0.5
-        CC = C @ C
+        if m <= 4:  # a few elementwise products: batched matmul of tiny matrices costs about 0.3 us each
+            CC = sum(C[..., :, j, None] * C[..., None, j, :] for j in range(m))
+        else:
+            CC = C @ C
         A[..., :m, :m] = -0.5 * C
         A[..., :m, m:] = s * eye
         A[..., m:, :m] = (c2 * CC - K) / s
