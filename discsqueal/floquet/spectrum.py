@@ -210,15 +210,18 @@ def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings, *, atol: fl
     thr = float(np.asarray(roundoff_threshold(system)))
     ns = system.state_size
     pairs = choose_frame(system, frame_pairs(system.labels, system.n_modes))
-    kh, _, _, _ = active_fourier(system, pairs)
-    kmax = int(np.max(np.abs(kh)))
     K = settings.harmonics
     # smallest first: a perturbed FE model's harmonics are weak, a small K resolves it and keeps many modes
     # within HILL_MAX_SIZE; harmonics beyond the truncation enter the error bound (resonance-aware, .hill)
     ladder = sorted({2, 3, 4, 6, 8} | {K * 2**i for i in range(0, 8) if i == 0 or K * 2**i <= settings.max_harmonics})
     ladder = [k for k in ladder if k <= max(K, settings.max_harmonics)
               and ns * (2 * (k + EXTRA_HARMONICS) + 1) <= HILL_MAX_SIZE]
-    if kmax == 0:
+    if not ladder and _varies(system, pairs):
+        # no truncation fits and the transformed system is not constant (K = 0 would be exact): time stepping,
+        # without the Fourier data (0.4 s of a 79-mode spectrum)
+        return floquet_spectrum(system, settings.with_(method=HILL_SPECTRUM_FALLBACK))
+    kh, _, _, _ = active_fourier(system, pairs)
+    if int(np.max(np.abs(kh))) == 0:
         ladder = [0]
 
     def ok(h, tol=0.0):  # noqa: ANN001, ANN202
@@ -237,6 +240,26 @@ def hill_spectrum(system: PeriodicSystem, settings: FloquetSettings, *, atol: fl
     lm = lm.real + 1j * np.angle(np.exp(1j * lm.imag))
     return FloquetSpectrum(exponents=h.exponents.real, vectors=h.vectors, period=T, periods=1, error=h.errors,
                            log_multipliers=lm, resolved=ok(h), method="hill", segments=2 * h.harmonics + 1)
+
+
+#: :func:`_varies`: the sample times, as fractions of the revolution (no common period).
+VARY_TIMES = (0.0, 0.2763932022500210, 0.6180339887498949)
+
+
+def _varies(system: PeriodicSystem, pairs: list[tuple[int, int, int]]) -> bool:
+    r"""Whether the transformed state matrix certainly has time-varying harmonics above :data:`.hill.DROP_RTOL`
+    (so that Hill's K = 0 cannot be exact), from three samples.
+
+    If the harmonics :math:`k \ne 0` have norms summing to at most :math:`\delta\|B_0\|` (what
+    :func:`~discsqueal.floquet.hill.active_fourier` drops), any two samples differ by at most
+    :math:`2\delta\|B_0\| \le 2\delta\|B(t_1)\|/(1-\delta)`; a larger difference proves the opposite.
+    """
+    from .hill import DROP_RTOL, transformed_state
+
+    B = transformed_state(system, np.asarray(VARY_TIMES) * float(system.revolution_period), pairs)
+    bound = 2.0 * DROP_RTOL * np.linalg.norm(B[..., 0, :, :], axis=(-2, -1)) / (1.0 - DROP_RTOL)
+    diff = np.max(np.linalg.norm(B[..., 1:, :, :] - B[..., :1, :, :], axis=(-2, -1)), axis=-1)
+    return bool(np.all(diff > bound))  # every entry of a batch
 
 
 def group_errors(spec: FloquetSpectrum, groups: dict[str, list[int]]) -> dict[str, float]:
