@@ -55,6 +55,10 @@ class FileFormatError(DiscsquealError, ValueError):
     """A disc, study or mesh file that cannot be read or has wrong content."""
 
 
+class PlausibilityWarning(UserWarning):
+    """An input the model accepts but may not represent faithfully (the CLI prints it as one ``warning:`` line)."""
+
+
 class OptionalDependencyError(DiscsquealError, ImportError):
     """An optional dependency (gmsh, xarray, ...) is missing."""
 

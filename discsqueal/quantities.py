@@ -148,6 +148,8 @@ class Quantity:
     flags: tuple[str, ...] = ()
     key: str = ""
     why: str = ""
+    plausible_hi: float | None = None
+    plausible_why: str = ""
 
     def __post_init__(self) -> None:
         if self.unit not in UNITS:
@@ -193,6 +195,22 @@ class Quantity:
             if self.hi is not None:
                 ok &= (x < self.hi) if self.hi_open else (x <= self.hi)
         return ok
+
+    def warn_implausible(self, value: Any, name: str | None = None) -> None:
+        """A :class:`~discsqueal.errors.PlausibilityWarning` where a valid value (display unit) lies above
+        :attr:`plausible_hi` (the user's edge: CLI flags, map axes, file keys; computed as given)."""
+        if self.plausible_hi is None:
+            return
+        x = np.asarray(value, float)
+        if np.any(x > self.plausible_hi):
+            import warnings
+
+            from .errors import PlausibilityWarning
+
+            u = f" {self.unit}" if self.unit else ""
+            worst = float(np.max(x))
+            warnings.warn(f"{name or self.key} = {worst:.6g}{u} is above {self.plausible_hi:.6g}{u}, "
+                          f"{self.plausible_why}; computed as given", PlausibilityWarning, stacklevel=2)
 
     def check(self, value: Any, name: str | None = None) -> float:
         """``value`` (display unit) as a float, or :class:`ParameterError` naming ``name`` (default: the key)."""
@@ -252,7 +270,8 @@ _Q = Quantity
 QUANTITIES: dict[str, Quantity] = {q.name: q for q in (
     # contact (the pad), fixed in space
     _Q("friction", "contact.friction", "", 0.0, 10.0, symbol=r"\mu", description="friction coefficient",
-       flags=("--friction", "--mu"), why="Coulomb friction coefficient"),
+       flags=("--friction", "--mu"), why="Coulomb friction coefficient", plausible_hi=2.0,
+       plausible_why="far beyond brake pads (0.3-0.6; the paper's maps end at 1): a typo for a tenth of it?"),
     _Q("angle", "contact.angle", "deg", 0.0, 360.0, True, True, symbol=r"\theta_c", description="contact angle",
        flags=("--angle-deg",)),
     _Q("center", "contact.center", "deg", -360.0, 360.0, symbol=r"\theta_0", description="pad centre angle",

@@ -183,6 +183,8 @@ def system_from_args(args: argparse.Namespace) -> BrakeSystem:
 
     sysm = preset(args.preset)
     given = _given(args)
+    for name, value in given.items():  # valid but implausible values: one warning line each
+        QUANTITIES[name].warn_implausible(value, flag_of(args, name))
     contact: dict[str, float] = {}
     for name in ("friction", "angle", "center", "stiffness", "pre_stress", "contact_inner_radius", "contact_outer_radius"):
         if name in given:

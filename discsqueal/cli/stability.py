@@ -108,6 +108,7 @@ def parse_axis(text: str, flag: str) -> tuple[str, np.ndarray]:
     q = QUANTITIES[name]
     q.check(lo, f"{flag} start")
     q.check(hi, f"{flag} stop")
+    q.warn_implausible(max(lo, hi), f"{flag} {name}")
     return name, np.linspace(lo, hi, cnt)
 
 

@@ -25,7 +25,7 @@ import math
 import warnings
 from typing import Any
 
-from ..errors import FileFormatError
+from ..errors import FileFormatError, PlausibilityWarning
 
 __all__ = ["MASS_MAX_FRACTION", "MASS_WARN_FRACTION", "MAX_RADIUS_M", "MIN_EDGES_PER_WAVELENGTH", "PlausibilityWarning",
            "check_disc", "check_harmonic_order", "max_resolved_order"]
@@ -34,10 +34,6 @@ MAX_RADIUS_M = 10.0
 MIN_EDGES_PER_WAVELENGTH = 4
 MASS_WARN_FRACTION = 0.05
 MASS_MAX_FRACTION = 1.0
-
-
-class PlausibilityWarning(UserWarning):
-    """An input the model accepts but may not represent faithfully (the CLI prints it as one ``warning:`` line)."""
 
 
 def max_resolved_order(geometry: Any, mesh: Any) -> int:

@@ -205,6 +205,7 @@ class TomlReader:
             u = f" {q.unit}" if q.unit else ""
             why = f" ({q.why})" if q.why else ""
             raise self.fail(f"{where}.{k}", f"{show(v)}{u} is invalid: valid range is {q.valid}{u}{why}")
+        q.warn_implausible(x, f"{self.source}: {where}.{k}")
         return q.to_si(v)
 
     def position(self, t: dict[str, Any], where: str, mm: Callable[[Any], float],
