@@ -6,6 +6,8 @@ import pytest
 
 from discsqueal.cli import main
 
+EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[1] / "examples"
+
 
 def run(capsys, *argv):
     code = main(list(argv))
@@ -58,6 +60,10 @@ def test_stability_json(capsys):
         (["map", "--n", "4", "--y", "speed:0:1:3"], "--y"),
         (["frobnicate"], "invalid choice"),
         (["modes", "--preset", "nope"], "preset"),
+        (["analyse", str(EXAMPLES / "discs/five_bolt.toml"), str(EXAMPLES / "conditions/paper_pad.toml"), "--workers",
+          "0"], "--workers = 0"),
+        (["analyse", str(EXAMPLES / "discs/five_bolt.toml"), str(EXAMPLES / "conditions/paper_pad.toml"), "--workers",
+          "999"], "--workers = 999 exceeds"),
     ],
 )
 def test_bad_arguments_exit_2_with_one_line(capsys, argv, needle, tmp_path):
@@ -80,6 +86,10 @@ def test_map_writes_netcdf_and_png(capsys, tmp_path):
     assert (tmp_path / "map_n5_split_friction.png").stat().st_size > 1000
     assert 0.0 <= d["unstable_fraction"] <= 1.0
     assert not list(tmp_path.glob(".*"))  # no temporary files left
+    # the progress lines of a fresh map: done and finished, never "already done (journal)" (there is no journal)
+    code, out, err = run(capsys, "map", "--n", "4", "--x", "split:0:1:3", "--y", "friction:0.1:0.9:3",
+                         "--out", str(tmp_path / "again"))
+    assert code == 0 and "already done" not in err and "9/9 done" in err and "finished" in err
 
 
 @pytest.mark.slow
@@ -111,3 +121,30 @@ def test_every_command_help_renders(capsys):
             code = ex.code
         assert code == 0, name
         assert "usage: discsqueal " + name in capsys.readouterr().out
+
+
+def test_implausible_friction_warns_in_one_line(capsys, tmp_path):
+    """A friction coefficient inside the valid range [0, 10] but above 2 (brake pads run at 0.3-0.6): computed,
+    with one warning line naming the flag, the value and the bound; 0.7 gives none.  The same from a map axis
+    and from a conditions file."""
+    code, out, err = run(capsys, "stability", "--n", "5", "--split", "0.2", "--friction", "7", "--json")
+    assert code == 0 and json.loads(out)["floquet_exponent"] > 0
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "warning: --friction = 7 is above 2" in lines[0]
+    code, out, err = run(capsys, "stability", "--n", "5", "--split", "0.2", "--friction", "0.7", "--json")
+    assert code == 0 and "warning" not in err
+    code, out, err = run(capsys, "map", "--n", "5", "--x", "split:0:1:2", "--y", "friction:0:3:2",
+                         "--out", str(tmp_path / "m"))
+    assert code == 0 and err.count("warning:") == 1 and "friction = 3 is above 2" in err
+    from pathlib import Path
+
+    from discsqueal.errors import PlausibilityWarning
+    from discsqueal.files.conditions import read_conditions
+
+    text = (Path(__file__).resolve().parents[1] / "examples/conditions/paper_pad.toml").read_text()
+    lines = [("friction = 7" if ln.startswith("friction =") else ln) for ln in text.splitlines()]
+    f = tmp_path / "c.toml"
+    f.write_text("\n".join(lines) + "\n")
+    with pytest.warns(PlausibilityWarning, match=r"c\.toml: \[contact\]\.friction = 7 is above 2"):
+        cond = read_conditions(str(f))
+    assert cond.contact.friction == 7.0

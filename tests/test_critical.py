@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from discsqueal.analysis.critical import ITP_SLACK, _bisections, bisection_resolution, critical_value
+from discsqueal.errors import ParameterError
 
 
 class Counted:
@@ -61,6 +62,22 @@ def test_threshold_rows_and_sequential_scan_agree():
     a = critical_value(f, upper=1.0, threshold=thr, scan=11, xtol=2.5e-4, batch=3)
     b = critical_value(f, upper=1.0, threshold=thr, scan=11, xtol=2.5e-4, batch=3, sequential=True)
     assert np.all(np.abs(a - x) <= res) and np.all(np.abs(b - x) <= res)
+    # k scan values per call (a pool's workers): the same result, the scan stops after the chunk of the last
+    # row's first crossing (0.57 -> grid value 0.6, the 7th of 11)
+    for k in (1, 2, 3, 5):
+        widths = []
+
+        def g(v, widths=widths):
+            widths.append(v.shape[1])
+            return f(v)
+
+        c = critical_value(g, upper=1.0, threshold=thr, scan=11, xtol=2.5e-4, batch=3, sequential=k)
+        assert np.array_equal(c, b)
+        n_scan = -(-7 // k)  # calls of the scan: ceil(7 / k)
+        assert widths[:n_scan] == [min(k, 11 - i * k) for i in range(n_scan)]
+        assert all(w == 1 for w in widths[n_scan:])  # then one value per row and step
+    with pytest.raises(ParameterError, match="sequential"):
+        critical_value(f, upper=1.0, threshold=thr, scan=11, batch=3, sequential=0)
 
 
 def test_discontinuous_and_non_finite_exponents_fall_back_to_bisection_bounds():

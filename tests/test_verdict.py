@@ -141,3 +141,34 @@ def test_mode_count_ladder_of_the_issue_coarse():
                           xtol=1e-3)
     assert st.series("derived", 4)[1] == pytest.approx([0.300, 0.403, 0.606], abs=3e-3)
     assert st.series("derived", 5)[1] == pytest.approx([0.207, 0.173, 0.089], abs=3e-3)
+
+
+def test_rung_on_worker_processes_gives_the_same_verdict(monkeypatch):
+    """A rung's N-mode spectra computed on two local worker processes (``analyse --workers``): the scan two
+    frictions per call and each search step's rows at once, the same critical frictions and exponents bit for
+    bit as in this process (one BLAS thread everywhere); the workers did the spectra."""
+    from discsqueal.analysis import verdict as verdict_module
+    from discsqueal.reduced.model import build_reduced_model
+    from discsqueal.reduced.modes import analytic_mode_set
+    from discsqueal.study.executors import LocalExecutor
+
+    model = build_reduced_model(analytic_mode_set(SYSTEM.disc, [(4, 0), (5, 0), (0, 0), (1, 0), (2, 0)]),
+                                SYSTEM.contact, SYSTEM.operation.speed, SYSTEM.disc.thickness)
+    labels = ["n=4,m=0", "n=5,m=0"]
+    settings = FloquetSettings(method="hill")
+    args = (model, labels, DERIVED, settings, None, 0.5, 1.0, 2.5e-3, 11)
+    here = verdict_module._rung(*args)
+    monkeypatch.setattr(verdict_module, "POOL_MIN_MODES", 2)
+    tasks = []
+    with LocalExecutor(2) as pool:
+        real_run = pool.run
+
+        def counting(fn, items):
+            tasks.extend(items)
+            return real_run(fn, items)
+
+        pool.run = counting
+        there = verdict_module._rung(*args, pool=pool)
+    assert there == here
+    assert all(np.isfinite(d.critical_friction) for d in here)
+    assert len(tasks) >= 4 and all(t[-1] <= 1.0 for t in tasks)

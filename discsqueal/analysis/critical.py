@@ -70,7 +70,7 @@ def critical_value(
     scan: int = 41,
     xtol: float = 1e-6,
     batch: int = 1,
-    sequential: bool = False,
+    sequential: bool | int = False,
     progress: Callable[[int, int], None] | None = None,
     refine: str = "itp",
 ) -> np.ndarray:
@@ -93,9 +93,10 @@ def critical_value(
     batch
         Number of rows.
     sequential
-        Evaluate the scan one value at a time and stop at the first crossing
-        of every row (for expensive, unbatched exponents); otherwise the whole
-        scan is one call.
+        Evaluate the scan one value at a time (``True``), or ``k`` values per call (an integer, e.g. the
+        workers that compute them at once), and stop at the first crossing of every row (for expensive,
+        unbatched exponents); otherwise (``False``) the whole scan is one call.  The result does not depend
+        on ``k``.
     progress
         Called with ``(done, at most)`` refinement steps.
     refine
@@ -114,11 +115,16 @@ def critical_value(
     check_choice("refine", refine, REFINEMENTS)
     thr = np.broadcast_to(np.asarray(threshold, float), (batch,))
     grid = np.linspace(0.0, upper, scan)
-    if sequential:
+    if isinstance(sequential, (bool, np.bool_)):
+        chunk = 1 if sequential else 0
+    else:
+        chunk = check_int("sequential", sequential, 1, 10**5)
+    if chunk:
         E = np.full((batch, scan), -np.inf)
-        for k, v in enumerate(grid):
-            E[:, k] = np.asarray(exponent(np.full((batch, 1), v)), float).reshape(batch)
-            if np.all((E[:, : k + 1] > thr[:, None]).any(axis=1)):
+        for k in range(0, scan, chunk):
+            v = grid[k:k + chunk]
+            E[:, k:k + v.size] = np.asarray(exponent(np.repeat(v[None, :], batch, axis=0)), float).reshape(batch, v.size)
+            if np.all((E[:, : k + v.size] > thr[:, None]).any(axis=1)):
                 break
     else:
         E = np.asarray(exponent(np.broadcast_to(grid, (batch, scan)).copy()), float).reshape(batch, scan)

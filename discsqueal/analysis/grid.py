@@ -158,6 +158,8 @@ def exponents_on_grid(system: BrakeSystem, n: int, values: Mapping[str, Any], *,
         codes = np.array([_CODES[str(v)] for v in verd], float)
         return (*out, codes)
 
+    if progress is not None:  # the start: nothing done yet (a first report of done > 0 reads as resumed work)
+        progress(0, total)
     e, z, err, thr, codes = by_rebuild(system, arrays, run)
     names = np.array(_NAMES, dtype=object)
     verdicts = names[np.asarray(codes, int)]

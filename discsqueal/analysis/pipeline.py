@@ -197,7 +197,8 @@ def fe_stage(geometry: Any, *, mesh_settings: Any = None, band_hz: tuple[float, 
 
 
 def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None, progress: Progress | None = None,
-            fe: FEStage | None = None, plate_theory: str | None = None, cache: Any = None) -> AnalysisResult:
+            fe: FEStage | None = None, plate_theory: str | None = None, cache: Any = None,
+            pool: Any = None) -> AnalysisResult:
     """Run the pipeline for ``geometry`` under ``conditions``.
 
     Parameters
@@ -223,6 +224,9 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
     cache
         On-disk FE cache for the FE stage and its mesh-error estimate
         (:func:`~discsqueal.analysis.fe.solve_fe`; default None: none).
+    pool
+        Executor for the N-mode ladder's spectra (:func:`~discsqueal.analysis.verdict.squeal_verdict`;
+        ``discsqueal analyse --workers``); default None: in this process.  Same verdict either way.
     """
     say = progress or (lambda msg: None)
     st = conditions.analysis
@@ -305,7 +309,7 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
         t1 = time.perf_counter()
         squeal = squeal_verdict(proj, table, doublets, readings=rd, settings=fs, damping=dmp, friction_max=st.friction_max,
                                 band_top_hz=hi, band_low_hz=lo, tolerance=st.tolerance, cutoff_factors=st.ladder,
-                                progress=say)
+                                progress=say, pool=pool)
         fin = squeal.final
         verdicts = [_with(v, n_mode_floquet_exponent=fin.of(v.n, v.m).floquet_exponent,
                           n_mode_critical_friction=fin.of(v.n, v.m).critical_friction) for v in verdicts]

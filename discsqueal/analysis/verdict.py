@@ -216,26 +216,71 @@ def _disc_groups(groups: dict[str, list[int]]) -> list[str]:
     return [g for g in groups if g.startswith("n=")]
 
 
+#: A rung's N-mode spectra run on the pool's workers (``squeal_verdict(pool=...)``) for models of at least this
+#: many modes; a smaller model's spectrum (0.2 s at 14 modes) costs less than shipping it to a worker.
+POOL_MIN_MODES = 30
+
+
+def _group_spectrum(model: ReducedModel, readings: ModelReadings, settings: FloquetSettings,
+                    damping: ModalDamping | None, mu: float) -> tuple[dict[str, float], dict[str, float], str]:
+    """Per mode group at friction ``mu``: the largest exponent, its error bound, and the spectrum's method."""
+    ps = periodic_system(model, friction=mu, readings=readings, damping=damping)
+    spec = floquet_spectrum(ps, settings, atol=HILL_ATOL)
+    groups = _groups(model.labels)
+    return group_exponents(spec, groups), group_errors(spec, groups), spec.method
+
+
+def _group_spectrum_task(task: tuple[Any, ...]) -> tuple[dict[str, float], dict[str, float], str]:
+    """:func:`_group_spectrum` of one ``(model, readings, settings, damping, mu)`` (a pool worker's task)."""
+    return _group_spectrum(*task)
+
+
 class _GroupExponents:
-    """Largest exponent of the Floquet modes dominated by each group (and its error bound), memoised by friction."""
+    """Largest exponent of the Floquet modes dominated by each group (and its error bound), memoised by friction.
+
+    ``pool``: an executor (``workers``, and ``run(fn, items)`` yielding ``(index, result or exception)``, as
+    :class:`discsqueal.study.executors.LocalExecutor`) on which :meth:`prefetch` computes several frictions at
+    once; used for models of at least :data:`POOL_MIN_MODES` modes.  A spectrum is the same wherever it is
+    computed (one BLAS thread everywhere), so the pool changes the time, not the numbers.
+    """
 
     def __init__(self, model: ReducedModel, readings: ModelReadings, settings: FloquetSettings,
-                 damping: ModalDamping | None) -> None:
+                 damping: ModalDamping | None, pool: Any = None) -> None:
         self.model, self.readings, self.settings, self.damping = model, readings, settings, damping
         self.groups = _groups(model.labels)
         self.cache: dict[float, dict[str, float]] = {}
         self.errors: dict[float, dict[str, float]] = {}
         self.methods: dict[float, str] = {}
+        self.pool = pool if pool is not None and int(getattr(pool, "workers", 1)) > 1 \
+            and model.n_modes >= POOL_MIN_MODES else None
+
+    @property
+    def workers(self) -> int:
+        return int(self.pool.workers) if self.pool is not None else 1
+
+    def _store(self, key: float, value: tuple[dict[str, float], dict[str, float], str]) -> None:
+        self.cache[key], self.errors[key], self.methods[key] = value
 
     def at(self, mu: float) -> dict[str, float]:
         key = float(mu)
         if key not in self.cache:
-            ps = periodic_system(self.model, friction=key, readings=self.readings, damping=self.damping)
-            spec = floquet_spectrum(ps, self.settings, atol=HILL_ATOL)
-            self.cache[key] = group_exponents(spec, self.groups)
-            self.errors[key] = group_errors(spec, self.groups)
-            self.methods[key] = spec.method
+            self._store(key, _group_spectrum(self.model, self.readings, self.settings, self.damping, key))
         return self.cache[key]
+
+    def prefetch(self, mus: Any, spare: Sequence[float] = ()) -> None:
+        """Compute the frictions ``mus`` not memoised yet, on the pool's workers at once (if there is a pool);
+        ``spare``: frictions needed later, computed now where they fill a round that would leave a worker idle."""
+        todo = sorted({float(m) for m in np.ravel(mus)} - set(self.cache))
+        if self.pool is None or len(todo) < 2:
+            return
+        for m in spare:
+            if len(todo) % self.workers and float(m) not in self.cache and float(m) not in todo:
+                todo.append(float(m))
+        tasks = [(self.model, self.readings, self.settings, self.damping, m) for m in todo]
+        for i, res in self.pool.run(_group_spectrum_task, tasks):
+            if isinstance(res, BaseException):
+                raise res
+            self._store(todo[i], res)
 
     def judged(self, mu: float, group: str, threshold: float) -> float:
         """The exponent as the search judges it (:func:`~discsqueal.analysis.truncation.judged_exponent`)."""
@@ -244,18 +289,22 @@ class _GroupExponents:
 
 
 def _rung(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, settings: FloquetSettings,
-          damping: ModalDamping | None, friction: float, upper: float, xtol: float, scan: int) -> tuple[RungDoublet, ...]:
-    """Critical friction and operating exponent of every doublet ``labels`` in one N-mode model."""
-    ge = _GroupExponents(model, readings, settings, damping)
+          damping: ModalDamping | None, friction: float, upper: float, xtol: float, scan: int,
+          pool: Any = None) -> tuple[RungDoublet, ...]:
+    """Critical friction and operating exponent of every doublet ``labels`` in one N-mode model (the scan
+    ``workers`` values at a time and each search step's rows at once on the ``pool``, if one is used)."""
+    ge = _GroupExponents(model, readings, settings, damping, pool)
     om = model.omegas
     # time stepping: the noise floor; Hill: round-off only, and its own error estimate in ``judged``
     floor = stability_floor(settings)
     thr = np.array([max(floor, ROUNDOFF * float(np.mean(om[ge.groups[g]]))) for g in labels])
 
     def expo(vals: np.ndarray) -> np.ndarray:
+        ge.prefetch(vals, spare=(friction,))  # the operating point, where a worker would idle
         return np.array([[ge.judged(v, g, t) for v in row] for g, t, row in zip(labels, thr, vals)])
 
-    crit = critical_value(expo, upper=upper, threshold=thr, scan=scan, xtol=xtol, batch=len(labels), sequential=True)
+    crit = critical_value(expo, upper=upper, threshold=thr, scan=scan, xtol=xtol, batch=len(labels),
+                          sequential=ge.workers)
     op = ge.at(friction)
     out = []
     for g, c in zip(labels, crit):
@@ -385,6 +434,7 @@ def squeal_verdict(
     xtol: float = 2.5e-4,
     scan: int = 11,
     progress: Progress | None = None,
+    pool: Any = None,
 ) -> SquealVerdict:
     """The disc's squeal verdict from the mode-count ladder of the FE-backed N-mode model.
 
@@ -417,6 +467,10 @@ def squeal_verdict(
         as that floor, never as 0.
     progress
         Called with a message per rung.
+    pool
+        An executor for the rungs' N-mode spectra (:class:`_GroupExponents`; e.g.
+        :class:`discsqueal.study.executors.LocalExecutor`, which ``discsqueal analyse`` starts with
+        ``--workers``); None: in this process.  The verdict is the same either way.
     """
     tolerance = check_positive("tolerance", tolerance)
     res = bisection_resolution(friction_max, scan, xtol)
@@ -439,7 +493,7 @@ def squeal_verdict(
         say(f"mode-count ladder: {len(idx)} modes below {cutoff:.0f} Hz")
         model = projection.model(idx)
         ladder.append(_step(len(idx), cutoff, _rung(model, labels, readings, settings, damping, friction,
-                                                    friction_max, xtol, scan)))
+                                                    friction_max, xtol, scan, pool)))
         last_model = model
         change = _resolved(ladder_change(ladder), ladder[-1], res)
         if change <= tolerance:

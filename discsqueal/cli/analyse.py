@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 from typing import Any
 
@@ -10,7 +11,11 @@ from ..errors import FileFormatError, ParameterError
 from ..output import dumps_json
 from .common import add_allow_large, add_plate_theory_option, add_report_option, command_line, plate_theory_from, report_path, say
 
-__all__ = ["add_parser", "load_inputs"]
+__all__ = ["DEFAULT_WORKERS", "add_parser", "load_inputs"]
+
+#: Default ``--workers``: at most this many (a rung's scan has 11 frictions and a search step one spectrum per
+#: crossing doublet, so more workers mostly idle), never more than the CPUs.
+DEFAULT_WORKERS = 4
 
 
 def add_parser(sub: Any) -> None:
@@ -24,7 +29,35 @@ def add_parser(sub: Any) -> None:
     add_report_option(a)
     add_allow_large(a)
     a.add_argument("--no-cache", action="store_true", help="solve the FE modes even if the FE cache holds them")
+    a.add_argument("--workers", type=int,
+                   help=f"local worker processes for the N-mode ladder's spectra (default: the CPUs, at most "
+                        f"{DEFAULT_WORKERS}: a search step has few independent spectra; started only for models of "
+                        f"30 modes or more; 1: in this process)")
     a.set_defaults(func=run)
+
+
+class _LazyPool:
+    """Local worker processes started on first use (the N-mode ladder's spectra of a large model), closed by
+    :meth:`close`: an analysis that never needs them pays no start-up."""
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+        self._pool: Any = None
+
+    def run(self, fn: Any, items: Any) -> Any:
+        if self._pool is None:
+            from ..study.executors import LocalExecutor
+
+            self._pool = LocalExecutor(self.workers)
+        return self._pool.run(fn, items)
+
+    def close(self, interrupted: bool = False) -> None:
+        """Shut the workers down (after Ctrl-C: stop them now instead of letting their spectra finish)."""
+        if self._pool is not None:
+            if interrupted:
+                self._pool.terminate()
+            self._pool.close()
+            self._pool = None
 
 
 def load_inputs(disc: str, conditions: str | None) -> tuple[Any, Any]:
@@ -87,6 +120,11 @@ def run(args: argparse.Namespace) -> int:
 
     df, cond = load_inputs(args.disc, args.conditions)
     check_output_folder(args.out)  # before the FE solve, not after it
+    from ..files.limits import check_workers
+
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError("--workers", args.workers, "", ">= 1 (1: in this process)")
+    workers = check_workers(args.workers if args.workers is not None else min(os.cpu_count() or 1, DEFAULT_WORKERS))
     quiet = args.quiet or args.json
     theory = plate_theory_from(args, df.plate_theory, ANALYSE_PLATE_THEORY)
     emit = say("analyse", quiet)  # one clock for every stage
@@ -98,8 +136,15 @@ def run(args: argparse.Namespace) -> int:
         fe = fe_stage(df.geometry, mesh_settings=df.mesh, band_hz=st.band_hz, element=st.element,
                       progress=emit, top_hz=st.solve_top_hz if st.n_mode else None, plate_theory=theory,
                       cache=not args.no_cache)
-    res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=emit, fe=fe, plate_theory=theory,
-                  cache=not args.no_cache)
+    pool = _LazyPool(workers)
+    try:
+        res = analyse(df.geometry, cond, mesh_settings=df.mesh, progress=emit, fe=fe, plate_theory=theory,
+                      cache=not args.no_cache, pool=pool)
+    except KeyboardInterrupt:
+        pool.close(interrupted=True)  # stop the workers now; the finally below is then a no-op
+        raise
+    finally:
+        pool.close()
     out = Path(args.out)
     stem = Path(args.disc).stem
     nc = write_netcdf(out / f"{stem}.nc", res.to_xarray())
