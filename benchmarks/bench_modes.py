@@ -6,12 +6,14 @@ on the same meshes: the fine solve of ``examples/discs/five_bolt.toml``
 command) and the coarser solve of the mesh-error estimate (every boundary
 edge count halved).
 
-* baseline: today's path before issue 13 -- ARPACK asked for k = 12, 24, 48
-  (``method="legacy"``), the analytic roots of the identification rescanned
-  for every mode (memo cleared);
-* new: one LU at the band top whose inertia counts the modes, block Krylov
-  solver on it (:func:`discsqueal.fem.eigen.shift_invert_modes`), memoised
-  analytic roots.
+* baseline: the path when issue 13 was filed -- the plate assembled as then
+  (``legacy_fe.py``: all basis tables of the mesh built with the basis, COO ->
+  CSR), ARPACK asked for k = 12, 24, 48 (``method="legacy"``), the analytic
+  roots of the identification rescanned for every mode (memo cleared);
+* new: element matrices block by block of triangles, K and M summed into a
+  CSR pattern built from the DOF map's entities, one LU at the band top whose
+  inertia counts the modes, block Krylov solver on it
+  (:func:`discsqueal.fem.eigen.shift_invert_modes`), memoised analytic roots.
 
 It prints CPU seconds per stage, the ratio new / baseline, the largest
 relative frequency difference (fine and coarse meshes; the target is 1e-9)
@@ -40,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # legacy_fe: the baseline's assembly
 
 
 def run_path(geometry, settings, band, method: str, clear_roots: bool) -> dict:
@@ -48,6 +51,7 @@ def run_path(geometry, settings, band, method: str, clear_roots: bool) -> dict:
     from discsqueal.fem.eigen import solve_modes
     from discsqueal.fem.identify import identify_modes
     from discsqueal.meshes.gmsh_mesh import mesh_disc
+    from legacy_fe import legacy_assemble_plate
 
     out: dict = {"cpu": {}}
     tables, modes = [], []
@@ -55,7 +59,9 @@ def run_path(geometry, settings, band, method: str, clear_roots: bool) -> dict:
         c0 = time.process_time()
         dm = mesh_disc(geometry, s)
         marks: dict = {}
-        fm = solve_modes(dm, band_hz=band, method=method, progress=lambda st, t: marks.__setitem__(st, time.process_time()))
+        system = legacy_assemble_plate(dm) if method == "legacy" else None
+        fm = solve_modes(dm, band_hz=band, method=method, system=system,
+                         progress=lambda st, t: marks.__setitem__(st, time.process_time()))
         c1 = time.process_time()
         if clear_roots:
             analytic._ROOTS.clear()  # noqa: SLF001 - the baseline rescans the roots as the old code did

@@ -315,6 +315,33 @@ def test_scatter_pattern_equals_coo_assembly(coarse):
         assert np.array_equal(A.data, B.data)
 
 
+@pytest.mark.parametrize("element", ["argyris", "morley"])
+def test_entity_pattern_equals_the_sorted_pattern(coarse, element):
+    """The pattern through the DOF map's entities is the one the sort of all DOF pairs gives, array for array
+    (so the assembled bits are the same); maps without entities of several DOFs, or whose runs do not partition
+    the DOFs into contiguous ranges, take the sort."""
+    from discsqueal.fem import plate
+
+    dm, _ = coarse
+    basis = plate.plate_basis(dm.mesh, element, None)
+    dofs = np.asarray(basis.element_dofs, dtype=np.int64)
+    ref = plate._sorted_pattern(dofs, basis.N)
+    got = plate._entity_pattern(dofs, basis.N)
+    if element == "morley":  # one DOF per vertex and edge: nothing to group
+        assert got is None
+        return
+    assert got is not None and len(got) == 3
+    for a, b in zip(got, ref):
+        assert a.dtype == b.dtype and np.array_equal(a, b)
+    # a vertex's six DOFs renumbered out of order: no contiguous entities, the caller sorts
+    perm = np.arange(basis.N)
+    perm[[0, 3]] = perm[[3, 0]]
+    assert plate._entity_pattern(perm[dofs], basis.N) is None
+    plate._PATTERNS.clear()
+    for a, b in zip(plate._pattern(perm[dofs], basis.N), plate._sorted_pattern(perm[dofs], basis.N)):
+        assert np.array_equal(a, b)
+
+
 def test_located_cells_carry_over_to_a_morphed_mesh(coarse, monkeypatch):
     """On a mesh with the same triangles and moved nodes, locating from the remembered cells gives what a fresh
     search gives (cells and extrapolation flags, points on the outer circle included), and only the points

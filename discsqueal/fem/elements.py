@@ -35,6 +35,7 @@ handed a different mesh, but create one element per mesh anyway
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from skfem.element.element_global import ElementGlobal
@@ -142,41 +143,55 @@ class _LocalPowerElement(ElementGlobal):
         return np.linalg.cond(Ainv)
 
     # -- evaluation --------------------------------------------------------
-    def tables(self, mapping, X, tind=None) -> dict[str, np.ndarray]:
-        """All basis functions and global derivatives at reference points ``X``.
+    #: Derivative multi-indices of the rows of :meth:`evaluate` for :meth:`tables` (value, gradient, Hessian).
+    TABLE_COMPONENTS: tuple[tuple[int, int], ...] = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
 
-        Returns a dict with ``value`` (Nbfun, n_el, n_pt), ``grad`` (Nbfun, 2,
-        n_el, n_pt) and ``hess`` (Nbfun, 2, 2, n_el, n_pt).  The last result
-        is cached (by identity of ``X`` and ``tind``): scikit-fem's per-function
-        ``gbasis`` calls share one evaluation and get views, not copies.
+    def evaluate(self, mapping, X, tind: np.ndarray | slice, components: Sequence[tuple[int, int]]) -> np.ndarray:
+        """The global derivatives ``components`` of all basis functions of the triangles ``tind`` at reference
+        points ``X``, shape (n_el, len(components), Nbfun, n_pt).
+
+        One batched product per triangle: the rows :math:`s_e^{-|d|}(D_d C_e)^T` of all components against its
+        monomials at the points, so every table comes out contiguous per triangle (no transposing copies).
         """
         mesh = mapping.mesh
         if self._mesh is not mesh:
             self._setup(mesh)
+        cells = self._all[tind] if isinstance(tind, slice) else tind
+        x = mapping.F(X, tind=cells)  # (2, nel_t, nq)
+        xi = (x - self._centre[:, cells, None]) / self._scale[None, cells, None]
+        M = np.ascontiguousarray(np.moveaxis(_monomials(self._exps, xi), 0, 1))  # (nel_t, N, nq)
+        C = self._coef[tind]  # (nel_t, N, Nbfun); a view for a slice
+        nel, N, nb = C.shape
+        nc = len(components)
+        Dcat = np.concatenate([self._D[d].T if d != (0, 0) else np.eye(N) for d in components], axis=1)
+        Z = np.matmul(np.swapaxes(C, 1, 2), Dcat).reshape(nel, nb, nc, N)  # (D_d C_e)[k, b] at [e, b, d, k]
+        orders = np.array([sum(d) for d in components], dtype=float)
+        Z *= (self._scale[cells, None] ** -orders[None, :])[:, None, :, None]
+        W = np.ascontiguousarray(np.swapaxes(Z, 1, 2)).reshape(nel, nc * nb, N)
+        return np.matmul(W, M).reshape(nel, nc, nb, M.shape[-1])
+
+    def tables(self, mapping, X, tind=None) -> dict[str, np.ndarray]:
+        """All basis functions and global derivatives at reference points ``X``.
+
+        Returns a dict with ``value`` (Nbfun, n_el, n_pt), ``grad`` (Nbfun, 2,
+        n_el, n_pt) and ``hess`` (Nbfun, 2, 2, n_el, n_pt; read-only, its two
+        mixed entries one array): views of one :meth:`evaluate`.  The last
+        result is cached (by identity of ``X`` and ``tind``): scikit-fem's
+        per-function ``gbasis`` calls share one evaluation and get views.
+        """
+        if self._mesh is not mapping.mesh:
+            self._setup(mapping.mesh)
         if tind is None:
             tind = self._all
         cache = self._mcache
         if cache is not None and cache[0] is X and cache[1] is tind:
             return cache[2]
-        x = mapping.F(X, tind=tind)  # (2, nel_t, nq)
-        xi = (x - self._centre[:, tind, None]) / self._scale[None, tind, None]
-        M = np.moveaxis(_monomials(self._exps, xi), 0, -1)  # (nel_t, nq, N)
-        C = self._coef[tind]  # (nel_t, N, Nbfun)
-        s = self._scale[tind, None, None]
-
-        def ev(d: tuple[int, int]) -> np.ndarray:  # (Nbfun, nel_t, nq)
-            Md = M @ self._D[d] if d != (0, 0) else M  # derivative of each monomial
-            return np.moveaxis(np.matmul(Md, C) / s ** sum(d), -1, 0)
-
-        nb = C.shape[-1]
-        value = np.ascontiguousarray(ev((0, 0)))
-        grad = np.empty((nb, 2) + value.shape[1:])
-        grad[:, 0], grad[:, 1] = ev((1, 0)), ev((0, 1))
-        hess = np.empty((nb, 2, 2) + value.shape[1:])
-        hess[:, 0, 0], hess[:, 1, 1] = ev((2, 0)), ev((0, 2))
-        hess[:, 0, 1] = ev((1, 1))
-        hess[:, 1, 0] = hess[:, 0, 1]
-        out = {"value": value, "grad": grad, "hess": hess}
+        R = self.evaluate(mapping, X, slice(None) if tind is self._all else tind, self.TABLE_COMPONENTS)
+        nel, _, nb, nq = R.shape
+        st = R.strides
+        hess = np.lib.stride_tricks.as_strided(R[:, 3:], shape=(nb, 2, 2, nel, nq),
+                                               strides=(st[2], st[1], st[1], st[0], st[3]), writeable=False)
+        out = {"value": R[:, 0].transpose(1, 0, 2), "grad": R[:, 1:3].transpose(2, 1, 0, 3), "hess": hess}
         self._mcache = (X, tind, out)
         return out
 
@@ -215,7 +230,12 @@ class _LocalPowerElement(ElementGlobal):
         return np.moveaxis(out, 0, -1)
 
     # -- skfem interface ---------------------------------------------------
+    #: Set while a :class:`~discsqueal.fem.plate.PlateBasis` is built: its tables wait for their first use.
+    defer_tables: bool = False
+
     def gbasis(self, mapping, X, i, tind=None):
+        if self.defer_tables:
+            return (None,)
         T = self.tables(mapping, X, tind)
         return (DiscreteField(value=T["value"][i], grad=T["grad"][i], hess=T["hess"][i]),)
 

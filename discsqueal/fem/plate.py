@@ -101,27 +101,81 @@ class PlateSystem:
 
 
 #: Sparsity patterns of :func:`_scatter`, per element-DOF map (shared by K and M, and by every morph of a mesh:
-#: the study samples of ``--morph``).  Building one costs 100 ms on the study mesh, summing a matrix into it 3 ms,
-#: against 25 ms per matrix for SciPy's COO -> CSR.
+#: the study samples of ``--morph``).  Building one through the entities costs 20 ms on the 30k-DOF five-bolt
+#: disc (170 ms by sorting all DOF pairs), summing a matrix into it a few ms, against 25 ms per matrix for SciPy's
+#: COO -> CSR.
 PATTERN_CACHE_SIZE = 4
 _PATTERNS = ArrayMemo(PATTERN_CACHE_SIZE)
 
 
 def _pattern(dofs: np.ndarray, N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """CSR ``indptr``, ``indices`` of the assembled matrix and the position in its data of every element entry
-    (cached per DOF map, :data:`PATTERN_CACHE_SIZE`)."""
+    (cached per DOF map, :data:`PATTERN_CACHE_SIZE`): by :func:`_entity_pattern` where the DOFs come in
+    entities (the six vertex DOFs of an Argyris triangle), by a sort of all element entries otherwise."""
     key = ArrayMemo.key(dofs, np.array([N]))
     hit = _PATTERNS.get(key)
     if hit is not None:
         return hit
+    dofs = np.asarray(dofs, dtype=np.int64)
+    out = _entity_pattern(dofs, N)
+    if out is None:
+        out = _sorted_pattern(dofs, N)
+    _PATTERNS.put(key, out)
+    return out
+
+
+def _sorted_pattern(dofs: np.ndarray, N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_pattern` by one sort of the keys ``row N + column`` of all element entries."""
     nb, ne = dofs.shape
     rows = np.broadcast_to(dofs.T[:, :, None], (ne, nb, nb)).ravel()
     cols = np.broadcast_to(dofs.T[:, None, :], (ne, nb, nb)).ravel()
-    uniq, pos = np.unique(rows.astype(np.int64) * N + cols, return_inverse=True)
-    out = (np.searchsorted(uniq // N, np.arange(N + 1)).astype(np.int64), (uniq % N).astype(np.int64),
-           pos.astype(np.int64).ravel())
-    _PATTERNS.put(key, out)
-    return out
+    uniq, pos = np.unique(rows * N + cols, return_inverse=True)
+    return (np.searchsorted(uniq // N, np.arange(N + 1)).astype(np.int64), (uniq % N).astype(np.int64),
+            pos.astype(np.int64).ravel())
+
+
+def _entity_pattern(dofs: np.ndarray, N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """:func:`_pattern` through the entities of the DOF map: the same three arrays as :func:`_sorted_pattern`, from
+    a sort of the entity pairs only (36 per Argyris triangle instead of 441 DOF pairs; 0.02 s against 0.17 s on
+    the 30k-DOF five-bolt disc).
+
+    An entity is a run of element rows whose DOFs are consecutive in every element (a vertex's six DOFs); the
+    runs must partition 0..N-1 into contiguous ranges, one size each, or None (the caller sorts the DOF pairs).
+    Every row of an entity then has the same columns: its neighbour entities' ranges in order.
+    """
+    nb, ne = dofs.shape
+    if nb < 2:
+        return None
+    start = np.flatnonzero(np.r_[True, ~np.all(dofs[1:] == dofs[:-1] + 1, axis=1)])
+    size = np.diff(np.r_[start, nb])
+    if np.all(size == 1):
+        return None
+    first, ent = np.unique(dofs[start].ravel(), return_inverse=True)  # entities by first DOF, in DOF order
+    ent = ent.reshape(start.size, ne)
+    esize = np.zeros(first.size, np.int64)
+    esize[ent] = np.broadcast_to(size[:, None], ent.shape)
+    if (np.any(esize[ent] != size[:, None]) or first[0] != 0 or np.any(first[1:] != first[:-1] + esize[:-1])
+            or first[-1] + esize[-1] != N):
+        return None
+    nblk, E = start.size, first.size
+    blk = np.repeat(np.arange(nblk), size)  # element row -> its entity slot
+    kloc = np.arange(nb) - start[blk]  # element row -> its place in the entity
+    ea = np.broadcast_to(ent.T[:, :, None], (ne, nblk, nblk)).ravel()
+    eb = np.broadcast_to(ent.T[:, None, :], (ne, nblk, nblk)).ravel()
+    ukey, epos = np.unique(ea * E + eb, return_inverse=True)
+    urow, ucol = ukey // E, ukey % E
+    eptr = np.searchsorted(urow, np.arange(E + 1))
+    w = esize[ucol]  # columns per entity pair
+    cw = np.concatenate([[0], np.cumsum(w)])
+    off = cw[:-1] - cw[eptr[urow]]  # first column of the pair inside its entity's row
+    L = cw[eptr[1:]] - cw[eptr[:-1]]  # row length per entity
+    cols = np.repeat(first[ucol] - cw[:-1], w) + np.arange(cw[-1])  # entity rows, as DOF columns
+    rent = np.repeat(np.arange(E), esize)  # DOF -> entity
+    indptr = np.concatenate([[0], np.cumsum(L[rent])])
+    indices = cols[np.repeat(cw[eptr[rent]] - indptr[:-1], L[rent]) + np.arange(indptr[-1])]
+    epos = epos.reshape(ne, nblk, nblk)
+    pos = indptr[dofs.T][:, :, None] + off[epos[:, blk[:, None], blk[None, :]]] + kloc[None, None, :]
+    return indptr.astype(np.int64), indices.astype(np.int64), pos.astype(np.int64).ravel()
 
 
 def _scatter(basis, *element_matrices: np.ndarray) -> list[sp.csr_matrix]:
@@ -132,6 +186,14 @@ def _scatter(basis, *element_matrices: np.ndarray) -> list[sp.csr_matrix]:
                           shape=(basis.N, basis.N)) for Ke in element_matrices]
 
 
+#: Triangles per block of :func:`element_matrices`: a block's tables stay in cache, where the whole mesh's
+#: (100 MB on the 30k-DOF five-bolt disc) cost more to write and read back than to compute.
+ELEMENT_BLOCK = 256
+
+#: Derivatives of the basis the plate's element matrices need: value, w_xx, w_xy, w_yy.
+_PLATE_COMPONENTS = ((0, 0), (2, 0), (1, 1), (0, 2))
+
+
 def element_matrices(basis, D: np.ndarray, nu: float, rhoh: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     r"""Element stiffness and mass matrices, each (n_el, Nbfun, Nbfun).
 
@@ -140,28 +202,63 @@ def element_matrices(basis, D: np.ndarray, nu: float, rhoh: np.ndarray) -> tuple
     = H^i_{xx}H^j_{xx} + H^i_{yy}H^j_{yy} + \nu(H^i_{xx}H^j_{yy} + H^i_{yy}H^j_{xx})
     + 2(1-\nu)H^i_{xy}H^j_{xy}`, summed by batched matrix products (the
     same integrand as a scikit-fem ``BilinearForm``, without its 441 kernel
-    calls per element type).
+    calls per element type), block by block of :data:`ELEMENT_BLOCK`
+    triangles from the element's own evaluation (``elem.evaluate``), never
+    the whole mesh's tables at once.
     """
-    T = basis.elem.tables(basis.mapping, basis.X, basis.tind)
-    H = T["hess"]  # (Nb, 2, 2, n_el, nq)
-    wD = basis.dx * D  # (n_el, nq)
+    elem = basis.elem
+    nel, nb = int(basis.nelems), int(basis.Nbfun)
+    dx = np.asarray(basis.dx)
+    wD_all = np.broadcast_to(dx * D, dx.shape)
+    wM_all = np.broadcast_to(dx * rhoh, dx.shape)
+    Ke = np.empty((nel, nb, nb))
+    Me = np.empty((nel, nb, nb))
 
     def gram(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
-        # sum_q a[i, e, q] w[e, q] b[j, e, q] -> (e, i, j)
-        return np.matmul(np.moveaxis(a, 0, -2), np.moveaxis(b * w, 0, -1))
+        # sum_q a[e, i, q] w[e, q] b[e, j, q] -> (e, i, j)
+        return np.matmul(a, np.swapaxes(b * w[:, None, :], 1, 2))
 
-    hxx, hyy, hxy = H[:, 0, 0], H[:, 1, 1], H[:, 0, 1]
-    cross = gram(hxx, hyy, wD)
-    Ke = gram(hxx, hxx, wD) + gram(hyy, hyy, wD) + nu * (cross + np.swapaxes(cross, 1, 2))
-    Ke += 2.0 * (1.0 - nu) * gram(hxy, hxy, wD)
-    Me = gram(T["value"], T["value"], basis.dx * rhoh)
+    for a in range(0, nel, ELEMENT_BLOCK):
+        sl = slice(a, min(a + ELEMENT_BLOCK, nel))
+        cells = sl if basis.tind is None else np.asarray(basis.tind)[sl]
+        R = elem.evaluate(basis.mapping, basis.X, cells, _PLATE_COMPONENTS)  # (n, 4, Nbfun, nq)
+        v, hxx, hxy, hyy = (R[:, c] for c in range(4))
+        wD = wD_all[sl]
+        cross = gram(hxx, hyy, wD)
+        K = gram(hxx, hxx, wD) + gram(hyy, hyy, wD) + nu * (cross + np.swapaxes(cross, 1, 2))
+        K += 2.0 * (1.0 - nu) * gram(hxy, hxy, wD)
+        Ke[sl] = K
+        Me[sl] = gram(v, v, wM_all[sl])
     return Ke, Me
 
 
+class PlateBasis(Basis):
+    """scikit-fem's ``CellBasis`` of a local-coordinate plate element whose per-function tables (``basis``, what
+    scikit-fem's forms and ``interpolate`` read) are evaluated on their first use, not when it is built: the
+    plate's own assembly (:func:`element_matrices`) and mode fields (``reduced.fe_projection``) evaluate the
+    element block by block and never need them."""
+
+    @property
+    def basis(self) -> list:
+        tables = self.__dict__.get("_tables")
+        if tables is None:
+            tables = [self.elem.gbasis(self.mapping, self.X, j, tind=self.tind) for j in range(self.Nbfun)]
+            self.__dict__["_tables"] = tables
+        return tables
+
+    @basis.setter
+    def basis(self, value: list) -> None:  # CellBasis.__init__'s list, placeholders while the tables wait
+        self.__dict__["_tables"] = None if any(f[0] is None for f in value) else value
+
+
 def plate_basis(mesh, element: str = "argyris", intorder: int | None = None):
-    """A ``CellBasis`` of a fresh local-coordinate element on ``mesh``."""
+    """A :class:`PlateBasis` of a fresh local-coordinate element on ``mesh``."""
     elem = make_element(element)
-    return Basis(mesh, elem, intorder=INTORDER[element] if intorder is None else intorder)
+    elem.defer_tables = True
+    try:
+        return PlateBasis(mesh, elem, intorder=INTORDER[element] if intorder is None else intorder)
+    finally:
+        elem.defer_tables = False
 
 
 def disc_of(geometry: Any) -> Any:
