@@ -116,7 +116,8 @@ def main() -> None:
     print(f"\n(c) {g}x{g} (split 0..1 %, mu 0..1) map, n = {n}, paper readings")
     t_hill, smap = best_time(lambda: stability_map(system, n, ("split", splits), ("friction", mus), readings=PAPER,
                                                    settings=HILL, error_estimate=True), repeat=2)
-    rel_est = np.asarray(smap.error) / np.maximum(np.abs(smap.exponent), 1e-300)
+    near_zero = np.abs(np.asarray(smap.exponent)) < 1e-6  # mu = 0: conservative, exponent ~ 1e-16
+    rel_est = (np.asarray(smap.error) / np.maximum(np.abs(smap.exponent), 1e-300))[~near_zero]
     ps_map = doublet_system(system, n, splits[None, :], readings=PAPER, friction=mus[:, None], model=model)
     h_map = hill_exponents(ps_map, HILL.harmonics)
     n_dense = int(np.sum(~h_map.fast))
@@ -132,7 +133,8 @@ def main() -> None:
     print(f"    naive k = 720 loop: {t_naive:.1f} s (extrapolated from {pick.size} points), its relative error against "
           f"Hill: median {np.median(diffs):.1e}, max {np.max(diffs):.1e}")
     print(f"    Hill, converged and checked: {t_hill:.2f} s; estimated relative error: median {np.median(rel_est):.1e}, "
-          f"max {np.max(rel_est):.1e} (points at |exponent| ~ 0 excluded: {int(np.sum(np.abs(smap.exponent) < 1e-6))}); "
+          f"max {np.max(rel_est):.1e} (the {int(np.sum(near_zero))} points at |exponent| < 1e-6 excluded; their largest "
+          f"absolute error estimate {np.max(np.asarray(smap.error)[near_zero], initial=0.0):.1e} 1/s); "
           f"fast path at K = {HILL.harmonics}: {g * g - n_dense} points, dense fallback: {n_dense}")
     print(f"    ratio {t_naive / t_hill:.0f}x (target 1000x)")
     if args.dense:

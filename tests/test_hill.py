@@ -141,6 +141,26 @@ def test_doublet_against_dop853(n, monkeypatch):
     assert abs(float(dense.floquet_exponent) - DOP853[n]) <= 1e-6 * abs(DOP853[n])
 
 
+# DOP853 at rtol 1e-12 at points of the 41 x 41 n = 4 map of benchmarks/bench_converged_exponent.py (paper
+# readings) near the stability boundary, where the exponent is small: (friction, split %) -> 1/s.
+NEAR_ZERO = {(0.175, 0.85): -0.10524954911824685, (0.175, 0.825): 0.10866287984831378,
+             (0.025, 0.65): -0.06544283055865231, (0.1, 0.55): -0.3424599040874832}
+
+
+@pytest.mark.parametrize("point", sorted(NEAR_ZERO))
+def test_small_exponents_are_converged_to_1e6_relative(point):
+    """Near the boundary the exponent is resolved to 1e-6 relative as well, not only to the time steppers'
+    round-off threshold (2.9e-5 1/s here): at that level K = 12 was kept at 2.2e-4 relative (-0.105227 for
+    -0.105250 1/s, its estimate exact); the estimate is honest against DOP853."""
+    mu, split = point
+    res = floquet_analysis(doublet_system(SYSTEM, 4, split, readings=PAPER, friction=mu),
+                           FloquetSettings(method="hill"), error_estimate=True)
+    x, err, ref = float(res.floquet_exponent), float(res.error_estimate), NEAR_ZERO[point]
+    assert abs(x - ref) <= 1e-6 * abs(ref)
+    assert err <= 1e-6 * abs(x)
+    assert abs(x - ref) <= max(10 * err, 1e-9 * abs(ref))  # the estimate is not optimistic
+
+
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 6, 7])
 def test_doublet_against_magnus4(n):
     """n = 1..7, derived readings, split 0.3 %: magnus4 at 11520 steps (its error <~ 1e-7 relative)."""

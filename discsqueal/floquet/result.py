@@ -39,10 +39,15 @@ SAFETY, CONSISTENCY = 2.0, 0.35
 #: The off-ladder level of the consistency check: steps times 2^(-3/8).
 OFF_LADDER = 2.0 ** -0.375
 #: Hill's method: an entry whose error estimate at K exceeds its tolerance (``max(1e-6 |exponent|,
-#: round-off)``) by more than this factor is recomputed at 4K instead of 2K (within ``max_harmonics``).
+#: absolute)``, :data:`HILL_ABSOLUTE`) by more than this factor is recomputed at 4K instead of 2K (within ``max_harmonics``).
 #: The FE doublet of a perturbed disc (harmonics of the revolution up to 46) was off by 14 1/s and
 #: 0.3 1/s at K = 12, 4e5 and 1e4 times its tolerance, and needed K = 48; K = 24 only cost time.
 HILL_JUMP = 1e4
+#: Hill's method: the absolute part of an entry's tolerance, ``max(1e-6 |exponent|, HILL_ABSOLUTE max(omega_ref,
+#: 2 pi / T))``, 100 times the method's own noise floor (:data:`discsqueal.floquet.hill.NOISE`), not the time
+#: steppers' round-off threshold (1e-9): at that level the 41 x 41 n = 4 map kept 33 points 2e-5 1/s off DOP853
+#: (2.2e-4 relative at -0.105 1/s, the K = 12 truncation, its estimate exact); K = 24 resolves them.
+HILL_ABSOLUTE = 1e-12
 #: The verdicts: the three of a resolved exponent, in order of danger, and
 #: ``"unresolved"`` for a non-finite exponent (never a confident verdict).
 VERDICTS: tuple[str, ...] = ("stable", "marginal", "unstable", "unresolved")
@@ -473,11 +478,12 @@ def _hill_analysis(system: PeriodicSystem, settings: FloquetSettings, error_esti
     kused = np.full(b, h.harmonics)
     steps = np.zeros(b, int)
     thr = roundoff_threshold(system)
+    tol_abs = roundoff_threshold(system) * (HILL_ABSOLUTE / ROUNDOFF)
     lm_fb = None
     flat = _flat(system) if len(b) != 1 else system
     n = int(np.prod(b, dtype=int))
     lam, errs, kused, steps = (x.reshape((n,) + x.shape[len(b):]).copy() for x in (lam, errs, kused, steps))
-    thr_f = np.broadcast_to(np.asarray(thr, float), b).reshape(n)
+    thr_f = np.broadcast_to(np.asarray(tol_abs, float), b).reshape(n)
     bad = np.flatnonzero(hill_unresolved(lam[:, 0].real, errs[:, 0], thr_f))
     while bad.size and h.harmonics > 0:
         # per entry: K doubled, or quadrupled where the error exceeds its tolerance by more than HILL_JUMP
