@@ -32,12 +32,24 @@ def _plate():
     return ps.reduced()
 
 
-def test_block_equals_legacy_on_the_same_mesh():
+def _no_fallback(monkeypatch):
+    """The block solver must converge itself: its ARPACK fallback raises."""
+    from discsqueal.fem import eigen
+
+    def refuse(*a, **kw):
+        raise AssertionError("the block solver fell back to ARPACK")
+
+    monkeypatch.setattr(eigen, "_legacy_modes", refuse)
+
+
+def test_block_equals_legacy_on_the_same_mesh(monkeypatch):
     K, M = _plate()
     for band_hz in ((0.0, 12000.0), (4000.0, 9000.0)):
         band = tuple(2 * math.pi * f for f in band_hz)
         old = shift_invert_modes(K, M, band=band, method="legacy")
-        new = shift_invert_modes(K, M, band=band)
+        with monkeypatch.context() as mp:
+            _no_fallback(mp)
+            new = shift_invert_modes(K, M, band=band)
         assert new.omega.size == old.omega.size > 3
         np.testing.assert_allclose(new.omega, old.omega, rtol=1e-9)
         # the same modes: unit M-norm, and each new vector lies in the span of the old ones of (nearly) equal frequency
@@ -53,8 +65,22 @@ def test_block_equals_legacy_on_the_same_mesh():
             assert negative_pivots(lu) > new.omega.size
 
 
-def test_lowest_modes_block_equals_legacy():
+def test_lowest_modes_block_equals_legacy(monkeypatch):
     K, M = _plate()
     old = shift_invert_modes(K, M, n_modes=10, method="legacy")
+    _no_fallback(monkeypatch)
     new = shift_invert_modes(K, M, n_modes=10)
+    np.testing.assert_allclose(new.omega, old.omega, rtol=1e-9)
+
+
+def test_start_block_converges_by_rayleigh_ritz_on_the_pencil(monkeypatch):
+    """From a starting block near the modes (the nominal modes of a morphed mesh), the pencil's Rayleigh-Ritz over
+    the start and its image serves: the same modes as ARPACK, without the fallback."""
+    K, M = _plate()
+    band = (0.0, 2 * math.pi * 12000.0)
+    old = shift_invert_modes(K, M, band=band, method="legacy")
+    rng = np.random.default_rng(5)
+    start = old.vectors + 1e-3 * rng.standard_normal(old.vectors.shape) * np.abs(old.vectors).max()
+    _no_fallback(monkeypatch)
+    new = shift_invert_modes(K, M, band=band, start=start)
     np.testing.assert_allclose(new.omega, old.omega, rtol=1e-9)

@@ -177,7 +177,7 @@ def negative_pivots(lu: Any) -> int | None:
 def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *, count: int | None,
                   lowest: int | None, seed: int, tol: float = BLOCK_TOL,
                   start: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray] | None:
-    r"""Block shift-invert Krylov with full M-reorthogonalisation and Rayleigh-Ritz on (K, M).
+    r"""Block shift-invert Krylov (block Arnoldi) with full M-reorthogonalisation.
 
     The space :math:`\{X, T X, T^2 X, \dots\}`, :math:`T = (K - \sigma M)^{-1} M`,
     grows by blocks of ``p`` columns (one multi-column solve each) until the
@@ -185,8 +185,17 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
     eigenvalues below ``sigma`` (``count`` from the inertia), or the
     ``lowest`` smallest ones.  Returns (eigenvalues ascending, vectors), or
     None if the space ran out before they converged (the caller falls back).
+
+    From a random start the Ritz pairs are those of :math:`T` on the columns
+    it has been applied to, from the Gram-Schmidt coefficients alone
+    (:math:`T Q_j = \sum_i Q_i C_{ij} + Q_{j+1} R_j`, :math:`\theta` ->
+    :math:`\lambda = \sigma + 1/\theta`): no product with K inside the
+    loop and no projected pencil, one product with K and M of the wanted
+    vectors for the backward error once their Ritz values have settled.
     ``start``: a starting block (e.g. the modes of a nearby problem on the
-    same DOFs), used instead of the random one; its width sets the block size.
+    same DOFs), used instead of the random one; its width sets the block
+    size, and Rayleigh-Ritz on (K, M) over all columns serves (a good start
+    converges in two blocks, before T has been applied to the second).
     """
     n = Ks.shape[0]
     want = count if count is not None else lowest
@@ -199,57 +208,88 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
     max_dim = int(min(n - 1, max(10 * want + 4 * p, 12 * p)))
     Q = np.empty((n, max_dim), order="F")  # column blocks contiguous: the skinny products read Q[:, :k] in place
     MQ = np.empty((n, max_dim), order="F")
-    KQ = np.empty((n, max_dim), order="F")
-    A = np.zeros((max_dim, max_dim))
-    B = np.zeros((max_dim, max_dim))
+    H = np.zeros((max_dim, max_dim))  # column j, once T has been applied to q_j: T q_j = sum_i q_i H[i, j]
     rng = np.random.default_rng(seed)
     if start is None:
-        X = lu.solve(np.asfortranarray(Mc @ rng.standard_normal((n, p))))  # one smoothing step: no high modes
+        Y = lu.solve(np.asfortranarray(Mc @ rng.standard_normal((n, p))))  # one smoothing step: no high modes
         check = 3 * want + p
     else:
-        X = np.array(start[:, :p], dtype=float)
+        Y = np.array(start[:, :p], dtype=float)
         check = 2 * p
     k = 0
+    km = 0  # columns T has been applied to; Y = T Q[:, km - p:km] unless Y is fresh
+    fresh = True
     previous = None
     while k + p <= max_dim:
+        C = np.zeros((k, p))
         for _ in range(2):  # classical Gram-Schmidt, twice, in the M inner product
             if k:
-                X = X - Q[:, :k] @ (MQ[:, :k].T @ X)
-        MX = Mc @ X
-        G = X.T @ MX
+                c = MQ[:, :k].T @ Y
+                Y = Y - Q[:, :k] @ c
+                C += c
+        MY = Mc @ Y
+        G = Y.T @ MY
         try:
             L = np.linalg.cholesky(0.5 * (G + G.T))
-            X = _solve_right(L, X)
-            MX = _solve_right(L, MX)
         except np.linalg.LinAlgError:  # the space is (nearly) invariant: continue with fresh directions
-            X = rng.standard_normal((n, p))
+            if not fresh:
+                H[:k, km - p:km] = C
+            Y = rng.standard_normal((n, p))
+            fresh = True
             continue
+        X = _solve_right(L, Y)
+        MX = _solve_right(L, MY)
+        if not fresh:
+            H[:k, km - p:km] = C
+            H[k:k + p, km - p:km] = L.T
         Q[:, k:k + p], MQ[:, k:k + p] = X, MX
-        KQ[:, k:k + p] = Kc @ X
-        A[:k + p, k:k + p] = Q[:, :k + p].T @ KQ[:, k:k + p]
-        A[k:k + p, :k] = A[:k, k:k + p].T
-        B[:k + p, k:k + p] = Q[:, :k + p].T @ MQ[:, k:k + p]
-        B[k:k + p, :k] = B[:k, k:k + p].T
         k += p
         if k >= check or k + p > max_dim:
-            Ak, Bk = 0.5 * (A[:k, :k] + A[:k, :k].T), 0.5 * (B[:k, :k] + B[:k, :k].T)
-            th, Y = scipy_linalg.eigh(Ak, Bk, check_finite=False)
-            m = int(np.count_nonzero(th < sigma)) if count is not None else want
-            # residuals (the expensive part) only once the wanted Ritz values have settled
-            settled = (previous is not None and m >= want and previous.size == m
-                       and np.all(np.abs(th[:m] - previous) <= 1e-10 * np.abs(th[:m])))
-            previous = th[:m].copy()
-            if (settled or start is not None or k + p > max_dim) and m >= want and m < k:
-                Yw = Y[:, :m]
-                V = Q[:, :k] @ Yw
-                R = KQ[:, :k] @ Yw - (MQ[:, :k] @ Yw) * th[:m]
-                eta = np.linalg.norm(R, axis=0) / ((knorm + np.abs(th[:m]) * mnorm) * np.linalg.norm(V, axis=0))
-                if np.all(eta < tol):
-                    if m != want:  # more converged eigenvalues below sigma than the inertia allows
-                        return None
-                    return th[:m], V
-        X = lu.solve(np.asfortranarray(MQ[:, k - p:k]))
+            out = _ritz(Kc, Mc, Q, MQ, H, k, km, sigma, count, want, start is not None)
+            if out is not None:
+                lam, V, m = out
+                settled = (previous is not None and previous.size == lam.size
+                           and np.all(np.abs(lam - previous) <= 1e-10 * np.abs(lam)))
+                previous = lam.copy()
+                if (settled or start is not None or k + p > max_dim) and m >= want:
+                    Vw = V()
+                    R = Kc @ Vw - (Mc @ Vw) * lam
+                    eta = np.linalg.norm(R, axis=0) / ((knorm + np.abs(lam) * mnorm) * np.linalg.norm(Vw, axis=0))
+                    if np.all(eta < tol):
+                        if m != want:  # more converged eigenvalues below sigma than the inertia allows
+                            return None
+                        return lam, Vw
+        Y = lu.solve(np.asfortranarray(MQ[:, k - p:k]))
+        km = k
+        fresh = False
     return None
+
+
+def _ritz(Kc: sp.csr_matrix, Mc: sp.csr_matrix, Q: np.ndarray, MQ: np.ndarray, H: np.ndarray, k: int, km: int,
+          sigma: float, count: int | None, want: int, pencil: bool) -> tuple[np.ndarray, Any, int] | None:
+    """The wanted Ritz values (ascending) of :func:`_block_krylov`'s space, a function giving their vectors, and
+    how many there are; None while the space is too small to tell.  ``pencil``: Rayleigh-Ritz on (K, M) over
+    all ``k`` columns; else the Ritz pairs of T on the ``km`` columns it has been applied to."""
+    if pencil:
+        A = Q[:, :k].T @ (Kc @ Q[:, :k])
+        B = Q[:, :k].T @ MQ[:, :k]
+        th, Y = scipy_linalg.eigh(0.5 * (A + A.T), 0.5 * (B + B.T), check_finite=False)
+        m = int(np.count_nonzero(th < sigma)) if count is not None else want
+        if m >= k:
+            return None
+        Yw = Y[:, :m]
+        return th[:m], (lambda: Q[:, :k] @ Yw), m
+    if km == 0:
+        return None
+    th, S = scipy_linalg.eigh(0.5 * (H[:km, :km] + H[:km, :km].T), check_finite=False)
+    sel = np.flatnonzero(th < 0.0) if count is not None else np.argsort(-th)[:want]
+    if sel.size >= km or np.any(th[sel] == 0.0):
+        return None
+    lam = sigma + 1.0 / th[sel]
+    order = np.argsort(lam, kind="stable")
+    sel, lam = sel[order], lam[order]
+    Sw = S[:, sel]
+    return lam, (lambda: Q[:, :km] @ Sw), int(sel.size)
 
 
 def _solve_right(L: np.ndarray, X: np.ndarray) -> np.ndarray:
