@@ -82,6 +82,11 @@ def test_verdict_from_the_mode_count_ladder(result):
     v4 = v.final.of(4, 0)
     assert v4.floquet_exponent < 0 < next(d.floquet_exponent for d in result.verdicts if d.n == 4)
     assert any("n = 4, m = 0" in note and "2x2 model says unstable" in note for note in result.notes)
+    # the final rung's critical frictions carry their error bound, at least the search's bracket; the JSON too
+    for d in v.final.doublets:
+        assert (math.isnan(d.critical_friction) and math.isnan(d.critical_friction_error)) or \
+            d.critical_friction_error >= v.resolution
+    assert v.to_dict()["critical_friction_error"] == v.governing.critical_friction_error
 
 
 def test_summary_and_netcdf(result, tmp_path):

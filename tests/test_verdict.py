@@ -75,6 +75,14 @@ def test_statements_say_it_in_words():
                      participation={"n=5,m=0": 0.97, "n=1,m=1": 0.03})
     s = _verdict(squeals=True, unstable=(u,)).statement()
     assert s == "squeals: n = 5, m = 0 doublet, 7.16 kHz, growth +65 1/s, critical friction 0.080 (N-mode model, 39 modes, converged to 0.4 %)"
+    # an error bound above the rounding of the three decimals is said (time-stepped spectra), one below is not
+    for err, words in ((1.2e-3, "critical friction 0.080 +- 0.001 (N-mode"), (1e-4, "critical friction 0.080 (N-mode")):
+        final = LadderStep(modes=39, cutoff_hz=1e4, critical_friction=0.08, floquet_exponent=65.0,
+                           doublets=(RungDoublet(5, 0, 0.08, 65.0, critical_friction_error=err),))
+        v = _verdict(squeals=True, unstable=(u,), ladder=(rung(2, 0.207, 12.0, math.nan), rung(26, 0.083, 60.0), final))
+        assert words in v.statement()
+        d = json.loads(json.dumps(v.to_dict()))
+        assert d["critical_friction_error"] == err and d["ladder"][-1]["doublets"]["n=5,m=0"]["critical_friction_error"] == err
     quiet = _verdict(ladder=(rung(2, 0.3, cutoff=math.nan), rung(26, 0.62, -40.0), rung(39, 0.622, -41.0)))
     assert quiet.statement().startswith("no squeal at friction 0.5; squeals from friction 0.622 (n = 4, m = 0 doublet)")
     none = _verdict(ladder=(rung(2, math.nan, -3.0, math.nan), rung(26, math.nan, -9.0), rung(39, math.nan, -9.0)),
@@ -141,6 +149,34 @@ def test_mode_count_ladder_of_the_issue_coarse():
                           xtol=1e-3)
     assert st.series("derived", 4)[1] == pytest.approx([0.300, 0.403, 0.606], abs=3e-3)
     assert st.series("derived", 5)[1] == pytest.approx([0.207, 0.173, 0.089], abs=3e-3)
+
+
+def test_critical_friction_error_bounds_time_stepping_against_the_exact_crossing():
+    """On time-stepped spectra the error bound of a critical friction covers the floor's shift and the time
+    discretisation: piecewise k = 720 against Hill's exact zero crossing (analytic modes, exact at K = 0).
+    The n = 5 friction is off by 1.4e-3, more than the search's bracket (7.8e-4) alone would say."""
+    from discsqueal.analysis import verdict as verdict_module
+    from discsqueal.analysis.critical import bisection_resolution
+    from discsqueal.reduced.model import build_reduced_model
+    from discsqueal.reduced.modes import analytic_mode_set
+
+    model = build_reduced_model(analytic_mode_set(SYSTEM.disc, [(4, 0), (5, 0), (0, 0), (1, 0), (2, 0)]),
+                                SYSTEM.contact, SYSTEM.operation.speed, SYSTEM.disc.thickness)
+    labels = ["n=4,m=0", "n=5,m=0"]
+    res = bisection_resolution(1.0, 11, 2.5e-3)
+    ds, search, thr = verdict_module._rung_search(model, labels, DERIVED, FloquetSettings(method="piecewise", steps=720),
+                                                  None, 0.5, 1.0, 2.5e-3, 11)
+    ds = verdict_module._friction_errors(search, labels, thr, ds, res)
+    exact = verdict_module._rung(model, labels, DERIVED, FloquetSettings(method="hill"), None, 0.5, 1.0, 1e-6, 11)
+    off = [abs(d.critical_friction - e.critical_friction) for d, e in zip(ds, exact)]
+    for d, o in zip(ds, off):
+        assert res <= d.critical_friction_error and o <= d.critical_friction_error <= 3 * (o + res)
+    assert off[1] > res  # the bracket alone understates it
+    # Hill-resolved spectra: the bracket is the bound (Hill's own errors are in the judged exponent)
+    hill, search, thr = verdict_module._rung_search(model, labels, DERIVED, FloquetSettings(method="hill"), None,
+                                                    0.5, 1.0, 2.5e-3, 11)
+    assert [d.critical_friction_error for d in verdict_module._friction_errors(search, labels, thr, hill, res)] \
+        == [res, res]
 
 
 def test_rung_on_worker_processes_gives_the_same_verdict(monkeypatch):

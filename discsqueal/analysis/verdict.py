@@ -28,7 +28,7 @@ doublet and the doublet that drives it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Sequence
 
 import numpy as np
@@ -68,6 +68,9 @@ class RungDoublet:
     m: int
     critical_friction: float
     floquet_exponent: float
+    #: Error bound (+-) of ``critical_friction`` on the final rung (:func:`_friction_errors`: the search's
+    #: bracket, the time-stepping floor's shift and the time discretisation); NaN where not estimated.
+    critical_friction_error: float = float("nan")
 
     @property
     def label(self) -> str:
@@ -96,7 +99,10 @@ class LadderStep:
         return {"modes": self.modes, "cutoff_hz": _num(self.cutoff_hz), "critical_friction": _num(self.critical_friction),
                 "floquet_exponent": _num(self.floquet_exponent),
                 "doublets": {d.label: {"critical_friction": _num(d.critical_friction),
-                                       "floquet_exponent": _num(d.floquet_exponent)} for d in self.doublets}}
+                                       "floquet_exponent": _num(d.floquet_exponent),
+                                       **({"critical_friction_error": _num(d.critical_friction_error)}
+                                          if not math.isnan(d.critical_friction_error) else {})}
+                             for d in self.doublets}}
 
 
 @dataclass(frozen=True)
@@ -139,6 +145,7 @@ class SquealVerdict:
     outside: tuple[UnstableMode, ...] = ()
     #: Error bound of every critical friction from its bisection (absolute, +-); ``change`` is at
     #: least ``2 resolution / critical friction``: two values each within it may differ by that much.
+    #: The final rung's doublets carry their whole error bound (``critical_friction_error``).
     resolution: float = 0.0
 
     @property
@@ -169,19 +176,27 @@ class SquealVerdict:
             conv = "NOT converged: too few rungs to judge"
         return f"N-mode model, {self.modes} modes, {conv}"
 
+    def _error_words(self, n: int, m: int) -> str:
+        """`` +- 0.001`` where the final rung's error bound of the doublet's critical friction exceeds the
+        rounding of its three printed decimals (time-stepped spectra: the floor's shift), else nothing."""
+        d = self.final.of(n, m)
+        e = float("nan") if d is None else d.critical_friction_error
+        return f" +- {e:.3f}" if math.isfinite(e) and e > 5e-4 else ""
+
     def statement(self) -> str:
         """One sentence an engineer can forward."""
         if not self.final.doublets:
             return "no doublet in the analysis band: no verdict"
         if self.squeals:
             u = self.unstable[0]
-            crit = f", critical friction {u.critical_friction:.3f}" if math.isfinite(u.critical_friction) else ""
+            crit = (f", critical friction {u.critical_friction:.3f}{self._error_words(u.n, u.m)}"
+                    if math.isfinite(u.critical_friction) else "")
             return (f"squeals: {mode_title(u.n, u.m)} doublet, {u.frequency_hz / 1e3:.2f} kHz, growth "
                     f"{u.growth_rate_per_s:+.0f} 1/s{crit} ({self._model_words()})")
         g = self.governing
         if g is not None and math.isfinite(g.critical_friction):
-            return (f"no squeal at friction {self.friction:g}; squeals from friction {g.critical_friction:.3f} "
-                    f"({mode_title(g.n, g.m)} doublet) ({self._model_words()})")
+            return (f"no squeal at friction {self.friction:g}; squeals from friction {g.critical_friction:.3f}"
+                    f"{self._error_words(g.n, g.m)} ({mode_title(g.n, g.m)} doublet) ({self._model_words()})")
         return f"no squeal up to friction {self.friction_max:g} ({self._model_words()})"
 
     def to_dict(self) -> dict[str, Any]:
@@ -192,6 +207,7 @@ class SquealVerdict:
                 "resolution": self.resolution,
                 "friction": self.friction, "friction_max": self.friction_max,
                 "critical_friction": _num(self.critical_friction),
+                "critical_friction_error": None if g is None else _num(g.critical_friction_error),
                 "governing": None if g is None else g.label,
                 "band_hz": list(self.band_hz),
                 "ladder": [s.to_dict() for s in self.ladder], "unstable": [u.to_dict() for u in self.unstable],
@@ -293,6 +309,14 @@ def _rung(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, s
           pool: Any = None) -> tuple[RungDoublet, ...]:
     """Critical friction and operating exponent of every doublet ``labels`` in one N-mode model (the scan
     ``workers`` values at a time and each search step's rows at once on the ``pool``, if one is used)."""
+    return _rung_search(model, labels, readings, settings, damping, friction, upper, xtol, scan, pool)[0]
+
+
+def _rung_search(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, settings: FloquetSettings,
+                 damping: ModalDamping | None, friction: float, upper: float, xtol: float, scan: int,
+                 pool: Any = None) -> tuple[tuple[RungDoublet, ...], _GroupExponents, np.ndarray]:
+    """:func:`_rung`, with the memoised exponents of its search and the thresholds it compared them with
+    (for :func:`_friction_errors`)."""
     ge = _GroupExponents(model, readings, settings, damping, pool)
     om = model.omegas
     # time stepping: the noise floor; Hill: round-off only, and its own error estimate in ``judged``
@@ -310,7 +334,70 @@ def _rung(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, s
     for g, c in zip(labels, crit):
         n, m = (int(x.split("=")[1]) for x in g.split(","))
         out.append(RungDoublet(n=n, m=m, critical_friction=float(c), floquet_exponent=float(op[g])))
-    return tuple(out)
+    return tuple(out), ge, thr
+
+
+#: Steps per revolution of the second spectrum of :func:`_friction_errors`, as a multiple of ``settings.steps``.
+TIME_CHECK_FACTOR = 2
+
+
+def _friction_errors(ge: _GroupExponents, labels: Sequence[str], thr: np.ndarray, doublets: Sequence[RungDoublet],
+                     resolution: float) -> tuple[RungDoublet, ...]:
+    r"""The doublets of a rung with the error bound of each critical friction (``critical_friction_error``).
+
+    A crossing judged on Hill-resolved spectra (their error bounds already lower the judged exponent) is
+    bounded by the search's bracket, ``resolution``.  On time-stepped spectra (the large FE rungs, where Hill
+    falls back to multiple shooting) two more terms enter, each over the slope :math:`s` of the group
+    exponent across the final bracket :math:`[a, b]`:
+
+    * the floor: the search counts a point as unstable only where the exponent exceeds
+      :data:`~discsqueal.analysis.truncation.NOISE_FLOOR` (or the threshold), so the friction it finds
+      lies up to floor / s above the zero crossing;
+    * the time discretisation: the exponent at :math:`b` from ``TIME_CHECK_FACTOR`` times the steps,
+      :math:`x_{2k}`, against the search's :math:`x_k`; :math:`2|x_{2k} - x_k| / s` (the sampled
+      piecewise-constant system converges at second order here: its k error is about
+      :math:`\tfrac43|x_{2k} - x_k|`).
+
+    On the five-bolt disc's 35-mode rung (paper pad) at k = 720, 1440, 2880 the n = 6 doublet's friction
+    went 0.743180, 0.743412, 0.743471 with a slope of about 72 1/s: 1e-3 above the zero crossing, ten
+    times the bracket (``docs/nmode.md``).  One spectrum at twice the steps per crossing, on the pool's
+    workers where there is one.
+    """
+    evaluated = np.array(sorted(ge.cache))
+    fine = ge.settings.with_(steps=TIME_CHECK_FACTOR * ge.settings.steps)
+    plan = []  # (doublet index, a, b, slope, floor offset)
+    errs = [float("nan")] * len(doublets)
+    for i, (g, t, d) in enumerate(zip(labels, thr, doublets)):
+        c = d.critical_friction
+        if not math.isfinite(c):
+            continue
+        lo, hi = evaluated[evaluated < c], evaluated[evaluated > c]
+        if lo.size == 0 or hi.size == 0:
+            errs[i] = math.inf
+            continue
+        a, b = float(lo[-1]), float(hi[0])
+        if ge.methods[a] == "hill" and ge.methods[b] == "hill":
+            errs[i] = float(resolution)
+            continue
+        slope = (ge.cache[b][g] - ge.cache[a][g]) / (b - a)
+        if not slope > 0.0:
+            errs[i] = math.inf
+            continue
+        floor = max(float(t), NOISE_FLOOR) if ge.settings.method == "hill" else float(t)
+        plan.append((i, g, b, slope, floor))
+    tasks = [(ge.model, ge.readings, fine, ge.damping, b) for _, _, b, _, _ in plan]
+    if ge.pool is not None and len(tasks) > 1:
+        results = [None] * len(tasks)
+        for j, res in ge.pool.run(_group_spectrum_task, tasks):
+            if isinstance(res, BaseException):
+                raise res
+            results[j] = res
+    else:
+        results = [_group_spectrum_task(t) for t in tasks]
+    for (i, g, b, slope, floor), res in zip(plan, results):
+        drift = abs(res[0][g] - ge.cache[b][g])
+        errs[i] = float(resolution) + (floor + 2.0 * drift) / slope
+    return tuple(replace(d, critical_friction_error=e) for d, e in zip(doublets, errs))
 
 
 def _two_by_two(projection: FEProjection, doublets: Sequence[Any], readings: ModelReadings,
@@ -492,9 +579,10 @@ def squeal_verdict(
         prev = len(idx)
         say(f"mode-count ladder: {len(idx)} modes below {cutoff:.0f} Hz")
         model = projection.model(idx)
-        ladder.append(_step(len(idx), cutoff, _rung(model, labels, readings, settings, damping, friction,
-                                                    friction_max, xtol, scan, pool)))
-        last_model = model
+        ds, search, thr = _rung_search(model, labels, readings, settings, damping, friction, friction_max, xtol,
+                                       scan, pool)
+        ladder.append(_step(len(idx), cutoff, ds))
+        last_model, last_search = model, (search, thr)
         change = _resolved(ladder_change(ladder), ladder[-1], res)
         if change <= tolerance:
             converged = True
@@ -504,6 +592,10 @@ def squeal_verdict(
         change = _resolved(ch[-1], ladder[-1], res) if ch else math.inf
     found: tuple[UnstableMode, ...] = ()
     if last_model is not None:
+        say("error bounds of the final rung's critical frictions")
+        final = ladder[-1]
+        ladder[-1] = replace(final, doublets=_friction_errors(last_search[0], labels, last_search[1],
+                                                              final.doublets, res))
         found = _unstable_modes(last_model, ladder[-1], readings, settings, damping, projection)
     inside = tuple(u for u in found if band_low_hz <= u.frequency_hz <= band_top_hz)
     outside = tuple(u for u in found if u not in inside)

@@ -1,0 +1,117 @@
+"""Check: the error bound of each critical friction of a time-stepped N-mode rung against the zero crossing.
+
+The first rung of ``discsqueal analyse examples/discs/five_bolt.toml
+examples/conditions/paper_pad.toml`` (35 Mindlin FE modes, FE modes from the
+FE cache or solved once): Hill's method does not fit these models, so their
+spectra are multiple shooting of ``steps`` (720) piecewise steps per
+revolution, and the search counts a doublet as unstable only above the
+time-stepping floor (``NOISE_FLOOR`` = 0.1 1/s).  For every doublet that
+crosses, the benchmark prints
+
+* the critical friction and its error bound (``verdict._friction_errors``:
+  the search's bracket, floor / slope, twice the change of the exponent from
+  k to 2k steps over the slope);
+* the reference: the friction where the doublet's group exponent at 4k steps
+  is zero (secant steps from the critical friction, to 1e-7 in friction), and
+  whether the bound covers the difference.
+
+Run: ``python benchmarks/bench_friction_error.py [--workers 2] [--rung 0]`` (a few minutes on 2 cores).
+"""
+
+from __future__ import annotations
+
+import os
+
+for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_v] = "1"
+
+import argparse  # noqa: E402
+import math  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rung", type=int, default=0, help="ladder rung (0 = the smallest N-mode model)")
+    ap.add_argument("--workers", type=int, default=2, help="worker processes of the search (1: this process)")
+    a = ap.parse_args()
+
+    from discsqueal.analysis import critical, verdict
+    from discsqueal.analysis.pipeline import ANALYSE_PLATE_THEORY, _max_order, fe_stage
+    from discsqueal.cli.analyse import load_inputs
+    from discsqueal.parameters import BrakeSystem
+    from discsqueal.reduced.contact import default_n_time
+    from discsqueal.reduced.fe_projection import fe_projection
+    from discsqueal.study.executors import LocalExecutor
+
+    df, cond = load_inputs(str(ROOT / "examples/discs/five_bolt.toml"), str(ROOT / "examples/conditions/paper_pad.toml"))
+    st = cond.analysis
+    fe = fe_stage(df.geometry, mesh_settings=df.mesh, band_hz=st.band_hz, element=st.element,
+                  top_hz=st.solve_top_hz if st.n_mode else None, plate_theory=ANALYSE_PLATE_THEORY)
+    system = BrakeSystem(disc=df.geometry.disc, contact=cond.contact, operation=cond.operation,
+                         name=df.geometry.name, pad=cond.pad)
+    table, fm = fe.table, fe.fe_modes
+    mo = _max_order(max([md.n for md in table.modes] + [1]))
+    sectors = fe.mesh.sectors if fe.mesh is not None else 1
+    proj = fe_projection(fm, system, max_order=mo, sectors=sectors,
+                         values=fe.tabulated(system.contact, default_n_time(mo, sectors)))
+    lo, hi = st.band_hz
+    doublets = [d for d in table.doublets if lo <= d.f_low_hz and d.f_high_hz <= hi]
+    freqs = np.array([md.frequency_hz for md in table.modes])
+    need = {i for d in doublets for i in (d.low, d.high)}
+    rungs, prev = [], -1
+    for f in st.ladder:
+        idx = sorted(set(np.flatnonzero(freqs <= f * hi * (1 + 1e-9)).tolist()) | need)
+        if len(idx) != prev:
+            rungs.append(idx)
+            prev = len(idx)
+    model = proj.model(rungs[a.rung])
+    labels = [verdict.mode_label(d.n, d.m) for d in doublets]
+    xtol = 2.5e-4
+    res = critical.bisection_resolution(st.friction_max, 11, xtol)
+    k = st.floquet.steps
+    print(f"five_bolt.toml, rung {a.rung}: {model.n_modes} modes, {len(labels)} doublets, friction 0..{st.friction_max:g}, "
+          f"k = {k} steps, bracket +-{res:.1e}; BLAS pinned to 1 thread")
+    t0 = time.perf_counter()
+    with LocalExecutor(a.workers) as pool:
+        ds, search, thr = verdict._rung_search(model, labels, st.readings, st.floquet, cond.damping,
+                                               float(system.contact.friction), st.friction_max, xtol, 11,
+                                               pool=pool if a.workers > 1 else None)
+        t1 = time.perf_counter()
+        ds = verdict._friction_errors(search, labels, thr, ds, res)
+    t2 = time.perf_counter()
+    print(f"search {t1 - t0:.1f} s, error bounds {t2 - t1:.1f} s (one spectrum at {verdict.TIME_CHECK_FACTOR * k} "
+          f"steps per crossing)")
+    fine = st.floquet.with_(steps=4 * k)
+
+    def x(mu: float, g: str) -> float:
+        return verdict._group_spectrum(model, st.readings, fine, cond.damping, mu)[0][g]
+
+    print(f"  {'doublet':<9} {'critical':>10} {'bound':>9} {'zero at 4k':>11} {'|diff|':>9}  covered")
+    worst, largest = 0.0, 0.0
+    for d, g in zip(ds, labels):
+        if not math.isfinite(d.critical_friction):
+            continue
+        m0, m1 = d.critical_friction, d.critical_friction - max(d.critical_friction_error, res)
+        x0, x1 = x(m0, g), x(m1, g)
+        for _ in range(6):  # secant steps to the zero of the 4k exponent
+            m2 = m1 - x1 * (m1 - m0) / (x1 - x0)
+            m0, x0, m1, x1 = m1, x1, m2, x(m2, g)
+            if abs(m1 - m0) < 1e-7:
+                break
+        diff = abs(d.critical_friction - m1)
+        worst = max(worst, diff / d.critical_friction_error)
+        largest = max(largest, diff)
+        print(f"  {g:<9} {d.critical_friction:>10.6f} {d.critical_friction_error:>9.2e} {m1:>11.6f} {diff:>9.2e}  "
+              f"{'yes' if diff <= d.critical_friction_error else 'NO'}", flush=True)
+    print(f"largest |diff| / bound: {worst:.2f} ({'all covered' if worst <= 1 else 'NOT covered'}); largest |diff| "
+          f"{largest:.1e} against the bracket alone, +-{res:.1e}")
+
+
+if __name__ == "__main__":
+    main()
