@@ -15,7 +15,8 @@ edge count halved).
   inertia counts the modes, block Krylov solver on it
   (:func:`discsqueal.fem.eigen.shift_invert_modes`), memoised analytic roots.
 
-It prints CPU seconds per stage, the ratio new / baseline, the largest
+Each path runs ``--repeat`` times (default 3), alternating; the run of least
+total CPU time of each counts.  It prints CPU seconds per stage, the ratio new / baseline, the largest
 relative frequency difference (fine and coarse meshes; the target is 1e-9)
 and the largest difference of the mesh-error estimates.  Then the wall time
 of the ``modes`` command end to end: first run (cold cache) and second run
@@ -98,6 +99,8 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--disc", default=str(ROOT / "examples/discs/five_bolt.toml"))
     ap.add_argument("--no-cli", action="store_true", help="skip the end-to-end command timings")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="runs of each path, alternating; the one with the least total CPU time counts")
     a = ap.parse_args(argv)
 
     from threadpoolctl import threadpool_limits
@@ -112,8 +115,15 @@ def main(argv: list[str] | None = None) -> None:
     load0 = ", ".join(f"{x:.1f}" for x in os.getloadavg())
     with threadpool_limits(limits=1, user_api="blas"):
         run_path(df.geometry, settings.with_(size=0.05, boundary_size=0.01), band, "block", False)  # warm imports
-        old = run_path(df.geometry, settings, band, "legacy", True)
-        new = run_path(df.geometry, settings, band, "block", False)
+        olds, news = [], []
+        for _ in range(max(1, a.repeat)):  # alternating: a slow spell of the shared machine hits both paths
+            olds.append(run_path(df.geometry, settings, band, "legacy", True))
+            news.append(run_path(df.geometry, settings, band, "block", False))
+        old = min(olds, key=lambda r: r["total"])
+        new = min(news, key=lambda r: r["total"])
+        spread = (f"totals over {len(olds)} runs: baseline {min(r['total'] for r in olds):.2f}-"
+                  f"{max(r['total'] for r in olds):.2f} s, new {min(r['total'] for r in news):.2f}-"
+                  f"{max(r['total'] for r in news):.2f} s")
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
     print(f"modes of {Path(a.disc).name}: {old['fine dofs']} DOFs (coarse {old['coarse dofs']}), band 0-{band[1]:.0f} Hz, "
           f"{new['modes'][0].n_modes} modes; BLAS pinned to 1 thread; load average before {load0}, after {load}")
@@ -121,6 +131,7 @@ def main(argv: list[str] | None = None) -> None:
     for k in old["cpu"]:
         print(f"{k:<24} {old['cpu'][k]:>9.2f} {new['cpu'][k]:>9.2f} {new['cpu'][k] / old['cpu'][k]:>7.2f}")
     print(f"{'total':<24} {old['total']:>9.2f} {new['total']:>9.2f} {new['total'] / old['total']:>7.2f}")
+    print(f"(the run of least total CPU time of each path; {spread})")
     for i, level in enumerate(("fine", "coarse")):
         fo, fn = old["modes"][i].omega, new["modes"][i].omega
         print(f"{level}: {fo.size} / {fn.size} modes, max relative frequency difference "
