@@ -33,12 +33,15 @@ for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import functools  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from five_bolt_rung import five_bolt_rung  # noqa: E402
 
 
 def main() -> None:
@@ -49,37 +52,9 @@ def main() -> None:
     a = ap.parse_args()
 
     from discsqueal.analysis import critical, verdict
-    from discsqueal.analysis.pipeline import ANALYSE_PLATE_THEORY, _max_order, fe_stage
-    from discsqueal.cli.analyse import load_inputs
-    from discsqueal.parameters import BrakeSystem
-    from discsqueal.reduced.contact import default_n_time
-    from discsqueal.reduced.fe_projection import fe_projection
 
-    df, cond = load_inputs(str(ROOT / "examples/discs/five_bolt.toml"), str(ROOT / "examples/conditions/paper_pad.toml"))
-    st = cond.analysis
-    fe = fe_stage(df.geometry, mesh_settings=df.mesh, band_hz=st.band_hz, element=st.element,
-                  top_hz=st.solve_top_hz if st.n_mode else None, plate_theory=ANALYSE_PLATE_THEORY,
-                  cache=not a.no_cache)
-    system = BrakeSystem(disc=df.geometry.disc, contact=cond.contact, operation=cond.operation,
-                         name=df.geometry.name, pad=cond.pad)
-    table, fm = fe.table, fe.fe_modes
-    mo = _max_order(max([md.n for md in table.modes] + [1]))
-    sectors = fe.mesh.sectors if fe.mesh is not None else 1
-    proj = fe_projection(fm, system, max_order=mo, sectors=sectors,
-                         values=fe.tabulated(system.contact, default_n_time(mo, sectors)))
-    lo, hi = st.band_hz
-    doublets = [d for d in table.doublets if lo <= d.f_low_hz and d.f_high_hz <= hi]
-    freqs = np.array([md.frequency_hz for md in table.modes])
-    need = {i for d in doublets for i in (d.low, d.high)}
-    rungs, prev = [], -1
-    for f in st.ladder:
-        idx = sorted(set(np.flatnonzero(freqs <= f * hi * (1 + 1e-9)).tolist()) | need)
-        if len(idx) != prev:
-            rungs.append(idx)
-            prev = len(idx)
-    idx = rungs[a.rung]
-    model = proj.model(idx)
-    labels = [verdict.mode_label(d.n, d.m) for d in doublets]
+    r = five_bolt_rung(a.rung, cache=not a.no_cache)
+    model, labels, st, cond, system = r.model, r.labels, r.analysis, r.conditions, r.system
     res = critical.bisection_resolution(st.friction_max, 11, 2.5e-4)
     print(f"five_bolt.toml, rung {a.rung}: {model.n_modes} modes, {len(labels)} doublets ({', '.join(labels)}), "
           f"friction 0..{st.friction_max:g}, scan 11, bound {res:.1e}; BLAS pinned to 1 thread")

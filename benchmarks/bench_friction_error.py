@@ -27,12 +27,13 @@ for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import math  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-import numpy as np  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-ROOT = Path(__file__).resolve().parents[1]
+from five_bolt_rung import five_bolt_rung  # noqa: E402
 
 
 def main() -> None:
@@ -42,36 +43,10 @@ def main() -> None:
     a = ap.parse_args()
 
     from discsqueal.analysis import critical, verdict
-    from discsqueal.analysis.pipeline import ANALYSE_PLATE_THEORY, _max_order, fe_stage
-    from discsqueal.cli.analyse import load_inputs
-    from discsqueal.parameters import BrakeSystem
-    from discsqueal.reduced.contact import default_n_time
-    from discsqueal.reduced.fe_projection import fe_projection
     from discsqueal.study.executors import LocalExecutor
 
-    df, cond = load_inputs(str(ROOT / "examples/discs/five_bolt.toml"), str(ROOT / "examples/conditions/paper_pad.toml"))
-    st = cond.analysis
-    fe = fe_stage(df.geometry, mesh_settings=df.mesh, band_hz=st.band_hz, element=st.element,
-                  top_hz=st.solve_top_hz if st.n_mode else None, plate_theory=ANALYSE_PLATE_THEORY)
-    system = BrakeSystem(disc=df.geometry.disc, contact=cond.contact, operation=cond.operation,
-                         name=df.geometry.name, pad=cond.pad)
-    table, fm = fe.table, fe.fe_modes
-    mo = _max_order(max([md.n for md in table.modes] + [1]))
-    sectors = fe.mesh.sectors if fe.mesh is not None else 1
-    proj = fe_projection(fm, system, max_order=mo, sectors=sectors,
-                         values=fe.tabulated(system.contact, default_n_time(mo, sectors)))
-    lo, hi = st.band_hz
-    doublets = [d for d in table.doublets if lo <= d.f_low_hz and d.f_high_hz <= hi]
-    freqs = np.array([md.frequency_hz for md in table.modes])
-    need = {i for d in doublets for i in (d.low, d.high)}
-    rungs, prev = [], -1
-    for f in st.ladder:
-        idx = sorted(set(np.flatnonzero(freqs <= f * hi * (1 + 1e-9)).tolist()) | need)
-        if len(idx) != prev:
-            rungs.append(idx)
-            prev = len(idx)
-    model = proj.model(rungs[a.rung])
-    labels = [verdict.mode_label(d.n, d.m) for d in doublets]
+    r = five_bolt_rung(a.rung)
+    model, labels, st, cond, system = r.model, r.labels, r.analysis, r.conditions, r.system
     xtol = 2.5e-4
     res = critical.bisection_resolution(st.friction_max, 11, xtol)
     k = st.floquet.steps

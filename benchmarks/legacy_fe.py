@@ -18,8 +18,7 @@ import scipy.sparse as sp
 from skfem import Basis
 
 from discsqueal.fem.elements import ElementTriArgyrisLocal, _monomials
-from discsqueal.fem.evaluate import evaluation_matrix
-from discsqueal.fem.plate import INTORDER, PlateSystem, disc_of, edge_prolongation, thickness_at
+from discsqueal.fem.plate import INTORDER, PlateSystem, disc_of, edge_prolongation, thickness_at, with_point_masses
 
 
 class LegacyArgyris(ElementTriArgyrisLocal):
@@ -99,10 +98,6 @@ def legacy_assemble_plate(disc_mesh) -> PlateSystem:
     Ke, Me = _element_matrices(basis, D, mat.poisson_ratio, mat.density * h)
     K, M = _scatter(basis, Ke), _scatter(basis, Me)
     del Ke, Me
-    masses = tuple(getattr(geometry, "point_masses", ()) or ())
-    if masses:
-        pts = np.array([[pm.x for pm in masses], [pm.y for pm in masses]], dtype=float)
-        E = evaluation_matrix(basis, pts, "value")
-        M = (M + E.T @ sp.diags([float(pm.mass) for pm in masses]) @ E).tocsr()
+    M = with_point_masses(M, basis, geometry)
     P = edge_prolongation(basis, "argyris", {"inner": disc.inner_edge, "outer": disc.outer_edge})
     return PlateSystem(K=K, M=M, P=P, basis=basis, geometry=geometry, element="argyris")

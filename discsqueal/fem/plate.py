@@ -370,10 +370,17 @@ def assemble_plate(disc_mesh, element: str = "argyris", *, intorder: int | None 
     Ke, Me = element_matrices(basis, D, mat.poisson_ratio, mat.density * h)
     K, M = _scatter(basis, Ke, Me)
     del Ke, Me
-    masses = tuple(getattr(geometry, "point_masses", ()) or ())
-    if masses:
-        pts = np.array([[pm.x for pm in masses], [pm.y for pm in masses]], dtype=float)
-        E = evaluation_matrix(basis, pts, "value")
-        M = (M + E.T @ sp.diags([float(pm.mass) for pm in masses]) @ E).tocsr()
+    M = with_point_masses(M, basis, geometry)
     P = edge_prolongation(basis, element, {"inner": disc.inner_edge, "outer": disc.outer_edge})
     return PlateSystem(K=K, M=M, P=P, basis=basis, geometry=geometry, element=element)
+
+
+def with_point_masses(M: sp.spmatrix, basis: Any, geometry: Any) -> sp.csr_matrix:
+    """The mass matrix ``M`` of the plate basis with the geometry's point masses (``point_masses``: x, y in m,
+    mass in kg) added on the deflection at their points; ``M`` itself where there are none."""
+    masses = tuple(getattr(geometry, "point_masses", ()) or ())
+    if not masses:
+        return M
+    pts = np.array([[pm.x for pm in masses], [pm.y for pm in masses]], dtype=float)
+    E = evaluation_matrix(basis, pts, "value")
+    return (M + E.T @ sp.diags([float(pm.mass) for pm in masses]) @ E).tocsr()
