@@ -358,14 +358,14 @@ def _friction_errors(ge: _GroupExponents, labels: Sequence[str], thr: np.ndarray
       piecewise-constant system converges at second order here: its k error is about
       :math:`\tfrac43|x_{2k} - x_k|`).
 
-    On the five-bolt disc's 35-mode rung (paper pad) at k = 720, 1440, 2880 the n = 6 doublet's friction
-    went 0.743180, 0.743412, 0.743471 with a slope of about 72 1/s: 1e-3 above the zero crossing, ten
-    times the bracket (``docs/nmode.md``).  One spectrum at twice the steps per crossing, on the pool's
-    workers where there is one.
+    On the five-bolt disc's 35-mode rung (paper pad, k = 720) the n = 5 friction lies 1.06e-3 above the
+    zero crossing at 2880 steps, ten times the bracket; its bound is 1.17e-3
+    (``benchmarks/bench_friction_error.py``, ``docs/nmode.md``).  One spectrum at twice the steps per
+    crossing, on the pool's workers where there is one.
     """
     evaluated = np.array(sorted(ge.cache))
     fine = ge.settings.with_(steps=TIME_CHECK_FACTOR * ge.settings.steps)
-    plan = []  # (doublet index, a, b, slope, floor offset)
+    plan = []  # (doublet index, group, upper bracket end, slope, floor)
     errs = [float("nan")] * len(doublets)
     for i, (g, t, d) in enumerate(zip(labels, thr, doublets)):
         c = d.critical_friction
