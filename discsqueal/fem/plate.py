@@ -175,7 +175,8 @@ def _entity_pattern(dofs: np.ndarray, N: int) -> tuple[np.ndarray, np.ndarray, n
     indices = cols[np.repeat(cw[eptr[rent]] - indptr[:-1], L[rent]) + np.arange(indptr[-1])]
     epos = epos.reshape(ne, nblk, nblk)
     pos = indptr[dofs.T][:, :, None] + off[epos[:, blk[:, None], blk[None, :]]] + kloc[None, None, :]
-    return indptr.astype(np.int64), indices.astype(np.int64), pos.astype(np.int64).ravel()
+    return (np.asarray(indptr, dtype=np.int64), np.asarray(indices, dtype=np.int64),
+            np.asarray(pos, dtype=np.int64).reshape(-1))
 
 
 def _scatter(basis, *element_matrices: np.ndarray) -> list[sp.csr_matrix]:
