@@ -78,6 +78,8 @@ class DoubletVerdict:
     split_error_percent: float = float("nan")
     n_mode_critical_friction: float = float("nan")
     cea_max_real: float = float("nan")
+    #: Error bound (+-) of ``n_mode_critical_friction`` (the final rung's ``critical_friction_error``).
+    n_mode_critical_friction_error: float = float("nan")
 
     @property
     def label(self) -> str:
@@ -312,7 +314,8 @@ def analyse(geometry: Any, conditions: Conditions, *, mesh_settings: Any = None,
                                 progress=say, pool=pool)
         fin = squeal.final
         verdicts = [_with(v, n_mode_floquet_exponent=fin.of(v.n, v.m).floquet_exponent,
-                          n_mode_critical_friction=fin.of(v.n, v.m).critical_friction) for v in verdicts]
+                          n_mode_critical_friction=fin.of(v.n, v.m).critical_friction,
+                          n_mode_critical_friction_error=fin.of(v.n, v.m).critical_friction_error) for v in verdicts]
         timings["verdict"] = time.perf_counter() - t1
     timings["total"] = time.perf_counter() - t0
     in_band = fm.frequency_hz <= hi * 1.03

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import os
 from pathlib import Path
 from typing import Any
@@ -184,6 +185,11 @@ def _f(x: float, fmt: str) -> str:
     return "-" if x is None or x != x else format(x, fmt)
 
 
+def _pm(value: float, error: float) -> str:
+    """``+-error`` (9 characters) after a finite value with an estimated error, blanks otherwise."""
+    return f"+-{error:<7.1g}" if math.isfinite(value) and math.isfinite(error) else " " * 9
+
+
 def print_result(res: Any) -> None:
     """The verdict first (one sentence), the evidence after it."""
     c = res.system.contact
@@ -206,17 +212,19 @@ def print_result(res: Any) -> None:
         print(f"  note: {note}")
     print("  per doublet (explanation columns):")
     hdr = (f"  {'n':>2} {'m':>2} {'f_low [Hz]':>15} {'split [%]':>19} {'estimate [%]':>12} {'2x2 exponent [1/s]':>20} "
-           f"{'2x2':>9} {'mu_crit 2x2':>11} {'paper model':>11} {'CEA [1/s]':>10} {'N-mode exp.':>11} {'N-mode mu_crit':>14}")
+           f"{'2x2':>9} {'mu_crit 2x2':>11} {'paper model':>11} {'CEA [1/s]':>10} {'N-mode exp.':>11} {'N-mode mu_crit':>22}")
     print(hdr)
     for d in res.verdicts:
         print(f"  {d.n:>2} {d.m:>2} {d.f_low_hz:>8.2f}+-{d.frequency_error_hz:<5.2g} {d.split_percent:>9.4f}+-{d.split_error_percent:<8.1g} "
               f"{d.split_estimate_percent:>12.4f} {d.floquet_exponent:>11.4g}+-{d.exponent_error:<7.1g} "
               f"{d.verdict:>9} {_f(d.critical_friction, '11.4f'):>11} {_f(d.analytic_critical_friction, '11.4f'):>11} "
-              f"{d.cea_max_real:>10.4g} {_f(d.n_mode_floquet_exponent, '11.4g'):>11} {_f(d.n_mode_critical_friction, '14.4f'):>14}")
+              f"{d.cea_max_real:>10.4g} {_f(d.n_mode_floquet_exponent, '11.4g'):>11} "
+              f"{_f(d.n_mode_critical_friction, '13.4f'):>13}{_pm(d.n_mode_critical_friction, d.n_mode_critical_friction_error)}")
     crit_words = (f"'-' in a critical-friction column = none up to friction_max {res.settings.friction_max:g} (stable at "
                   "every friction up to it)" if res.settings.critical_friction
                   else "critical friction not computed ([analysis] critical_friction = false)")
     print("  +- : estimated discretisation errors (exponent: step halving; frequency, split: one coarser mesh; "
+          "N-mode mu_crit: the search's bracket, the time-stepping floor and steps; "
           f"nan: not estimated, inf: not resolved); {crit_words}")
     from ..quantities import glossary_line
 
