@@ -153,8 +153,12 @@ def analysis_context(result: Any, geometry: Any, fe: Any = None, *, shapes: bool
     doublets = []
     no_crit = not st.critical_friction
 
-    def _crit(x: Any, top: float, computed: bool = True) -> str:  # noqa: F811 - the module's, with "not computed"
-        return _crit_words(x, top) if computed else "not computed"
+    def _crit(x: Any, top: float, computed: bool = True, err: Any = None) -> str:  # noqa: F811 - with "not computed"
+        if not computed:
+            return "not computed"
+        e = _f(err, ".1g", none="")
+        s = _crit_words(x, top)
+        return f"{_f(x, '.4f')} ± {e}" if e and _f(x, ".3f", none="") else s
 
     for d in result.verdicts:
         doublets.append({
@@ -168,7 +172,7 @@ def analysis_context(result: Any, geometry: Any, fe: Any = None, *, shapes: bool
             "paper_exponent": _f(d.analytic_floquet_exponent, "+.4g"),
             "paper_crit": _crit(d.analytic_critical_friction, top, not no_crit), "cea": _f(d.cea_max_real, "+.4g"),
             "nmode_exponent": _f(d.n_mode_floquet_exponent, "+.4g", none="not computed" if v is None else "–"),
-            "nmode_crit": _crit(d.n_mode_critical_friction, top, v is not None),
+            "nmode_crit": _crit(d.n_mode_critical_friction, top, v is not None, d.n_mode_critical_friction_error),
         })
     ladder, unstable, outside = [], [], []
     if v is not None:
@@ -201,7 +205,8 @@ def analysis_context(result: Any, geometry: Any, fe: Any = None, *, shapes: bool
         "floquet": st.floquet.describe(), "doublets": doublets, "ladder": ladder, "unstable": unstable,
         "outside": outside, "notes": list(result.notes), "figures": figs, "modes": modes,
         "timings": {k: f"{t:.1f}" for k, t in result.timings.items()},
-        "critical_friction": _crit(None if v is None else v.critical_friction, top, v is not None),
+        "critical_friction": _crit(None if v is None else v.critical_friction, top, v is not None,
+                                   None if v is None or v.governing is None else v.governing.critical_friction_error),
         "tolerance": None if v is None else f"{100 * v.tolerance:g} %",
         "change": None if v is None else _f(100 * v.change, ".2f"),
     }
