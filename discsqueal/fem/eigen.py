@@ -316,8 +316,9 @@ def shift_invert_modes(
     serves twice: its inertia (:func:`negative_pivots`) counts the
     eigenvalues below the band top, and as the shift-invert operator of a
     block Krylov solver (multi-column solves, full M-reorthogonalisation,
-    Rayleigh-Ritz on (K, M)) it is iterated until exactly that many Ritz
-    pairs have converged (backward error below :data:`BLOCK_TOL`).  The
+    the Ritz pairs of the shift-invert operator from the Gram-Schmidt
+    coefficients, :func:`_block_krylov`) it is iterated until exactly that
+    many Ritz pairs have converged (backward error below :data:`BLOCK_TOL`).  The
     modes below ``band[0]`` are then dropped.  If the LU pivoted off its
     diagonal (no inertia) or the space runs out, the legacy path runs.
 
