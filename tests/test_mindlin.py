@@ -224,3 +224,49 @@ def test_fe_solves_run_on_one_blas_thread(theory, monkeypatch):
         (solve_mindlin_modes if theory == "mindlin" else solve_modes)(dm, n_modes=4)
         after = blas_threads()
     assert before == {2} and seen == [{1}] and after == before
+
+
+def _element_matrices_whole_mesh(bw, bg, D, nu, kGh, rhoh, rhoI):
+    """The oracle: the element matrices from the whole mesh's basis tables at once (the earlier assembly)."""
+    def gram(a, b, w):
+        return np.matmul(np.moveaxis(a, 0, -2), np.moveaxis(b * w, 0, -1))
+
+    T = bw.elem.tables(bw.mapping, bw.X, bw.tind)
+    nw, ng, shape = T["value"].shape[0], bg.Nbfun, T["value"].shape[1:]
+    gv = np.stack([np.broadcast_to(np.asarray(bg.basis[i][0]), shape) for i in range(ng)])
+    gg = np.stack([np.broadcast_to(bg.basis[i][0].grad, (2,) + shape) for i in range(ng)])
+    zw, zg = np.zeros((nw,) + shape), np.zeros((ng,) + shape)
+    H = T["hess"]
+    exx = np.concatenate([H[:, 0, 0], -gg[:, 0], zg])
+    eyy = np.concatenate([H[:, 1, 1], zg, -gg[:, 1]])
+    exy = np.concatenate([H[:, 0, 1], -0.5 * gg[:, 1], -0.5 * gg[:, 0]])
+    tx = np.concatenate([T["grad"][:, 0], -gv, zg])
+    ty = np.concatenate([T["grad"][:, 1], zg, -gv])
+    sx, sy = np.concatenate([zw, gv, zg]), np.concatenate([zw, zg, gv])
+    dx = bw.dx
+    cross = gram(exx, eyy, dx * D)
+    Ke = gram(exx, exx, dx * D) + gram(eyy, eyy, dx * D) + nu * (cross + np.swapaxes(cross, 1, 2))
+    Ke += 2.0 * (1.0 - nu) * gram(exy, exy, dx * D) + gram(sx, sx, dx * kGh) + gram(sy, sy, dx * kGh)
+    wv = np.concatenate([T["value"], zg, zg])
+    Me = gram(wv, wv, dx * rhoh) + gram(tx, tx, dx * rhoI) + gram(ty, ty, dx * rhoI)
+    return Ke, Me
+
+
+def test_block_element_matrices_equal_the_whole_mesh_tables(coarse):
+    """The element matrices summed block by block of triangles (more than one block here) equal those from the
+    whole mesh's tables to round-off."""
+    from skfem import Basis
+
+    from discsqueal.fem import mindlin
+
+    mesh = coarse[0].mesh
+    bw = mindlin.plate_basis(mesh, "argyris", mindlin.INTORDER)
+    bg = Basis(mesh, mindlin._LAGRANGE[2](), intorder=mindlin.INTORDER)
+    rng = np.random.default_rng(4)
+    shape = np.asarray(bw.dx).shape
+    D, kGh, rhoh, rhoI = (rng.uniform(0.5, 2.0, shape) for _ in range(4))
+    assert mesh.t.shape[1] > mindlin.ELEMENT_BLOCK
+    Ke, Me = mindlin._element_matrices(bw, bg, D, 0.3, kGh, rhoh, rhoI)
+    Kr, Mr = _element_matrices_whole_mesh(bw, bg, D, 0.3, kGh, rhoh, rhoI)
+    assert np.allclose(Ke, Kr, rtol=0, atol=1e-12 * np.abs(Kr).max())
+    assert np.allclose(Me, Mr, rtol=0, atol=1e-12 * np.abs(Mr).max())

@@ -118,9 +118,16 @@ class MindlinSystem:
         return (PT @ self.K @ self.P).tocsr(), (PT @ self.M @ self.P).tocsr()
 
 
+#: Triangles per block of :func:`_element_matrices` (as :data:`discsqueal.fem.plate.ELEMENT_BLOCK`).
+ELEMENT_BLOCK = 256
+
+#: The derivatives of the deflection basis the element matrices need: value, w_x, w_y, w_xx, w_xy, w_yy.
+_W_COMPONENTS = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
+
+
 def _gram(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """sum_q a[i, e, q] w[e, q] b[j, e, q] -> (e, i, j)."""
-    return np.matmul(np.moveaxis(a, 0, -2), np.moveaxis(b * w, 0, -1))
+    """sum_q a[e, i, q] w[e, q] b[e, j, q] -> (e, i, j)."""
+    return np.matmul(a, np.swapaxes(b * w[:, None, :], 1, 2))
 
 
 def _element_matrices(bw, bg, D, nu, kGh, rhoh, rhoI) -> tuple[np.ndarray, np.ndarray]:
@@ -129,31 +136,38 @@ def _element_matrices(bw, bg, D, nu, kGh, rhoh, rhoI) -> tuple[np.ndarray, np.nd
     With :math:`\varepsilon = \nabla\nabla w - \operatorname{sym}\nabla\gamma`, the bending
     density is :math:`D[\varepsilon_{xx}^2 + \varepsilon_{yy}^2 + 2\nu\varepsilon_{xx}\varepsilon_{yy}
     + 2(1-\nu)\varepsilon_{xy}^2]`; shear :math:`\kappa G h|\gamma|^2`; mass
-    :math:`\rho h w^2 + \rho I |\nabla w - \gamma|^2`.
+    :math:`\rho h w^2 + \rho I |\nabla w - \gamma|^2`.  Block by block of :data:`ELEMENT_BLOCK`
+    triangles, the deflection's tables from its element's own evaluation (``elem.evaluate``), never
+    the whole mesh's at once.
     """
-    T = bw.elem.tables(bw.mapping, bw.X, bw.tind)
-    nw = T["value"].shape[0]
-    ng = bg.Nbfun
-    shape = T["value"].shape[1:]
-    gv = np.stack([np.broadcast_to(np.asarray(bg.basis[i][0]), shape) for i in range(ng)])
-    gg = np.stack([np.broadcast_to(bg.basis[i][0].grad, (2,) + shape) for i in range(ng)])  # (ng, 2, e, q)
-    zw, zg = np.zeros((nw,) + shape), np.zeros((ng,) + shape)
-    H = T["hess"]
-    exx = np.concatenate([H[:, 0, 0], -gg[:, 0], zg])
-    eyy = np.concatenate([H[:, 1, 1], zg, -gg[:, 1]])
-    exy = np.concatenate([H[:, 0, 1], -0.5 * gg[:, 1], -0.5 * gg[:, 0]])
-    tx = np.concatenate([T["grad"][:, 0], -gv, zg])  # theta_x = w_x - gamma_x
-    ty = np.concatenate([T["grad"][:, 1], zg, -gv])
-    sx = np.concatenate([zw, gv, zg])  # gamma_x
-    sy = np.concatenate([zw, zg, gv])
-    dx = bw.dx
-    wD = dx * D
-    cross = _gram(exx, eyy, wD)
-    Ke = _gram(exx, exx, wD) + _gram(eyy, eyy, wD) + nu * (cross + np.swapaxes(cross, 1, 2))
-    Ke += 2.0 * (1.0 - nu) * _gram(exy, exy, wD)
-    Ke += _gram(sx, sx, dx * kGh) + _gram(sy, sy, dx * kGh)
-    wv = np.concatenate([T["value"], zg, zg])
-    Me = _gram(wv, wv, dx * rhoh) + _gram(tx, tx, dx * rhoI) + _gram(ty, ty, dx * rhoI)
+    nel, nw, ng = int(bw.nelems), int(bw.Nbfun), int(bg.Nbfun)
+    dx = np.asarray(bw.dx)
+    gv_all = np.stack([np.broadcast_to(np.asarray(bg.basis[i][0]), dx.shape) for i in range(ng)], axis=1)
+    gg_all = np.stack([np.broadcast_to(bg.basis[i][0].grad, (2,) + dx.shape) for i in range(ng)], axis=2)
+    weights = [np.broadcast_to(dx * c, dx.shape) for c in (D, kGh, rhoh, rhoI)]
+    nb = nw + 2 * ng
+    Ke = np.empty((nel, nb, nb))
+    Me = np.empty((nel, nb, nb))
+    for a in range(0, nel, ELEMENT_BLOCK):
+        sl = slice(a, min(a + ELEMENT_BLOCK, nel))
+        R = bw.elem.evaluate(bw.mapping, bw.X, sl, _W_COMPONENTS)  # (n, 6, nw, nq)
+        gv, gx, gy = gv_all[sl], gg_all[0, sl], gg_all[1, sl]  # (n, ng, nq)
+        zw, zg = np.zeros_like(R[:, 0]), np.zeros_like(gv)
+        exx = np.concatenate([R[:, 3], -gx, zg], axis=1)
+        eyy = np.concatenate([R[:, 5], zg, -gy], axis=1)
+        exy = np.concatenate([R[:, 4], -0.5 * gy, -0.5 * gx], axis=1)
+        tx = np.concatenate([R[:, 1], -gv, zg], axis=1)  # theta_x = w_x - gamma_x
+        ty = np.concatenate([R[:, 2], zg, -gv], axis=1)
+        sx = np.concatenate([zw, gv, zg], axis=1)  # gamma_x
+        sy = np.concatenate([zw, zg, gv], axis=1)
+        wv = np.concatenate([R[:, 0], zg, zg], axis=1)
+        wD, wS, wM, wI = (w[sl] for w in weights)
+        cross = _gram(exx, eyy, wD)
+        K = _gram(exx, exx, wD) + _gram(eyy, eyy, wD) + nu * (cross + np.swapaxes(cross, 1, 2))
+        K += 2.0 * (1.0 - nu) * _gram(exy, exy, wD)
+        K += _gram(sx, sx, wS) + _gram(sy, sy, wS)
+        Ke[sl] = K
+        Me[sl] = _gram(wv, wv, wM) + _gram(tx, tx, wI) + _gram(ty, ty, wI)
     return Ke, Me
 
 
