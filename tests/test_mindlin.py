@@ -265,7 +265,9 @@ def test_block_element_matrices_equal_the_whole_mesh_tables(coarse):
     rng = np.random.default_rng(4)
     shape = np.asarray(bw.dx).shape
     D, kGh, rhoh, rhoI = (rng.uniform(0.5, 2.0, shape) for _ in range(4))
-    assert mesh.t.shape[1] > mindlin.ELEMENT_BLOCK
+    from discsqueal.fem.elements import EVALUATE_BLOCK
+
+    assert mesh.t.shape[1] > EVALUATE_BLOCK
     Ke, Me = mindlin._element_matrices(bw, bg, D, 0.3, kGh, rhoh, rhoI)
     Kr, Mr = _element_matrices_whole_mesh(bw, bg, D, 0.3, kGh, rhoh, rhoI)
     assert np.allclose(Ke, Kr, rtol=0, atol=1e-12 * np.abs(Kr).max())

@@ -292,11 +292,21 @@ class _GroupExponents:
         for m in spare:
             if len(todo) % self.workers and float(m) not in self.cache and float(m) not in todo:
                 todo.append(float(m))
-        tasks = [(self.model, self.readings, self.settings, self.damping, m) for m in todo]
+        for m, res in zip(todo, self.spectra(self.settings, todo)):
+            self._store(m, res)
+
+    def spectra(self, settings: FloquetSettings, mus: Sequence[float]) -> list[tuple[dict[str, float], ...]]:
+        """:func:`_group_spectrum` of the model at each friction ``mus`` with ``settings`` (not memoised), on the
+        pool's workers at once where there is a pool and more than one, in order."""
+        tasks = [(self.model, self.readings, settings, self.damping, float(m)) for m in mus]
+        if self.pool is None or len(tasks) < 2:
+            return [_group_spectrum_task(t) for t in tasks]
+        out: list = [None] * len(tasks)
         for i, res in self.pool.run(_group_spectrum_task, tasks):
             if isinstance(res, BaseException):
                 raise res
-            self._store(todo[i], res)
+            out[i] = res
+        return out
 
     def judged(self, mu: float, group: str, threshold: float) -> float:
         """The exponent as the search judges it (:func:`~discsqueal.analysis.truncation.judged_exponent`)."""
@@ -385,16 +395,7 @@ def _friction_errors(ge: _GroupExponents, labels: Sequence[str], thr: np.ndarray
             continue
         floor = max(float(t), NOISE_FLOOR) if ge.settings.method == "hill" else float(t)
         plan.append((i, g, b, slope, floor))
-    tasks = [(ge.model, ge.readings, fine, ge.damping, b) for _, _, b, _, _ in plan]
-    if ge.pool is not None and len(tasks) > 1:
-        results = [None] * len(tasks)
-        for j, res in ge.pool.run(_group_spectrum_task, tasks):
-            if isinstance(res, BaseException):
-                raise res
-            results[j] = res
-    else:
-        results = [_group_spectrum_task(t) for t in tasks]
-    for (i, g, b, slope, floor), res in zip(plan, results):
+    for (i, g, b, slope, floor), res in zip(plan, ge.spectra(fine, [b for _, _, b, _, _ in plan])):
         drift = abs(res[0][g] - ge.cache[b][g])
         errs[i] = float(resolution) + (floor + 2.0 * drift) / slope
     return tuple(replace(d, critical_friction_error=e) for d, e in zip(doublets, errs))

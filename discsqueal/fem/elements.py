@@ -72,6 +72,11 @@ def _monomials(exps: np.ndarray, xi: np.ndarray) -> np.ndarray:
     return px[exps[:, 0]] * py[exps[:, 1]]
 
 
+#: Triangles per block of :meth:`_LocalPowerElement.blocks`: a block's tables stay in cache, where the whole
+#: mesh's (100 MB on the 30k-DOF five-bolt disc) cost more to write and read back than to compute.
+EVALUATE_BLOCK = 256
+
+
 class _LocalPowerElement(ElementGlobal):
     """Triangle element with a power basis in element-local scaled coordinates.
 
@@ -143,8 +148,9 @@ class _LocalPowerElement(ElementGlobal):
         return np.linalg.cond(Ainv)
 
     # -- evaluation --------------------------------------------------------
-    #: Derivative multi-indices of the rows of :meth:`evaluate` for :meth:`tables` (value, gradient, Hessian).
-    TABLE_COMPONENTS: tuple[tuple[int, int], ...] = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
+    #: Value, d/dx, d/dy, d2/dx2, d2/dxdy, d2/dy2 as derivative multi-indices: the components of
+    #: :meth:`tables` and :meth:`point_values`, in this order.
+    POINT_COMPONENTS: tuple[tuple[int, int], ...] = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
 
     def evaluate(self, mapping, X, tind: np.ndarray | slice, components: Sequence[tuple[int, int]]) -> np.ndarray:
         """The global derivatives ``components`` of all basis functions of the triangles ``tind`` at reference
@@ -170,6 +176,16 @@ class _LocalPowerElement(ElementGlobal):
         W = np.ascontiguousarray(np.swapaxes(Z, 1, 2)).reshape(nel, nc * nb, N)
         return np.matmul(W, M).reshape(nel, nc, nb, M.shape[-1])
 
+    def blocks(self, basis, components: Sequence[tuple[int, int]], size: int = EVALUATE_BLOCK):
+        """``(slice, table)`` for the triangles of ``basis`` block by block of ``size``: the slice into its
+        triangles and :meth:`evaluate` of ``components`` at its quadrature points (n, len(components),
+        Nbfun, n_pt), so that no table of the whole mesh is formed."""
+        nel = int(basis.nelems)
+        tind = None if basis.tind is None else np.asarray(basis.tind)
+        for a in range(0, nel, size):
+            sl = slice(a, min(a + size, nel))
+            yield sl, self.evaluate(basis.mapping, basis.X, sl if tind is None else tind[sl], components)
+
     def tables(self, mapping, X, tind=None) -> dict[str, np.ndarray]:
         """All basis functions and global derivatives at reference points ``X``.
 
@@ -186,7 +202,7 @@ class _LocalPowerElement(ElementGlobal):
         cache = self._mcache
         if cache is not None and cache[0] is X and cache[1] is tind:
             return cache[2]
-        R = self.evaluate(mapping, X, slice(None) if tind is self._all else tind, self.TABLE_COMPONENTS)
+        R = self.evaluate(mapping, X, slice(None) if tind is self._all else tind, self.POINT_COMPONENTS)
         nel, _, nb, nq = R.shape
         st = R.strides
         hess = np.lib.stride_tricks.as_strided(R[:, 3:], shape=(nb, 2, 2, nel, nq),
@@ -194,9 +210,6 @@ class _LocalPowerElement(ElementGlobal):
         out = {"value": R[:, 0].transpose(1, 0, 2), "grad": R[:, 1:3].transpose(2, 1, 0, 3), "hess": hess}
         self._mcache = (X, tind, out)
         return out
-
-    #: The components of :meth:`point_values`, in order, as derivative multi-indices.
-    POINT_COMPONENTS: tuple[tuple[int, int], ...] = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
 
     def point_values(self, mesh, x: np.ndarray, cells: np.ndarray) -> np.ndarray:
         """All basis functions and their global derivatives at global points, shape (6, Nbfun, n).

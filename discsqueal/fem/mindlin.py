@@ -118,13 +118,6 @@ class MindlinSystem:
         return (PT @ self.K @ self.P).tocsr(), (PT @ self.M @ self.P).tocsr()
 
 
-#: Triangles per block of :func:`_element_matrices` (as :data:`discsqueal.fem.plate.ELEMENT_BLOCK`).
-ELEMENT_BLOCK = 256
-
-#: The derivatives of the deflection basis the element matrices need: value, w_x, w_y, w_xx, w_xy, w_yy.
-_W_COMPONENTS = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
-
-
 def _gram(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
     """sum_q a[e, i, q] w[e, q] b[e, j, q] -> (e, i, j)."""
     return np.matmul(a, np.swapaxes(b * w[:, None, :], 1, 2))
@@ -136,9 +129,8 @@ def _element_matrices(bw, bg, D, nu, kGh, rhoh, rhoI) -> tuple[np.ndarray, np.nd
     With :math:`\varepsilon = \nabla\nabla w - \operatorname{sym}\nabla\gamma`, the bending
     density is :math:`D[\varepsilon_{xx}^2 + \varepsilon_{yy}^2 + 2\nu\varepsilon_{xx}\varepsilon_{yy}
     + 2(1-\nu)\varepsilon_{xy}^2]`; shear :math:`\kappa G h|\gamma|^2`; mass
-    :math:`\rho h w^2 + \rho I |\nabla w - \gamma|^2`.  Block by block of :data:`ELEMENT_BLOCK`
-    triangles, the deflection's tables from its element's own evaluation (``elem.evaluate``), never
-    the whole mesh's at once.
+    :math:`\rho h w^2 + \rho I |\nabla w - \gamma|^2`.  Block by block of triangles, the
+    deflection's tables from its element's own evaluation (``elem.blocks``), never the whole mesh's at once.
     """
     nel, nw, ng = int(bw.nelems), int(bw.Nbfun), int(bg.Nbfun)
     dx = np.asarray(bw.dx)
@@ -148,9 +140,7 @@ def _element_matrices(bw, bg, D, nu, kGh, rhoh, rhoI) -> tuple[np.ndarray, np.nd
     nb = nw + 2 * ng
     Ke = np.empty((nel, nb, nb))
     Me = np.empty((nel, nb, nb))
-    for a in range(0, nel, ELEMENT_BLOCK):
-        sl = slice(a, min(a + ELEMENT_BLOCK, nel))
-        R = bw.elem.evaluate(bw.mapping, bw.X, sl, _W_COMPONENTS)  # (n, 6, nw, nq)
+    for sl, R in bw.elem.blocks(bw, bw.elem.POINT_COMPONENTS):  # R: (n, 6, nw, nq), value .. w_yy
         gv, gx, gy = gv_all[sl], gg_all[0, sl], gg_all[1, sl]  # (n, ng, nq)
         zw, zg = np.zeros_like(R[:, 0]), np.zeros_like(gv)
         exx = np.concatenate([R[:, 3], -gx, zg], axis=1)

@@ -187,10 +187,6 @@ def _scatter(basis, *element_matrices: np.ndarray) -> list[sp.csr_matrix]:
                           shape=(basis.N, basis.N)) for Ke in element_matrices]
 
 
-#: Triangles per block of :func:`element_matrices`: a block's tables stay in cache, where the whole mesh's
-#: (100 MB on the 30k-DOF five-bolt disc) cost more to write and read back than to compute.
-ELEMENT_BLOCK = 256
-
 #: Derivatives of the basis the plate's element matrices need: value, w_xx, w_xy, w_yy.
 _PLATE_COMPONENTS = ((0, 0), (2, 0), (1, 1), (0, 2))
 
@@ -203,11 +199,10 @@ def element_matrices(basis, D: np.ndarray, nu: float, rhoh: np.ndarray) -> tuple
     = H^i_{xx}H^j_{xx} + H^i_{yy}H^j_{yy} + \nu(H^i_{xx}H^j_{yy} + H^i_{yy}H^j_{xx})
     + 2(1-\nu)H^i_{xy}H^j_{xy}`, summed by batched matrix products (the
     same integrand as a scikit-fem ``BilinearForm``, without its 441 kernel
-    calls per element type), block by block of :data:`ELEMENT_BLOCK`
-    triangles from the element's own evaluation (``elem.evaluate``), never
-    the whole mesh's tables at once.
+    calls per element type), block by block of triangles from the
+    element's own evaluation (``elem.blocks``), never the whole mesh's
+    tables at once.
     """
-    elem = basis.elem
     nel, nb = int(basis.nelems), int(basis.Nbfun)
     dx = np.asarray(basis.dx)
     wD_all = np.broadcast_to(dx * D, dx.shape)
@@ -219,10 +214,7 @@ def element_matrices(basis, D: np.ndarray, nu: float, rhoh: np.ndarray) -> tuple
         # sum_q a[e, i, q] w[e, q] b[e, j, q] -> (e, i, j)
         return np.matmul(a, np.swapaxes(b * w[:, None, :], 1, 2))
 
-    for a in range(0, nel, ELEMENT_BLOCK):
-        sl = slice(a, min(a + ELEMENT_BLOCK, nel))
-        cells = sl if basis.tind is None else np.asarray(basis.tind)[sl]
-        R = elem.evaluate(basis.mapping, basis.X, cells, _PLATE_COMPONENTS)  # (n, 4, Nbfun, nq)
+    for sl, R in basis.elem.blocks(basis, _PLATE_COMPONENTS):  # R: (n, 4, Nbfun, nq)
         v, hxx, hxy, hyy = (R[:, c] for c in range(4))
         wD = wD_all[sl]
         cross = gram(hxx, hyy, wD)

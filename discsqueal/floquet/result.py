@@ -478,7 +478,7 @@ def _hill_analysis(system: PeriodicSystem, settings: FloquetSettings, error_esti
     kused = np.full(b, h.harmonics)
     steps = np.zeros(b, int)
     thr = roundoff_threshold(system)
-    tol_abs = roundoff_threshold(system) * (HILL_ABSOLUTE / ROUNDOFF)
+    tol_abs = thr * (HILL_ABSOLUTE / ROUNDOFF)  # Hill's own absolute tolerance
     lm_fb = None
     flat = _flat(system) if len(b) != 1 else system
     n = int(np.prod(b, dtype=int))

@@ -92,27 +92,17 @@ def fe_inertia_integrals(fe_modes: Any, indices: Sequence[int], *, method: str =
     return vw @ np.swapaxes(d1, 0, 1).reshape(m, -1).T, vw @ np.swapaxes(d2, 0, 1).reshape(m, -1).T
 
 
-#: Triangles per block of :func:`_fields` (the element's tables of a block, not the mesh's).
-FIELD_BLOCK = 256
-
-#: The derivatives :func:`_fields` gives, in order: value, d/dx, d/dy, d2/dx2, d2/dxdy, d2/dy2.
-_FIELD_COMPONENTS = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
-
-
 def _fields(basis: Any, V: np.ndarray) -> np.ndarray:
     """Values and first and second derivatives of the DOF vectors ``V`` (columns) at the quadrature points,
     shape (nel, m, 6, nq): one batched product per element of its basis tables and the modes' element
-    DOFs (what ``basis.interpolate`` gives one vector at a time), block by block of :data:`FIELD_BLOCK`
-    triangles where the element evaluates itself (``elem.evaluate``, the plate elements)."""
+    DOFs (what ``basis.interpolate`` gives one vector at a time), block by block of triangles where the
+    element evaluates itself (``elem.blocks``, the plate elements)."""
     nb = basis.Nbfun
     Ve = np.transpose(V[basis.element_dofs], (1, 2, 0))  # (nel, m, nb)
     nel, m = Ve.shape[0], Ve.shape[1]
-    if hasattr(basis.elem, "evaluate") and basis.tind is None:
-        nq = np.shape(basis.X)[-1]
-        F = np.empty((nel, m, 6, nq))
-        for a in range(0, nel, FIELD_BLOCK):
-            sl = slice(a, min(a + FIELD_BLOCK, nel))
-            R = basis.elem.evaluate(basis.mapping, basis.X, sl, _FIELD_COMPONENTS)  # (n, 6, nb, nq)
+    if hasattr(basis.elem, "blocks"):
+        F = np.empty((nel, m, 6, np.shape(basis.X)[-1]))
+        for sl, R in basis.elem.blocks(basis, basis.elem.POINT_COMPONENTS):  # R: (n, 6, nb, nq)
             F[sl] = np.swapaxes(np.matmul(Ve[sl, None], R), 1, 2)  # (n, 6, m, nq) -> (n, m, 6, nq)
         return F
     f0 = basis.basis[0][0]
