@@ -5,12 +5,16 @@ examples/conditions/paper_pad.toml`` (35 Mindlin FE modes, FE modes from the
 FE cache or solved once): Hill's method does not fit these models, so their
 spectra are multiple shooting of ``steps`` (720) piecewise steps per
 revolution, and the search counts a doublet as unstable only above the
-time-stepping floor (``NOISE_FLOOR`` = 0.1 1/s).  For every doublet that
-crosses, the benchmark prints
+time-stepping floor (``NOISE_FLOOR`` = 0.1 1/s), so it brackets the floor's
+crossing, and the critical friction is the zero continued from that bracket
+(``critical.zero_crossing``).  For every doublet that crosses, the benchmark
+prints
 
+* the floor's crossing (the bracket's midpoint, what the verdict reported
+  before the continued zero);
 * the critical friction and its error bound (``verdict._friction_errors``:
-  the search's bracket, floor / slope, twice the change of the exponent from
-  k to 2k steps over the slope);
+  the search's bracket, the exponent at the continued zero and twice its
+  change from k to 2k steps, each over the slope);
 * the reference: the friction where the doublet's group exponent at 4k steps
   is zero (secant steps from the critical friction, to 1e-7 in friction), and
   whether the bound covers the difference.
@@ -54,20 +58,21 @@ def main() -> None:
           f"k = {k} steps, bracket +-{res:.1e}; BLAS pinned to 1 thread")
     t0 = time.perf_counter()
     with LocalExecutor(a.workers) as pool:
-        ds, search, thr = verdict._rung_search(model, labels, st.readings, st.floquet, cond.damping,
-                                               float(system.contact.friction), st.friction_max, xtol, 11,
-                                               pool=pool if a.workers > 1 else None)
+        ds, search, thr, zeros = verdict._rung_search(model, labels, st.readings, st.floquet, cond.damping,
+                                                      float(system.contact.friction), st.friction_max, xtol, 11,
+                                                      pool=pool if a.workers > 1 else None)
         t1 = time.perf_counter()
-        ds = verdict._friction_errors(search, labels, thr, ds, res)
+        ds = verdict._friction_errors(search, labels, thr, ds, res, zeros)
     t2 = time.perf_counter()
-    print(f"search {t1 - t0:.1f} s, error bounds {t2 - t1:.1f} s (one spectrum at {verdict.TIME_CHECK_FACTOR * k} "
+    print(f"search {t1 - t0:.1f} s, error bounds {t2 - t1:.1f} s (spectra at {k} and {verdict.TIME_CHECK_FACTOR * k} "
           f"steps per crossing)")
+    floor_crossing = {g: (0.5 * (z.low + z.high) if z is not None else math.nan) for g, z in zip(labels, zeros)}
     fine = st.floquet.with_(steps=4 * k)
 
     def x(mu: float, g: str) -> float:
         return verdict._group_spectrum(model, st.readings, fine, cond.damping, mu)[0][g]
 
-    print(f"  {'doublet':<9} {'critical':>10} {'bound':>9} {'zero at 4k':>11} {'|diff|':>9}  covered")
+    print(f"  {'doublet':<9} {'floor cr.':>10} {'critical':>10} {'bound':>9} {'zero at 4k':>11} {'|diff|':>9}  covered")
     worst, largest = 0.0, 0.0
     for d, g in zip(ds, labels):
         if not math.isfinite(d.critical_friction):
@@ -82,7 +87,8 @@ def main() -> None:
         diff = abs(d.critical_friction - m1)
         worst = max(worst, diff / d.critical_friction_error)
         largest = max(largest, diff)
-        print(f"  {g:<9} {d.critical_friction:>10.6f} {d.critical_friction_error:>9.2e} {m1:>11.6f} {diff:>9.2e}  "
+        print(f"  {g:<9} {floor_crossing[g]:>10.6f} {d.critical_friction:>10.6f} {d.critical_friction_error:>9.2e} "
+              f"{m1:>11.6f} {diff:>9.2e}  "
               f"{'yes' if diff <= d.critical_friction_error else 'NO'}", flush=True)
     print(f"largest |diff| / bound: {worst:.2f} ({'all covered' if worst <= 1 else 'NOT covered'}); largest |diff| "
           f"{largest:.1e} against the bracket alone, +-{res:.1e}")

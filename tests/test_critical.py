@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from discsqueal.analysis.critical import ITP_SLACK, _bisections, bisection_resolution, critical_value
+from discsqueal.analysis.critical import ITP_SLACK, _bisections, bisection_resolution, critical_value, zero_crossing
 from discsqueal.errors import ParameterError
 
 
@@ -134,3 +134,48 @@ def test_bisection_baseline_is_the_earlier_search():
     assert np.all(np.abs(crit - EXACT) <= bisection_resolution(1.0, 11, 2.5e-4) * (1 + 1e-9))
     with pytest.raises(ParameterError, match="refine"):
         critical_value(g, upper=1.0, refine="newton")
+
+
+def _floor_search(f, floor: float, xtol: float = 2.5e-4):
+    """critical_value of ``f`` above ``floor``, with every evaluated point and its (raw) exponent."""
+    seen: dict[float, float] = {}
+
+    def expo(v: np.ndarray) -> np.ndarray:
+        out = f(v)
+        for x, y in zip(np.ravel(v), np.ravel(out)):
+            seen[float(x)] = float(y)
+        return out
+
+    return float(critical_value(expo, upper=1.0, threshold=floor, scan=11, xtol=xtol)[0]), seen
+
+
+@pytest.mark.parametrize("slope", [10.0, 75.0, 650.0])
+def test_zero_crossing_continues_a_floor_crossing_to_the_zero(slope):
+    """A search above a floor brackets floor / slope above the zero; the continued line finds the zero: exactly
+    for a linear exponent, to the curvature's (z - b)^2 term for a curved one."""
+    z0, floor = 0.1017, 0.1
+    c, seen = _floor_search(lambda v: slope * (v - z0), floor)
+    assert c - z0 == pytest.approx(floor / slope, abs=bisection_resolution(1.0, 11, 2.5e-4))
+    zc = zero_crossing(seen, c, reach=0.02)
+    assert zc.low < c < zc.high and zc.slope == pytest.approx(slope, rel=1e-9)
+    assert zc.zero == pytest.approx(z0, abs=1e-12)
+    curv = 40.0  # exponent'' (1/s): the line's error is curv (b - z)^2 / (2 slope) at most
+    c, seen = _floor_search(lambda v: slope * (v - z0) + 0.5 * curv * (v - z0) ** 2, floor)
+    zc = zero_crossing(seen, c, reach=0.02)
+    assert abs(zc.zero - z0) <= curv * (zc.high - z0) ** 2 / slope
+    assert abs(zc.zero - z0) < 0.05 * (c - z0)  # at least 20x closer than the floor's crossing
+
+
+def test_zero_crossing_refuses_what_a_line_cannot_continue():
+    """None: no point on a side, a flat or falling exponent, a zero beyond the reach or below a point already
+    stable, a crossing at 0 or NaN."""
+    pts = {0.0: -1.0, 0.1: 0.05, 0.2: 0.2}
+    assert zero_crossing(pts, 0.15, reach=0.2).zero == pytest.approx(0.1 - 0.05 / 1.5)
+    assert zero_crossing(pts, 0.15, reach=0.001) is None  # 0.033 below the bracket
+    assert zero_crossing({0.0: -1.0, 0.1: 0.5, 0.2: 0.6}, 0.15, reach=1.0) is None  # the line's zero -4.9 < 0
+    assert zero_crossing({0.1: 0.3, 0.2: 0.2}, 0.15, reach=1.0) is None  # falling
+    assert zero_crossing({0.1: 0.2, 0.2: 0.2}, 0.15, reach=1.0) is None  # flat
+    assert zero_crossing({0.1: -0.2, 0.2: -0.1}, 0.15, reach=1.0) is None  # not positive at the upper end
+    assert zero_crossing({0.1: 0.05}, 0.15, reach=1.0) is None
+    assert zero_crossing(pts, 0.0, reach=1.0) is None and zero_crossing(pts, math.nan, reach=1.0) is None
+    assert zero_crossing({0.1: -0.1, 0.2: 0.1}, 0.15, reach=0.0).zero == pytest.approx(0.15)  # inside the bracket

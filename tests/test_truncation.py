@@ -41,6 +41,26 @@ def test_one_doublet_matches_critical_boundary(readings, split):
     assert critical_friction_n_mode(model, [0, 1], readings=readings, omegas=om, xtol=1e-3) == pytest.approx(ref, abs=2e-3)
 
 
+def test_time_stepped_critical_friction_is_the_zero_not_the_floor_crossing():
+    """Time stepping counts a point as unstable above the noise floor (0.1 1/s); the n = 5 doublet of an
+    analytic 5-mode model crosses at 75 1/s per unit mu, so the floor's crossing lies 1.3e-3 above the
+    exponent's zero.  The default search continues its bracket to the zero: within the time discretisation
+    (2e-5 here) of Hill's exact crossing (analytic modes: exact at K = 0).  An explicit threshold is that
+    threshold's crossing."""
+    from discsqueal.analysis.truncation import NOISE_FLOOR
+
+    model = build_reduced_model(analytic_mode_set(SYSTEM.disc, [(4, 0), (5, 0), (0, 0), (1, 0), (2, 0)]),
+                                SYSTEM.contact, SYSTEM.operation.speed, SYSTEM.disc.thickness)
+    stepped = FloquetSettings(method="piecewise", steps=720)
+    exact = critical_friction_n_mode(model, "n=5,m=0", readings=DERIVED, settings=FloquetSettings(method="hill"),
+                                     xtol=1e-6)
+    zero = critical_friction_n_mode(model, "n=5,m=0", readings=DERIVED, settings=stepped, xtol=2.5e-4)
+    floor = critical_friction_n_mode(model, "n=5,m=0", readings=DERIVED, settings=stepped, xtol=2.5e-4,
+                                     threshold=NOISE_FLOOR)
+    assert abs(zero - exact) <= 1e-4
+    assert floor - exact == pytest.approx(NOISE_FLOOR / 75.0, rel=0.2)
+
+
 def test_block_decoupled_doublets_keep_their_own_exponents():
     """Two doublets with all coupling terms zeroed: each group's exponent is its own 2x2 exponent."""
     model = model_of([(4, 0), (5, 0)])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -152,9 +153,10 @@ def test_mode_count_ladder_of_the_issue_coarse():
 
 
 def test_critical_friction_error_bounds_time_stepping_against_the_exact_crossing():
-    """On time-stepped spectra the error bound of a critical friction covers the floor's shift and the time
-    discretisation: piecewise k = 720 against Hill's exact zero crossing (analytic modes, exact at K = 0).
-    The n = 5 friction is off by 1.4e-3, more than the search's bracket (7.8e-4) alone would say."""
+    """On time-stepped spectra the search brackets the noise floor's crossing (0.1 1/s), 1.4e-3 above n = 5's
+    zero, more than its bracket (7.8e-4); the critical friction is the zero continued from the bracket, and its
+    error bound covers what is left: piecewise k = 720 against Hill's exact zero crossing (analytic modes,
+    exact at K = 0).  Without a continued zero the bound covers the floor's crossing instead."""
     from discsqueal.analysis import verdict as verdict_module
     from discsqueal.analysis.critical import bisection_resolution
     from discsqueal.reduced.model import build_reduced_model
@@ -164,18 +166,29 @@ def test_critical_friction_error_bounds_time_stepping_against_the_exact_crossing
                                 SYSTEM.contact, SYSTEM.operation.speed, SYSTEM.disc.thickness)
     labels = ["n=4,m=0", "n=5,m=0"]
     res = bisection_resolution(1.0, 11, 2.5e-3)
-    ds, search, thr = verdict_module._rung_search(model, labels, DERIVED, FloquetSettings(method="piecewise", steps=720),
-                                                  None, 0.5, 1.0, 2.5e-3, 11)
-    ds = verdict_module._friction_errors(search, labels, thr, ds, res)
-    exact = verdict_module._rung(model, labels, DERIVED, FloquetSettings(method="hill"), None, 0.5, 1.0, 1e-6, 11)
-    off = [abs(d.critical_friction - e.critical_friction) for d, e in zip(ds, exact)]
-    for d, o in zip(ds, off):
-        assert res <= d.critical_friction_error and o <= d.critical_friction_error <= 3 * (o + res)
-    assert off[1] > res  # the bracket alone understates it
-    # Hill-resolved spectra: the bracket is the bound (Hill's own errors are in the judged exponent)
-    hill, search, thr = verdict_module._rung_search(model, labels, DERIVED, FloquetSettings(method="hill"), None,
-                                                    0.5, 1.0, 2.5e-3, 11)
-    assert [d.critical_friction_error for d in verdict_module._friction_errors(search, labels, thr, hill, res)] \
+    ds, search, thr, zeros = verdict_module._rung_search(model, labels, DERIVED,
+                                                         FloquetSettings(method="piecewise", steps=720),
+                                                         None, 0.5, 1.0, 2.5e-3, 11)
+    assert all(z is not None for z in zeros)
+    exact = [e.critical_friction for e in
+             verdict_module._rung(model, labels, DERIVED, FloquetSettings(method="hill"), None, 0.5, 1.0, 1e-6, 11)]
+    floor_crossing = [0.5 * (z.low + z.high) for z in zeros]
+    assert floor_crossing[1] - exact[1] > 1.5 * res  # the floor's shift: the bracket alone understates it
+    bounded = verdict_module._friction_errors(search, labels, thr, ds, res, zeros)
+    for d, e in zip(bounded, exact):
+        off = abs(d.critical_friction - e)
+        assert off <= 1.5e-4  # the continued zero: the time discretisation's 9e-5 (n = 4) and 2e-5 (n = 5) left
+        assert res <= d.critical_friction_error and off <= d.critical_friction_error <= res + 5e-4
+    # no continued zero (e.g. a flat exponent): the floor's crossing, and a bound that covers its shift
+    floored = [replace(d, critical_friction=c) for d, c in zip(ds, floor_crossing)]
+    for d, e in zip(verdict_module._friction_errors(search, labels, thr, floored, res, [None, None]), exact):
+        off = abs(d.critical_friction - e)
+        assert res <= d.critical_friction_error and off <= d.critical_friction_error <= 3 * (off + res)
+    # Hill-resolved spectra: the midpoint, and the bracket is the bound (Hill's own errors are in the judged exponent)
+    hill, search, thr, zeros = verdict_module._rung_search(model, labels, DERIVED, FloquetSettings(method="hill"),
+                                                           None, 0.5, 1.0, 2.5e-3, 11)
+    assert zeros == (None, None)
+    assert [d.critical_friction_error for d in verdict_module._friction_errors(search, labels, thr, hill, res, zeros)] \
         == [res, res]
 
 

@@ -20,18 +20,23 @@ than bisection, and after far fewer on an exponent that is smooth in the
 parameter (4-5 instead of 9 at the verdict's tolerance: ``tests/test_critical.py``,
 ``benchmarks/bench_critical_search.py``).  Each step is one Floquet analysis, a full N-mode
 spectrum in the verdict's searches.
+
+A search that counts a point as unstable only above a noise floor (the
+time-stepped N-mode spectra: 0.1 1/s) brackets the floor's crossing, which
+lies floor / slope above the exponent's zero; :func:`zero_crossing` continues
+the line through the final bracket's two exponents to its zero.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Callable
+from typing import Callable, Mapping, NamedTuple
 
 import numpy as np
 
 from ..errors import check_choice, check_int, check_positive
 
-__all__ = ["ITP_SLACK", "bisection_resolution", "critical_value"]
+__all__ = ["ITP_SLACK", "ZeroCrossing", "bisection_resolution", "critical_value", "zero_crossing"]
 
 #: Refinements of :func:`critical_value`'s scan cell.
 REFINEMENTS: tuple[str, ...] = ("itp", "bisection")
@@ -181,3 +186,43 @@ def _itp_point(a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray, hal
     xt = np.where(delta <= np.abs(mid - xf), xf + sigma * delta, mid)  # truncated towards the midpoint
     r = np.maximum(half * 2.0**left - 0.5 * w, 0.0)
     return np.where(np.abs(xt - mid) <= r, xt, mid - sigma * r)  # projected onto the minmax interval
+
+
+class ZeroCrossing(NamedTuple):
+    """The zero of an exponent continued from a search's final bracket ``[low, high]`` (:func:`zero_crossing`)."""
+
+    zero: float
+    slope: float  # (exponent(high) - exponent(low)) / (high - low), 1/s per unit of the parameter
+    low: float
+    high: float
+
+
+def zero_crossing(points: Mapping[float, float], crossing: float, *, reach: float) -> ZeroCrossing | None:
+    r"""The zero of an exponent near a threshold crossing found by :func:`critical_value`.
+
+    ``points``: every evaluated parameter value and its exponent (1/s, as computed, not lowered by any
+    threshold); ``crossing``: the value :func:`critical_value` returned, the midpoint of its final bracket
+    :math:`[a, b]`, the evaluated points nearest it on either side.  The line through
+    :math:`(a, \sigma_a)` and :math:`(b, \sigma_b)` is continued to its zero
+    :math:`z = b - \sigma_b (b - a) / (\sigma_b - \sigma_a)`.
+
+    None where that does not hold: no evaluated point on a side, non-finite exponents, a slope <= 0,
+    :math:`\sigma_b \le 0`, or a zero more than ``reach`` below :math:`a` or below an evaluated point
+    under the bracket whose exponent is already <= 0 (the exponent is not linear that far).
+    """
+    if not (math.isfinite(crossing) and crossing > 0.0):
+        return None
+    mus = np.array(sorted(float(m) for m in points))
+    lo, hi = mus[mus < crossing], mus[mus > crossing]
+    if lo.size == 0 or hi.size == 0:
+        return None
+    a, b = float(lo[-1]), float(hi[0])
+    ea, eb = float(points[a]), float(points[b])
+    if not (math.isfinite(ea) and math.isfinite(eb)) or not eb > 0.0 or not eb > ea:
+        return None
+    slope = (eb - ea) / (b - a)
+    z = b - eb / slope
+    below = [m for m in lo[:-1] if float(points[float(m)]) <= 0.0]
+    if z < a - float(reach) or (below and z < below[-1]):
+        return None
+    return ZeroCrossing(zero=float(z), slope=float(slope), low=a, high=b)

@@ -42,10 +42,11 @@ from ..quantities import mode_label
 from ..reduced.model import ReducedModel, build_reduced_model, periodic_system
 from ..reduced.modes import analytic_mode_set
 from ..reduced.readings import READINGS_PRESETS, ModelReadings
-from .critical import critical_value
+from .critical import critical_value, zero_crossing
 
 __all__ = [
     "NOISE_FLOOR",
+    "ZERO_REACH",
     "stability_floor",
     "judged_exponent",
     "ContactAnisotropy",
@@ -72,6 +73,10 @@ Progress = Callable[[str], None]
 NOISE_FLOOR = 0.1
 #: Absolute error (1/s) of a Hill spectrum that is good enough for the N-mode search (a tenth of the floor).
 HILL_ATOL = 0.1 * NOISE_FLOOR
+#: :func:`~discsqueal.analysis.critical.zero_crossing` continues a time-stepped crossing to the exponent's zero
+#: over at most this fraction of the search's upper end below its final bracket (0.1 1/s over 0.02 in
+#: friction: a slope of 5 1/s; the five-bolt disc's doublets cross at 75-650 1/s).
+ZERO_REACH = 0.02
 
 
 def stability_floor(settings: FloquetSettings) -> float:
@@ -198,7 +203,12 @@ def critical_friction_n_mode(
 
     A scan over ``scan`` equally spaced values brackets the first crossing of
     :func:`group_exponent` above ``threshold``; bisection refines it to
-    ``xtol * upper``.  Each evaluation is one full Floquet spectrum (not
+    ``xtol * upper``.  Where the final bracket holds a time-stepped spectrum the
+    default threshold holds the noise floor, and the result is the zero of the
+    line through the bracket's two exponents
+    (:func:`~discsqueal.analysis.critical.zero_crossing`, as the verdict's
+    ladder), not the floor's crossing; with an explicit ``threshold``, the
+    crossing of that threshold.  Each evaluation is one full Floquet spectrum (not
     batched), so the cost is ``scan + log2((upper / (scan - 1)) / (xtol upper))``
     spectra.
 
@@ -245,15 +255,23 @@ def critical_friction_n_mode(
     thr = max(stability_floor(settings), roundoff) if threshold is None else float(threshold)
     target = groups[name] if name == "target" else name
 
+    raw: dict[float, float] = {}
+    methods: dict[float, str] = {}
+
     def one(mu: float) -> float:
         e, err, method = _group_exponent_error(model, target, mu, readings=readings, settings=settings, omegas=om,
                                                periods=periods, damping=damping)
+        raw[mu], methods[mu] = e, method
         return judged_exponent(e, err, method, settings, thr)
 
     def expo(vals: np.ndarray) -> np.ndarray:
         return np.array([[one(float(mu)) for mu in row] for row in vals])
 
-    return float(critical_value(expo, upper=upper, threshold=thr, scan=scan, xtol=xtol, sequential=True)[0])
+    crit = float(critical_value(expo, upper=upper, threshold=thr, scan=scan, xtol=xtol, sequential=True)[0])
+    zc = None if threshold is not None else zero_crossing(raw, crit, reach=ZERO_REACH * upper)
+    if zc is not None and (methods[zc.low] != "hill" or methods[zc.high] != "hill"):
+        return zc.zero  # time stepped: the floor's crossing continued to the exponent's zero
+    return crit
 
 
 def candidate_orders(system: BrakeSystem, *, n_max: int = 8, m_max: int = 1, f_max_hz: float = 20000.0

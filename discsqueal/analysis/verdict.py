@@ -44,8 +44,8 @@ from ..quantities import mode_label, mode_title
 from ..reduced.fe_projection import FEProjection
 from ..reduced.model import ReducedModel, periodic_system
 from ..reduced.readings import ModelReadings
-from .critical import bisection_resolution, critical_value
-from .truncation import HILL_ATOL, NOISE_FLOOR, judged_exponent, stability_floor
+from .critical import ZeroCrossing, bisection_resolution, critical_value, zero_crossing
+from .truncation import HILL_ATOL, NOISE_FLOOR, ZERO_REACH, judged_exponent, stability_floor
 
 __all__ = ["CUTOFF_FACTORS", "DEFAULT_TOLERANCE", "NOISE_FLOOR", "LadderStep", "RungDoublet", "SquealVerdict",
            "UnstableMode", "fixed_frame_frequency", "ladder_change", "squeal_verdict"]
@@ -69,7 +69,8 @@ class RungDoublet:
     critical_friction: float
     floquet_exponent: float
     #: Error bound (+-) of ``critical_friction`` on the final rung (:func:`_friction_errors`: the search's
-    #: bracket, the time-stepping floor's shift and the time discretisation); NaN where not estimated.
+    #: bracket and, on time-stepped spectra, the exponent left at the continued zero and the time
+    #: discretisation); NaN where not estimated.
     critical_friction_error: float = float("nan")
 
     @property
@@ -178,7 +179,7 @@ class SquealVerdict:
 
     def _error_words(self, n: int, m: int) -> str:
         """`` +- 0.001`` where the final rung's error bound of the doublet's critical friction exceeds the
-        rounding of its three printed decimals (time-stepped spectra: the floor's shift), else nothing."""
+        rounding of its three printed decimals (time-stepped spectra: their discretisation), else nothing."""
         d = self.final.of(n, m)
         e = float("nan") if d is None else d.critical_friction_error
         return f" +- {e:.3f}" if math.isfinite(e) and e > 5e-4 else ""
@@ -295,10 +296,13 @@ class _GroupExponents:
         for m, res in zip(todo, self.spectra(self.settings, todo)):
             self._store(m, res)
 
-    def spectra(self, settings: FloquetSettings, mus: Sequence[float]) -> list[tuple[dict[str, float], ...]]:
-        """:func:`_group_spectrum` of the model at each friction ``mus`` with ``settings`` (not memoised), on the
-        pool's workers at once where there is a pool and more than one, in order."""
-        tasks = [(self.model, self.readings, settings, self.damping, float(m)) for m in mus]
+    def spectra(self, settings: FloquetSettings | Sequence[FloquetSettings],
+                mus: Sequence[float]) -> list[tuple[dict[str, float], ...]]:
+        """:func:`_group_spectrum` of the model at each friction ``mus`` with ``settings`` (one for all, or one
+        per friction; not memoised), on the pool's workers at once where there is a pool and more than one,
+        in order."""
+        per = [settings] * len(mus) if isinstance(settings, FloquetSettings) else list(settings)
+        tasks = [(self.model, self.readings, st, self.damping, float(m)) for st, m in zip(per, mus)]
         if self.pool is None or len(tasks) < 2:
             return [_group_spectrum_task(t) for t in tasks]
         out: list = [None] * len(tasks)
@@ -322,11 +326,25 @@ def _rung(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, s
     return _rung_search(model, labels, readings, settings, damping, friction, upper, xtol, scan, pool)[0]
 
 
+def _time_stepped(ge: _GroupExponents, *mus: float) -> bool:
+    """Whether a spectrum among those at ``mus`` was time stepped (not resolved by Hill's method)."""
+    return any(ge.methods[float(m)] != "hill" for m in mus)
+
+
 def _rung_search(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, settings: FloquetSettings,
                  damping: ModalDamping | None, friction: float, upper: float, xtol: float, scan: int,
-                 pool: Any = None) -> tuple[tuple[RungDoublet, ...], _GroupExponents, np.ndarray]:
-    """:func:`_rung`, with the memoised exponents of its search and the thresholds it compared them with
-    (for :func:`_friction_errors`)."""
+                 pool: Any = None) -> tuple[tuple[RungDoublet, ...], _GroupExponents, np.ndarray,
+                                            tuple[ZeroCrossing | None, ...]]:
+    """:func:`_rung`, with the memoised exponents of its search, the thresholds it compared them with and
+    each doublet's zero crossing (for :func:`_friction_errors`).
+
+    Where the final bracket of a crossing holds a time-stepped spectrum, the search counted a point as
+    unstable only above the noise floor (:data:`~discsqueal.analysis.truncation.NOISE_FLOOR`, 0.1 1/s), so
+    its bracket lies floor / slope above the exponent's zero (1e-3 in friction on the five-bolt disc); the
+    doublet's critical friction is then the zero of the line through the bracket's two exponents
+    (:func:`~discsqueal.analysis.critical.zero_crossing`), the floor serving only to decide that the doublet
+    crosses.  Hill-resolved brackets keep the midpoint (their threshold is round-off).
+    """
     ge = _GroupExponents(model, readings, settings, damping, pool)
     om = model.omegas
     # time stepping: the noise floor; Hill: round-off only, and its own error estimate in ``judged``
@@ -340,11 +358,16 @@ def _rung_search(model: ReducedModel, labels: Sequence[str], readings: ModelRead
     crit = critical_value(expo, upper=upper, threshold=thr, scan=scan, xtol=xtol, batch=len(labels),
                           sequential=ge.workers)
     op = ge.at(friction)
-    out = []
+    out, zeros = [], []
     for g, c in zip(labels, crit):
         n, m = (int(x.split("=")[1]) for x in g.split(","))
-        out.append(RungDoublet(n=n, m=m, critical_friction=float(c), floquet_exponent=float(op[g])))
-    return tuple(out), ge, thr
+        zc = zero_crossing({mu: ex[g] for mu, ex in ge.cache.items()}, float(c), reach=ZERO_REACH * upper)
+        if zc is not None and not _time_stepped(ge, zc.low, zc.high):
+            zc = None
+        zeros.append(zc)
+        out.append(RungDoublet(n=n, m=m, critical_friction=float(c) if zc is None else zc.zero,
+                               floquet_exponent=float(op[g])))
+    return tuple(out), ge, thr, tuple(zeros)
 
 
 #: Steps per revolution of the second spectrum of :func:`_friction_errors`, as a multiple of ``settings.steps``.
@@ -352,41 +375,48 @@ TIME_CHECK_FACTOR = 2
 
 
 def _friction_errors(ge: _GroupExponents, labels: Sequence[str], thr: np.ndarray, doublets: Sequence[RungDoublet],
-                     resolution: float) -> tuple[RungDoublet, ...]:
+                     resolution: float, zeros: Sequence[ZeroCrossing | None]) -> tuple[RungDoublet, ...]:
     r"""The doublets of a rung with the error bound of each critical friction (``critical_friction_error``).
 
     A crossing judged on Hill-resolved spectra (their error bounds already lower the judged exponent) is
     bounded by the search's bracket, ``resolution``.  On time-stepped spectra (the large FE rungs, where Hill
-    falls back to multiple shooting) two more terms enter, each over the slope :math:`s` of the group
-    exponent across the final bracket :math:`[a, b]`:
+    falls back to multiple shooting) the critical friction is the zero :math:`z` continued from the final
+    bracket (``zeros``, :func:`_rung_search`), and two spectra at :math:`z` bound it, each term over the
+    slope :math:`s` of the group exponent:
 
-    * the floor: the search counts a point as unstable only where the exponent exceeds
-      :data:`~discsqueal.analysis.truncation.NOISE_FLOOR` (or the threshold), so the friction it finds
-      lies up to floor / s above the zero crossing;
-    * the time discretisation: the exponent at :math:`b` from ``TIME_CHECK_FACTOR`` times the steps,
-      :math:`x_{2k}`, against the search's :math:`x_k`; :math:`2|x_{2k} - x_k| / s` (the sampled
-      piecewise-constant system converges at second order here: its k error is about
-      :math:`\tfrac43|x_{2k} - x_k|`).
+    * the line: the exponent at :math:`z` itself, :math:`|x_k(z)| / s` (the exponent is not exactly linear
+      between the floor's crossing and its zero), with :math:`s` here the secant from :math:`z` to the
+      bracket's upper end (a baseline of floor / slope, wide enough that the exponents' noise does not
+      enter as it would over the narrow bracket);
+    * the time discretisation: the exponent at :math:`z` from ``TIME_CHECK_FACTOR`` times the steps,
+      :math:`x_{2k}`, against :math:`x_k`; :math:`2|x_{2k} - x_k| / s` (the sampled piecewise-constant
+      system converges at second order here: its k error is about :math:`\tfrac43|x_{2k} - x_k|`).
 
-    On the five-bolt disc's 35-mode rung (paper pad, k = 720) the n = 5 friction lies 1.06e-3 above the
-    zero crossing at 2880 steps, ten times the bracket; its bound is 1.17e-3
-    (``benchmarks/bench_friction_error.py``, ``docs/nmode.md``).  One spectrum at twice the steps per
-    crossing, on the pool's workers where there is one.
+    Where no zero could be continued (a flat or non-linear exponent, :func:`~discsqueal.analysis.critical.zero_crossing`)
+    the critical friction is the floor's crossing, and the floor's shift floor / s enters instead of the line
+    term, with the discretisation term at the bracket's upper end (s across the bracket).
+
+    On the five-bolt disc's 35-mode rung (paper pad, k = 720) the floor's crossing of n = 5 lay 1.06e-3 above
+    the zero at 2880 steps, ten times the bracket (``benchmarks/bench_friction_error.py``, ``docs/nmode.md``).
+    Two spectra per crossing (one at twice the steps), on the pool's workers where there is one.
     """
     evaluated = np.array(sorted(ge.cache))
     fine = ge.settings.with_(steps=TIME_CHECK_FACTOR * ge.settings.steps)
-    plan = []  # (doublet index, group, upper bracket end, slope, floor)
+    plan = []  # (doublet index, group, where, slope, floor or None for a continued zero)
     errs = [float("nan")] * len(doublets)
-    for i, (g, t, d) in enumerate(zip(labels, thr, doublets)):
+    for i, (g, t, d, zc) in enumerate(zip(labels, thr, doublets, zeros)):
         c = d.critical_friction
         if not math.isfinite(c):
+            continue
+        if zc is not None:
+            plan.append((i, g, zc.zero, math.nan, None))  # its slope: the secant to z, below
             continue
         lo, hi = evaluated[evaluated < c], evaluated[evaluated > c]
         if lo.size == 0 or hi.size == 0:
             errs[i] = math.inf
             continue
         a, b = float(lo[-1]), float(hi[0])
-        if ge.methods[a] == "hill" and ge.methods[b] == "hill":
+        if not _time_stepped(ge, a, b):
             errs[i] = float(resolution)
             continue
         slope = (ge.cache[b][g] - ge.cache[a][g]) / (b - a)
@@ -395,9 +425,19 @@ def _friction_errors(ge: _GroupExponents, labels: Sequence[str], thr: np.ndarray
             continue
         floor = max(float(t), NOISE_FLOOR) if ge.settings.method == "hill" else float(t)
         plan.append((i, g, b, slope, floor))
-    for (i, g, b, slope, floor), res in zip(plan, ge.spectra(fine, [b for _, _, b, _, _ in plan])):
-        drift = abs(res[0][g] - ge.cache[b][g])
-        errs[i] = float(resolution) + (floor + 2.0 * drift) / slope
+    points = [(ge.settings, x) for _, _, x, _, f in plan if f is None] + [(fine, x) for _, _, x, _, _ in plan]
+    spectra = iter(ge.spectra([st for st, _ in points], [x for _, x in points]))
+    here = {i: next(spectra)[0][g] for i, g, _, _, f in plan if f is None}
+    for i, g, x, slope, floor in plan:
+        x_k = here[i] if floor is None else ge.cache[x][g]
+        drift = abs(next(spectra)[0][g] - x_k)
+        if floor is None:  # the secant from z to the bracket's upper end: a baseline of floor / slope
+            b = zeros[i].high
+            slope = (ge.cache[b][g] - x_k) / (b - x) if b > x else math.nan
+        if not slope > 0.0:
+            errs[i] = math.inf
+            continue
+        errs[i] = float(resolution) + ((abs(x_k) if floor is None else floor) + 2.0 * drift) / slope
     return tuple(replace(d, critical_friction_error=e) for d, e in zip(doublets, errs))
 
 
@@ -580,10 +620,10 @@ def squeal_verdict(
         prev = len(idx)
         say(f"mode-count ladder: {len(idx)} modes below {cutoff:.0f} Hz")
         model = projection.model(idx)
-        ds, search, thr = _rung_search(model, labels, readings, settings, damping, friction, friction_max, xtol,
-                                       scan, pool)
+        ds, search, thr, zeros = _rung_search(model, labels, readings, settings, damping, friction, friction_max,
+                                              xtol, scan, pool)
         ladder.append(_step(len(idx), cutoff, ds))
-        last_model, last_search = model, (search, thr)
+        last_model, last_search = model, (search, thr, zeros)
         change = _resolved(ladder_change(ladder), ladder[-1], res)
         if change <= tolerance:
             converged = True
@@ -596,7 +636,7 @@ def squeal_verdict(
         say("error bounds of the final rung's critical frictions")
         final = ladder[-1]
         ladder[-1] = replace(final, doublets=_friction_errors(last_search[0], labels, last_search[1],
-                                                              final.doublets, res))
+                                                              final.doublets, res, last_search[2]))
         found = _unstable_modes(last_model, ladder[-1], readings, settings, damping, projection)
     inside = tuple(u for u in found if band_low_hz <= u.frequency_hz <= band_top_hz)
     outside = tuple(u for u in found if u not in inside)
