@@ -129,6 +129,20 @@ def test_mode_above_the_cutoff_satisfies_equations():
     assert max(_pde_residual(mode, 0.07, 0.04)) < 2e-5
 
 
+def test_high_orders_scan_without_overflow():
+    """The rows of the boundary matrix are scaled to their largest entry before their norm: for n >= 34 the
+    Bessel functions' squares overflowed (a RuntimeWarning in ``discsqueal analyse plain.toml``, and a zero
+    row, a false zero of the determinant).  Each family's roots rise with n."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        roots = [mindlin_frequency_roots(DISC, n, 8) for n in (34, 35, 36)]
+    for r in roots:
+        assert r.size == 8 and np.all(np.isfinite(r)) and np.all(np.diff(r) > 0)
+    assert np.all(roots[0][:4] < roots[1][:4]) and np.all(roots[1][:4] < roots[2][:4])
+
+
 def test_edge_conditions():
     """Clamped hub: w = theta = 0; free rim: M_r = M_r_phi = Q_r = 0 (finite differences in r)."""
     mode = mindlin_mode(DISC, 4, 0)

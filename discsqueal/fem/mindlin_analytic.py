@@ -166,6 +166,9 @@ def _bc_matrix(p: _Params, edges: tuple[str, str], n: int, K4: np.ndarray) -> tu
     A = np.stack(rows, axis=-2)
     # a degenerate grid point (a zero row or column) gives NaN, which the root scan skips (comparisons are False)
     with np.errstate(divide="ignore", invalid="ignore"):
+        # each row to its largest entry first: the squares in its norm overflow for Bessel functions of large
+        # order and argument (n >= 34 on the paper's disc), which made the row 0 and its determinant a false zero
+        A = A / np.max(np.abs(A), axis=-1, keepdims=True)
         A = A / np.linalg.norm(A, axis=-1, keepdims=True)
         cols = np.linalg.norm(A, axis=-2, keepdims=True)
         return A / cols, cols[..., 0, :]
