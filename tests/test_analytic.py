@@ -289,3 +289,23 @@ def test_invalid_inputs(call, name: str):
         call(seo_kang_disc())
     assert err.value.name == name
     assert str(err.value).startswith(name + " = ")
+
+
+def test_high_orders_scan_without_floating_point_warnings():
+    """Rows of the boundary matrix scaled to their largest entry before their norm (the squares overflowed for
+    Bessel functions of large order), degenerate points (a basis function underflowing at both edges) NaN
+    and skipped: no RuntimeWarning for n up to 60 (260 of them before), roots rising with n in each family."""
+    import warnings
+
+    from discsqueal.fem import analytic
+
+    disc = seo_kang_disc()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        roots = []
+        for n in (40, 50, 60):
+            analytic._ROOTS.clear()  # noqa: SLF001 - scan anew, not from the memo
+            roots.append(frequency_roots(disc, n, 6))
+    for r in roots:
+        assert r.size == 6 and np.all(np.isfinite(r)) and np.all(np.diff(r) > 0)
+    assert np.all(roots[0] < roots[1]) and np.all(roots[1] < roots[2])

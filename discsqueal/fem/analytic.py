@@ -114,13 +114,20 @@ def _bc_matrix(disc: AnnularDisc, n: int, lam: np.ndarray | float) -> tuple[np.n
         ],
         axis=-2,
     )
-    A = A / np.linalg.norm(A, axis=-1, keepdims=True)
-    cols = np.linalg.norm(A, axis=-2, keepdims=True)
-    return A / cols, cols[..., 0, :]
+    # each row to its largest entry first: the squares in its norm overflow for Bessel functions of large
+    # order and argument, which made the row 0 (and the determinant a false zero); a degenerate grid point
+    # (a basis function that underflows to 0 at both edges: large n at small lam) gives NaN, which the root
+    # scan skips (comparisons are False)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        A = A / np.max(np.abs(A), axis=-1, keepdims=True)
+        A = A / np.linalg.norm(A, axis=-1, keepdims=True)
+        cols = np.linalg.norm(A, axis=-2, keepdims=True)
+        return A / cols, cols[..., 0, :]
 
 
 def _det(disc: AnnularDisc, n: int, lam: np.ndarray | float) -> np.ndarray:
-    return np.linalg.det(_bc_matrix(disc, n, lam)[0])
+    with np.errstate(invalid="ignore"):  # NaN at degenerate points (see _bc_matrix)
+        return np.linalg.det(_bc_matrix(disc, n, lam)[0])
 
 
 def _sigma_ratio(disc: AnnularDisc, n: int, lam: np.ndarray | float) -> np.ndarray:
