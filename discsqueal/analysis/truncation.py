@@ -68,8 +68,10 @@ Progress = Callable[[str], None]
 #: a conservative (mu = 0) N-mode model returns exponents of up to about
 #: 0.05-0.09 1/s (8 periods of one revolution, 6 groups), not 1e-13 as one
 #: monodromy eigen-decomposition.  0.1 1/s is a growth by e in 10 s (about
-#: 5 revolutions at 3 rad/s); near a doublet's crossing the exponent changes by
-#: about 400 1/s per unit mu, so the floor shifts mu_cr by about 2.5e-4.
+#: 5 revolutions at 3 rad/s).  The floor decides whether a group crosses; the
+#: critical friction is then the zero continued from the search's bracket
+#: (:data:`ZERO_REACH`), not the floor's crossing floor / slope above it (1e-3
+#: for the five-bolt disc's n = 5 doublet, 94 1/s per unit mu).
 NOISE_FLOOR = 0.1
 #: Absolute error (1/s) of a Hill spectrum that is good enough for the N-mode search (a tenth of the floor).
 HILL_ATOL = 0.1 * NOISE_FLOOR
