@@ -221,3 +221,23 @@ def test_rung_on_worker_processes_gives_the_same_verdict(monkeypatch):
     assert there == here
     assert all(np.isfinite(d.critical_friction) for d in here)
     assert len(tasks) >= 4 and all(t[-1] <= 1.0 for t in tasks)
+
+
+def test_continued_zero_only_across_two_time_stepped_ends():
+    """The floor's crossing is continued to the zero only where both ends of the bracket were time stepped: a
+    Hill-resolved bracket keeps its midpoint (round-off threshold), a mixed one too (the time-stepped end is off
+    by its discretisation, which a line across the narrow bracket would read as slope)."""
+    from types import SimpleNamespace
+
+    from discsqueal.analysis import verdict as verdict_module
+
+    cache = {0.0: {"g": -5.0}, 0.1: {"g": 0.099}, 0.1002: {"g": 0.119}, 0.2: {"g": 10.0}}
+
+    def ge(*methods):
+        return SimpleNamespace(cache=cache, methods=dict(zip(sorted(cache), methods)))
+
+    zc = verdict_module._continued_zero(ge("shooting", "shooting", "shooting", "hill"), "g", 0.1001, 1.0)
+    assert zc.zero == pytest.approx(0.1 - 0.099 / 100.0) and (zc.low, zc.high) == (0.1, 0.1002)
+    assert verdict_module._continued_zero(ge("hill", "hill", "hill", "hill"), "g", 0.1001, 1.0) is None
+    assert verdict_module._continued_zero(ge("shooting", "hill", "shooting", "shooting"), "g", 0.1001, 1.0) is None
+    assert verdict_module._continued_zero(ge("shooting", "shooting", "hill", "shooting"), "g", 0.1001, 1.0) is None

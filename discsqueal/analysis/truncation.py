@@ -271,7 +271,7 @@ def critical_friction_n_mode(
 
     crit = float(critical_value(expo, upper=upper, threshold=thr, scan=scan, xtol=xtol, sequential=True)[0])
     zc = None if threshold is not None else zero_crossing(raw, crit, reach=ZERO_REACH * upper)
-    if zc is not None and (methods[zc.low] != "hill" or methods[zc.high] != "hill"):
+    if zc is not None and methods[zc.low] != "hill" and methods[zc.high] != "hill":
         return zc.zero  # time stepped: the floor's crossing continued to the exponent's zero
     return crit
 

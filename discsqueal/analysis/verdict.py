@@ -331,6 +331,16 @@ def _time_stepped(ge: _GroupExponents, *mus: float) -> bool:
     return any(ge.methods[float(m)] != "hill" for m in mus)
 
 
+def _continued_zero(ge: _GroupExponents, group: str, crossing: float, upper: float) -> ZeroCrossing | None:
+    """The zero continued from the final bracket of ``group``'s crossing where both its ends were time stepped
+    (:func:`_rung_search`); None for a Hill-resolved bracket (round-off threshold, no floor), a mixed one (a
+    line across two methods is no slope) or where :func:`~discsqueal.analysis.critical.zero_crossing` refuses."""
+    zc = zero_crossing({mu: ex[group] for mu, ex in ge.cache.items()}, crossing, reach=ZERO_REACH * upper)
+    if zc is None or not (_time_stepped(ge, zc.low) and _time_stepped(ge, zc.high)):
+        return None
+    return zc
+
+
 def _rung_search(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, settings: FloquetSettings,
                  damping: ModalDamping | None, friction: float, upper: float, xtol: float, scan: int,
                  pool: Any = None) -> tuple[tuple[RungDoublet, ...], _GroupExponents, np.ndarray,
@@ -343,7 +353,9 @@ def _rung_search(model: ReducedModel, labels: Sequence[str], readings: ModelRead
     its bracket lies floor / slope above the exponent's zero (1e-3 in friction on the five-bolt disc); the
     doublet's critical friction is then the zero of the line through the bracket's two exponents
     (:func:`~discsqueal.analysis.critical.zero_crossing`), the floor serving only to decide that the doublet
-    crosses.  Hill-resolved brackets keep the midpoint (their threshold is round-off).
+    crosses.  Hill-resolved brackets keep the midpoint (their threshold is round-off), and so do brackets
+    with one end of each method (the time-stepped exponent is off by its discretisation, ~0.1 1/s at
+    k = 720, which the line across 1e-4 in friction would read as slope).
     """
     ge = _GroupExponents(model, readings, settings, damping, pool)
     om = model.omegas
@@ -361,9 +373,7 @@ def _rung_search(model: ReducedModel, labels: Sequence[str], readings: ModelRead
     out, zeros = [], []
     for g, c in zip(labels, crit):
         n, m = (int(x.split("=")[1]) for x in g.split(","))
-        zc = zero_crossing({mu: ex[g] for mu, ex in ge.cache.items()}, float(c), reach=ZERO_REACH * upper)
-        if zc is not None and not _time_stepped(ge, zc.low, zc.high):
-            zc = None
+        zc = _continued_zero(ge, g, float(c), upper)
         zeros.append(zc)
         out.append(RungDoublet(n=n, m=m, critical_friction=float(c) if zc is None else zc.zero,
                                floquet_exponent=float(op[g])))
