@@ -224,7 +224,7 @@ def print_result(res: Any) -> None:
                   "every friction up to it)" if res.settings.critical_friction
                   else "critical friction not computed ([analysis] critical_friction = false)")
     print("  +- : estimated discretisation errors (exponent: step halving; frequency, split: one coarser mesh; "
-          "N-mode mu_crit: the search's bracket, the time-stepping floor and steps; "
+          "N-mode mu_crit: the search's bracket, the zero continued from it and the time steps; "
           f"nan: not estimated, inf: not resolved); {crit_words}")
     from ..quantities import glossary_line
 
