@@ -241,3 +241,38 @@ def test_continued_zero_only_across_two_time_stepped_ends():
     assert verdict_module._continued_zero(ge("hill", "hill", "hill", "hill"), "g", 0.1001, 1.0) is None
     assert verdict_module._continued_zero(ge("shooting", "hill", "shooting", "shooting"), "g", 0.1001, 1.0) is None
     assert verdict_module._continued_zero(ge("shooting", "shooting", "hill", "shooting"), "g", 0.1001, 1.0) is None
+
+
+def test_fe_backed_rung_continued_zero_against_hill():
+    """The same on an FE-backed 14-mode model (coarse five-bolt disc, modes below 7 kHz): piecewise k = 720 with
+    the continued zero and its bound against Hill's crossing (resolved here, the reference).  The n = 5
+    floor's crossing is 2.3e-3 off, the continued zero 8e-6; n = 4's is 1.1e-4 off (its discretisation),
+    inside its bound."""
+    from discsqueal.analysis import verdict as verdict_module
+    from discsqueal.analysis.critical import bisection_resolution
+    from discsqueal.analysis.pipeline import fe_stage
+    from discsqueal.meshes import BoltHolePattern, DiscGeometry, MeshSettings
+    from discsqueal.parameters import BrakeSystem, seo_kang_disc
+    from discsqueal.reduced.contact import default_n_time
+    from discsqueal.reduced.fe_projection import fe_projection
+
+    geometry = DiscGeometry(disc=seo_kang_disc(), bolt_patterns=(BoltHolePattern(count=5, hole_radius=0.006,
+                                                                                   pitch_radius=0.045),))
+    fe = fe_stage(geometry, mesh_settings=MeshSettings(size=0.03, boundary_size=0.006), band_hz=(0.0, 7000.0))
+    system = BrakeSystem(disc=geometry.disc, contact=SYSTEM.contact, operation=SYSTEM.operation)
+    proj = fe_projection(fe.fe_modes, system, max_order=10, sectors=5,
+                         values=fe.tabulated(system.contact, default_n_time(10, 5)))
+    model = proj.model(list(range(fe.fe_modes.n_modes)))
+    labels = ["n=4,m=0", "n=5,m=0"]
+    res = bisection_resolution(1.0, 11, 1e-3)
+    ds, search, thr, zeros = verdict_module._rung_search(model, labels, DERIVED,
+                                                         FloquetSettings(method="piecewise", steps=720),
+                                                         None, 0.5, 1.0, 1e-3, 11)
+    bounded = verdict_module._friction_errors(search, labels, thr, ds, res, zeros)
+    exact = [d.critical_friction for d in
+             verdict_module._rung(model, labels, DERIVED, FloquetSettings(method="hill"), None, 0.5, 1.0, 1e-6, 11)]
+    assert all(z is not None for z in zeros) and set(search.methods.values()) == {"shooting"}
+    assert 0.5 * (zeros[1].low + zeros[1].high) - exact[1] > 1e-3  # the floor's crossing of n = 5
+    for d, e in zip(bounded, exact):
+        off = abs(d.critical_friction - e)
+        assert off <= 2e-4 and off <= d.critical_friction_error <= res + 5e-4
