@@ -227,20 +227,18 @@ def test_continued_zero_only_across_two_time_stepped_ends():
     """The floor's crossing is continued to the zero only where both ends of the bracket were time stepped: a
     Hill-resolved bracket keeps its midpoint (round-off threshold), a mixed one too (the time-stepped end is off
     by its discretisation, which a line across the narrow bracket would read as slope)."""
-    from types import SimpleNamespace
+    from discsqueal.analysis.truncation import continued_zero
 
-    from discsqueal.analysis import verdict as verdict_module
+    points = {0.0: -5.0, 0.1: 0.099, 0.1002: 0.119, 0.2: 10.0}
 
-    cache = {0.0: {"g": -5.0}, 0.1: {"g": 0.099}, 0.1002: {"g": 0.119}, 0.2: {"g": 10.0}}
+    def methods(*m):
+        return dict(zip(sorted(points), m))
 
-    def ge(*methods):
-        return SimpleNamespace(cache=cache, methods=dict(zip(sorted(cache), methods)))
-
-    zc = verdict_module._continued_zero(ge("shooting", "shooting", "shooting", "hill"), "g", 0.1001, 1.0)
+    zc = continued_zero(points, methods("shooting", "shooting", "shooting", "hill"), 0.1001, 1.0)
     assert zc.zero == pytest.approx(0.1 - 0.099 / 100.0) and (zc.low, zc.high) == (0.1, 0.1002)
-    assert verdict_module._continued_zero(ge("hill", "hill", "hill", "hill"), "g", 0.1001, 1.0) is None
-    assert verdict_module._continued_zero(ge("shooting", "hill", "shooting", "shooting"), "g", 0.1001, 1.0) is None
-    assert verdict_module._continued_zero(ge("shooting", "shooting", "hill", "shooting"), "g", 0.1001, 1.0) is None
+    assert continued_zero(points, methods("hill", "hill", "hill", "hill"), 0.1001, 1.0) is None
+    assert continued_zero(points, methods("shooting", "hill", "shooting", "shooting"), 0.1001, 1.0) is None
+    assert continued_zero(points, methods("shooting", "shooting", "hill", "shooting"), 0.1001, 1.0) is None
 
 
 def test_fe_backed_rung_continued_zero_against_hill():

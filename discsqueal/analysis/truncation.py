@@ -42,7 +42,7 @@ from ..quantities import mode_label
 from ..reduced.model import ReducedModel, build_reduced_model, periodic_system
 from ..reduced.modes import analytic_mode_set
 from ..reduced.readings import READINGS_PRESETS, ModelReadings
-from .critical import critical_value, zero_crossing
+from .critical import ZeroCrossing, critical_value, zero_crossing
 
 __all__ = [
     "NOISE_FLOOR",
@@ -54,6 +54,7 @@ __all__ = [
     "TruncationStudy",
     "candidate_orders",
     "combine",
+    "continued_zero",
     "critical_friction_n_mode",
     "group_exponent",
     "nested_mode_sets",
@@ -270,10 +271,22 @@ def critical_friction_n_mode(
         return np.array([[one(float(mu)) for mu in row] for row in vals])
 
     crit = float(critical_value(expo, upper=upper, threshold=thr, scan=scan, xtol=xtol, sequential=True)[0])
-    zc = None if threshold is not None else zero_crossing(raw, crit, reach=ZERO_REACH * upper)
-    if zc is not None and methods[zc.low] != "hill" and methods[zc.high] != "hill":
-        return zc.zero  # time stepped: the floor's crossing continued to the exponent's zero
-    return crit
+    zc = None if threshold is not None else continued_zero(raw, methods, crit, upper)
+    return crit if zc is None else zc.zero  # time stepped: the floor's crossing continued to the exponent's zero
+
+
+def continued_zero(exponents: Mapping[float, float], methods: Mapping[float, str], crossing: float,
+                   upper: float) -> ZeroCrossing | None:
+    """The exponent's zero continued from the final bracket of a search's ``crossing``
+    (:func:`~discsqueal.analysis.critical.zero_crossing`, within :data:`ZERO_REACH` times ``upper``), where
+    both ends of the bracket were time stepped (``methods``: the spectrum method per evaluated friction).
+    None where the continuation refuses, for a Hill-resolved bracket (its threshold is round-off, no floor)
+    and for a mixed one (the time-stepped end is off by its discretisation, ~0.1 1/s at k = 720, which a
+    line across 1e-4 in friction would read as slope)."""
+    zc = zero_crossing(exponents, crossing, reach=ZERO_REACH * upper)
+    if zc is None or methods[zc.low] == "hill" or methods[zc.high] == "hill":
+        return None
+    return zc
 
 
 def candidate_orders(system: BrakeSystem, *, n_max: int = 8, m_max: int = 1, f_max_hz: float = 20000.0

@@ -44,8 +44,8 @@ from ..quantities import mode_label, mode_title
 from ..reduced.fe_projection import FEProjection
 from ..reduced.model import ReducedModel, periodic_system
 from ..reduced.readings import ModelReadings
-from .critical import ZeroCrossing, bisection_resolution, critical_value, zero_crossing
-from .truncation import HILL_ATOL, NOISE_FLOOR, ZERO_REACH, judged_exponent, stability_floor
+from .critical import ZeroCrossing, bisection_resolution, critical_value
+from .truncation import HILL_ATOL, NOISE_FLOOR, continued_zero, judged_exponent, stability_floor
 
 __all__ = ["CUTOFF_FACTORS", "DEFAULT_TOLERANCE", "NOISE_FLOOR", "LadderStep", "RungDoublet", "SquealVerdict",
            "UnstableMode", "fixed_frame_frequency", "ladder_change", "squeal_verdict"]
@@ -326,19 +326,9 @@ def _rung(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, s
     return _rung_search(model, labels, readings, settings, damping, friction, upper, xtol, scan, pool)[0]
 
 
-def _time_stepped(ge: _GroupExponents, *mus: float) -> bool:
-    """Whether a spectrum among those at ``mus`` was time stepped (not resolved by Hill's method)."""
-    return any(ge.methods[float(m)] != "hill" for m in mus)
-
-
-def _continued_zero(ge: _GroupExponents, group: str, crossing: float, upper: float) -> ZeroCrossing | None:
-    """The zero continued from the final bracket of ``group``'s crossing where both its ends were time stepped
-    (:func:`_rung_search`); None for a Hill-resolved bracket (round-off threshold, no floor), a mixed one (a
-    line across two methods is no slope) or where :func:`~discsqueal.analysis.critical.zero_crossing` refuses."""
-    zc = zero_crossing({mu: ex[group] for mu, ex in ge.cache.items()}, crossing, reach=ZERO_REACH * upper)
-    if zc is None or not (_time_stepped(ge, zc.low) and _time_stepped(ge, zc.high)):
-        return None
-    return zc
+def _time_stepped(ge: _GroupExponents, mu: float) -> bool:
+    """Whether the spectrum at ``mu`` was time stepped (not resolved by Hill's method)."""
+    return ge.methods[float(mu)] != "hill"
 
 
 def _rung_search(model: ReducedModel, labels: Sequence[str], readings: ModelReadings, settings: FloquetSettings,
@@ -352,10 +342,8 @@ def _rung_search(model: ReducedModel, labels: Sequence[str], readings: ModelRead
     unstable only above the noise floor (:data:`~discsqueal.analysis.truncation.NOISE_FLOOR`, 0.1 1/s), so
     its bracket lies floor / slope above the exponent's zero (1e-3 in friction on the five-bolt disc); the
     doublet's critical friction is then the zero of the line through the bracket's two exponents
-    (:func:`~discsqueal.analysis.critical.zero_crossing`), the floor serving only to decide that the doublet
-    crosses.  Hill-resolved brackets keep the midpoint (their threshold is round-off), and so do brackets
-    with one end of each method (the time-stepped exponent is off by its discretisation, ~0.1 1/s at
-    k = 720, which the line across 1e-4 in friction would read as slope).
+    (:func:`~discsqueal.analysis.truncation.continued_zero`), the floor serving only to decide that the
+    doublet crosses.  Hill-resolved and mixed brackets keep the midpoint.
     """
     ge = _GroupExponents(model, readings, settings, damping, pool)
     om = model.omegas
@@ -373,7 +361,7 @@ def _rung_search(model: ReducedModel, labels: Sequence[str], readings: ModelRead
     out, zeros = [], []
     for g, c in zip(labels, crit):
         n, m = (int(x.split("=")[1]) for x in g.split(","))
-        zc = _continued_zero(ge, g, float(c), upper)
+        zc = continued_zero({mu: ex[g] for mu, ex in ge.cache.items()}, ge.methods, float(c), upper)
         zeros.append(zc)
         out.append(RungDoublet(n=n, m=m, critical_friction=float(c) if zc is None else zc.zero,
                                floquet_exponent=float(op[g])))
@@ -426,7 +414,7 @@ def _friction_errors(ge: _GroupExponents, labels: Sequence[str], thr: np.ndarray
             errs[i] = math.inf
             continue
         a, b = float(lo[-1]), float(hi[0])
-        if not _time_stepped(ge, a, b):
+        if not (_time_stepped(ge, a) or _time_stepped(ge, b)):
             errs[i] = float(resolution)
             continue
         slope = (ge.cache[b][g] - ge.cache[a][g]) / (b - a)
