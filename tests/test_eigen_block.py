@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
@@ -84,3 +85,41 @@ def test_start_block_converges_by_rayleigh_ritz_on_the_pencil(monkeypatch):
     _no_fallback(monkeypatch)
     new = shift_invert_modes(K, M, band=band, start=start)
     np.testing.assert_allclose(new.omega, old.omega, rtol=1e-9)
+
+
+def test_band_edges_just_inside_and_outside_a_mode(monkeypatch):
+    """The band is solved at its centre: a mode just inside either end (its Ritz value approaching from outside)
+    is still found, one just outside is not; the count matches the inertia at the band top (an independent
+    count), the frequencies ARPACK's."""
+    K, M = _plate()
+    ref = shift_invert_modes(K, M, band=(0.0, 2 * math.pi * 16000.0), method="legacy").omega
+    gaps = np.diff(ref) / ref[1:]
+    apart = np.flatnonzero((gaps[:-1] > 1e-2) & (gaps[1:] > 1e-2)) + 1  # modes 1 % from both neighbours
+    j = int(apart[len(apart) // 2])
+    assert 3 < j < ref.size - 3
+    _no_fallback(monkeypatch)
+    for top, found in ((ref[j] * (1 + 1e-9), j + 1), (ref[j] * (1 - 1e-9), j)):
+        new = shift_invert_modes(K, M, band=(0.0, top))
+        assert new.omega.size == found
+        np.testing.assert_allclose(new.omega, ref[:found], rtol=1e-9)
+        lu = sla.splu((K - top**2 * M).tocsc(), **LU_OPTIONS)
+        assert negative_pivots(lu) == found
+    lo = ref[j] * (1 - 1e-9)  # a band from just below a mode: that mode is its first
+    new = shift_invert_modes(K, M, band=(lo, 2 * math.pi * 16000.0))
+    np.testing.assert_allclose(new.omega, ref[j:], rtol=1e-9)
+
+
+def test_scaling_and_norm_entry_by_entry_against_sparse_products():
+    from discsqueal.fem import eigen
+
+    K, M = _plate()
+    Ks, Ms, S = eigen._scaled(K, M)
+    for A, B in ((K, Ks), (M, Ms)):
+        ref = (S @ A @ S).tocsc()
+        assert B.format == "csc"
+        assert abs(B - ref).max() <= 1e-15 * abs(ref).max()
+        assert eigen._norm1(B) == pytest.approx(float(abs(ref).sum(axis=0).max()), rel=1e-14)
+        C = eigen._as_csr(B)
+        x = np.random.default_rng(1).standard_normal(B.shape[0])
+        np.testing.assert_allclose(C @ x, B @ x, rtol=0, atol=1e-13 * np.abs(B @ x).max())
+    assert np.allclose(np.asarray(Ks.diagonal()), 1.0)

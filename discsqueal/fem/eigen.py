@@ -12,11 +12,16 @@ mix m, 1 and 1/m^2 units; the scaling cuts round-off noise in the doublet
 splits, fe-notes 7), then solved on
 :math:`(\tilde K - \sigma \tilde M)^{-1}\tilde M` with one sparse LU and a
 fixed start block, so identical inputs give identical bits (fe-notes 8).  For
-a band, :math:`\sigma` sits at the band top and the LU's inertia counts the
-eigenvalues below it, so the block Krylov solver knows how many pairs to
-converge (:func:`shift_invert_modes`); the earlier ARPACK path (k = 12, 24,
-48, ... until the band was covered) is kept as ``method="legacy"``.  Modes
-are returned at unit modal mass, :math:`v^T M v = 1`.
+a band, :math:`\sigma` sits at the band's centre in :math:`\omega^2`, where
+the band's modes are the extreme eigenvalues of the shift-invert operator on
+both sides (75-80 % of the Krylov columns of a shift at the band top); the
+LU's inertia counts the eigenvalues below the centre, and the block Krylov
+solver converges every Ritz pair in (and just beyond) the band
+(:func:`shift_invert_modes`).  With a start block (a morphed mesh's nominal
+modes) the shift is the band top and the inertia counts the band exactly.  The
+earlier ARPACK path (k = 12, 24, 48, ... until the band was covered) is kept
+as ``method="legacy"``.  Modes are returned at unit modal mass,
+:math:`v^T M v = 1`.
 """
 
 from __future__ import annotations
@@ -174,20 +179,34 @@ def negative_pivots(lu: Any) -> int | None:
     return int(np.count_nonzero(lu.U.diagonal() < 0.0))
 
 
+#: Band solves (:func:`_block_krylov` with ``band``): Ritz pairs within this fraction of the band's width beyond
+#: either end must have converged too before the band's are taken, so that a mode just inside an edge whose Ritz
+#: value still approaches from outside is waited for.
+BAND_GUARD = 0.02
+
+
 def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *, count: int | None,
                   lowest: int | None, seed: int, tol: float = BLOCK_TOL,
-                  start: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray] | None:
+                  start: np.ndarray | None = None, band: tuple[float, float] | None = None,
+                  below: int | None = None) -> tuple[np.ndarray, np.ndarray] | None:
     r"""Block shift-invert Krylov (block Arnoldi) with full M-reorthogonalisation.
 
     The space :math:`\{X, T X, T^2 X, \dots\}`, :math:`T = (K - \sigma M)^{-1} M`,
     grows by blocks of ``p`` columns (one multi-column solve each) until the
     wanted Ritz pairs have backward error below ``tol``: the ``count``
-    eigenvalues below ``sigma`` (``count`` from the inertia), or the
-    ``lowest`` smallest ones.  Returns (eigenvalues ascending, vectors), or
-    None if the space ran out before they converged (the caller falls back).
+    eigenvalues below ``sigma`` (``count`` from the inertia), the
+    ``lowest`` smallest ones, or (``band = (lo, hi)`` in eigenvalues, sigma
+    inside it) every one in the band and within :data:`BAND_GUARD` of its
+    ends; ``below``, the inertia of :math:`K - \sigma M` if known, then checks
+    that none below ``sigma`` is missing (exactly when ``lo = 0``; by Cauchy's
+    interlacing no more than ``below`` Ritz values can lie below sigma).
+    Returns (eigenvalues ascending, vectors), or None if the space ran out
+    before they converged (the caller falls back).
 
-    From a random start the Ritz pairs are those of :math:`T` on the columns
-    it has been applied to, from the Gram-Schmidt coefficients alone
+    ``K`` and ``M`` are symmetric, so their CSC arrays read as CSR are the
+    same matrices (no conversion).  From a random start the Ritz pairs are
+    those of :math:`T` on the columns it has been applied to, from the
+    Gram-Schmidt coefficients alone
     (:math:`T Q_j = \sum_i Q_i C_{ij} + Q_{j+1} R_j`, :math:`\theta` ->
     :math:`\lambda = \sigma + 1/\theta`): no product with K inside the
     loop and no projected pencil, one product with K and M of the wanted
@@ -201,10 +220,11 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
     want = count if count is not None else lowest
     if want == 0:
         return np.zeros(0), np.zeros((n, 0))
-    Kc, Mc = Ks.tocsr(), Ms.tocsr()
-    knorm = float(abs(Kc).sum(axis=1).max())
-    mnorm = float(abs(Mc).sum(axis=1).max())
+    Kc, Mc = _as_csr(Ks), _as_csr(Ms)
+    knorm, mnorm = _norm1(Ks), _norm1(Ms)
     p = int(min(BLOCK_SIZE, max(1, n // 4))) if start is None else int(min(max(1, start.shape[1]), max(1, n // 4)))
+    if band is not None:  # about 1.4x as many modes below the top as below the centre (plate: N ~ omega)
+        want = 2 * below + 4 if below is not None else 40
     max_dim = int(min(n - 1, max(10 * want + 4 * p, 12 * p)))
     Q = np.empty((n, max_dim), order="F")  # column blocks contiguous: the skinny products read Q[:, :k] in place
     MQ = np.empty((n, max_dim), order="F")
@@ -212,7 +232,7 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
     rng = np.random.default_rng(seed)
     if start is None:
         Y = lu.solve(np.asfortranarray(Mc @ rng.standard_normal((n, p))))  # one smoothing step: no high modes
-        check = 3 * want + p
+        check = 3 * p if band is not None else 3 * want + p
     else:
         Y = np.array(start[:, :p], dtype=float)
         check = 2 * p
@@ -245,17 +265,27 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
         Q[:, k:k + p], MQ[:, k:k + p] = X, MX
         k += p
         if k >= check or k + p > max_dim:
-            out = _ritz(Kc, Mc, Q, MQ, H, k, km, sigma, count, want, start is not None)
+            if band is not None:
+                out = _ritz_band(Q, H, km, sigma, band)
+            else:
+                out = _ritz(Kc, Mc, Q, MQ, H, k, km, sigma, count, want, start is not None)
             if out is not None:
                 lam, V, m = out
                 settled = (previous is not None and previous.size == lam.size
                            and np.all(np.abs(lam - previous) <= 1e-10 * np.abs(lam)))
                 previous = lam.copy()
-                if (settled or start is not None or k + p > max_dim) and m >= want:
+                complete = m >= want if band is None else (
+                    below is None or (m == below if band[0] <= 0.0 else m <= below))
+                if (settled or start is not None or k + p > max_dim) and complete:
                     Vw = V()
                     R = Kc @ Vw - (Mc @ Vw) * lam
                     eta = np.linalg.norm(R, axis=0) / ((knorm + np.abs(lam) * mnorm) * np.linalg.norm(Vw, axis=0))
                     if np.all(eta < tol):
+                        if band is not None:
+                            if below is not None and m > below:  # interlacing violated: not to be trusted
+                                return None
+                            keep = (lam >= band[0]) & (lam <= band[1])
+                            return lam[keep], Vw[:, keep]
                         if m != want:  # more converged eigenvalues below sigma than the inertia allows
                             return None
                         return lam, Vw
@@ -263,6 +293,38 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
         km = k
         fresh = False
     return None
+
+
+def _as_csr(A: sp.csc_matrix) -> sp.csr_matrix:
+    """The symmetric CSC matrix ``A`` as CSR, sharing its arrays (CSC of A is CSR of A^T = A)."""
+    return sp.csr_matrix((A.data, A.indices, A.indptr), shape=A.shape)
+
+
+def _norm1(A: sp.csc_matrix) -> float:
+    """``|A|_1``, the largest absolute column sum (= row sum of a symmetric A)."""
+    if A.nnz == 0:
+        return 0.0
+    sums = np.add.reduceat(np.abs(A.data), A.indptr[:-1][np.diff(A.indptr) > 0])
+    return float(sums.max())
+
+
+def _ritz_band(Q: np.ndarray, H: np.ndarray, km: int, sigma: float,
+               band: tuple[float, float]) -> tuple[np.ndarray, Any, int] | None:
+    """The Ritz values (ascending) of T on the ``km`` columns it has been applied to that lie in ``band`` widened
+    by :data:`BAND_GUARD` of its width, a function giving their vectors, and how many lie below ``sigma``."""
+    if km == 0:
+        return None
+    th, S = scipy_linalg.eigh(0.5 * (H[:km, :km] + H[:km, :km].T), check_finite=False)
+    nz = th != 0.0
+    lam = np.full(th.shape, np.inf)
+    lam[nz] = sigma + 1.0 / th[nz]
+    g = BAND_GUARD * (band[1] - band[0])
+    sel = np.flatnonzero(nz & (lam >= band[0] - g) & (lam <= band[1] + g))
+    if sel.size >= km:
+        return None
+    sel = sel[np.argsort(lam[sel], kind="stable")]
+    Sw = S[:, sel]
+    return lam[sel], (lambda: Q[:, :km] @ Sw), int(np.count_nonzero(th[sel] < 0.0))
 
 
 def _ritz(Kc: sp.csr_matrix, Mc: sp.csr_matrix, Q: np.ndarray, MQ: np.ndarray, H: np.ndarray, k: int, km: int,
@@ -311,16 +373,24 @@ def shift_invert_modes(
 ) -> EigenSolution:
     r"""Lowest ``n_modes`` or all modes with ``band[0] <= omega <= band[1]`` (rad/s).
 
-    ``method="block"`` (default): one sparse LU of :math:`K - \sigma M` with
-    :math:`\sigma` at the top of the band (just above :math:`\omega_{max}^2`)
-    serves twice: its inertia (:func:`negative_pivots`) counts the
-    eigenvalues below the band top, and as the shift-invert operator of a
-    block Krylov solver (multi-column solves, full M-reorthogonalisation,
-    the Ritz pairs of the shift-invert operator from the Gram-Schmidt
-    coefficients, :func:`_block_krylov`) it is iterated until exactly that
-    many Ritz pairs have converged (backward error below :data:`BLOCK_TOL`).  The
-    modes below ``band[0]`` are then dropped.  If the LU pivoted off its
-    diagonal (no inertia) or the space runs out, the legacy path runs.
+    ``method="block"`` (default): one sparse LU of :math:`K - \sigma M`,
+    the shift-invert operator of a block Krylov solver (multi-column solves,
+    full M-reorthogonalisation, the Ritz pairs of the shift-invert operator
+    from the Gram-Schmidt coefficients, :func:`_block_krylov`), iterated
+    until the wanted Ritz pairs have a backward error below
+    :data:`BLOCK_TOL`.  For a band, :math:`\sigma` is the band's centre
+    :math:`(\omega_{min}^2 + \omega_{max}^2)/2`: the band's modes are then
+    the extreme eigenvalues of the operator on both sides, those beyond the
+    band the middle ones, and the solve converges in about 0.6-0.8 of the
+    columns that a shift at the band top needs (five-bolt disc, bands of 10
+    to 62 modes, ``docs/fe.md``).  The LU's inertia (:func:`negative_pivots`)
+    counts the eigenvalues below the centre: for a band from 0, exactly that
+    many converged Ritz values must lie below it; every Ritz pair in the band
+    or within :data:`BAND_GUARD` of its ends must have converged.  With a
+    ``start`` block, :math:`\sigma` is the band top and its inertia the exact
+    number of modes below it.  The modes below ``band[0]`` are then dropped.
+    If the LU pivoted off its diagonal, the start path lacks its count or the
+    space runs out, the legacy path runs.
 
     ``method="legacy"``: ARPACK (``eigsh``, ``mode="normal"``) on the band
     centre, asked for k = 12, 24, 48, ... until the band is covered.
@@ -359,7 +429,7 @@ def shift_invert_modes(
         hi = check_nonnegative("band_max", band[1], "rad/s")
         if not hi > lo:
             raise ParameterError("band_max", hi, "rad/s", f"> {lo:.6g}")
-        shift = hi**2 * (1.0 + 1e-12)
+        shift = hi**2 * (1.0 + 1e-12) if start is not None else 0.5 * (lo**2 + hi**2)
     else:
         k = check_int("n_modes", n_modes, 1, n - 2)
         shift = 0.0 if sigma is None else float(sigma)
@@ -367,11 +437,14 @@ def shift_invert_modes(
     stage("factorisation")
     lu = _factorise((Ks - shift * Ms).tocsc(), seed)
     stage("eigensolve")
-    if band is not None:
+    if band is not None and start is not None:
         count = negative_pivots(lu)
-        Y0 = None if start is None else np.asarray(start, dtype=float) / np.asarray(S.diagonal())[:, None]
+        Y0 = np.asarray(start, dtype=float) / np.asarray(S.diagonal())[:, None]
         out = None if count is None else _block_krylov(Ks, Ms, lu, shift, count=count, lowest=None, seed=seed,
                                                        start=Y0)
+    elif band is not None:
+        out = _block_krylov(Ks, Ms, lu, shift, count=None, lowest=None, seed=seed, below=negative_pivots(lu),
+                            band=(lo**2 * (1 - 1e-12), hi**2 * (1 + 1e-12)))
     else:
         out = _block_krylov(Ks, Ms, lu, shift, count=None, lowest=k, seed=seed)
     if out is None:
@@ -388,13 +461,20 @@ def shift_invert_modes(
 
 
 def _scaled(K: sp.spmatrix, M: sp.spmatrix) -> tuple[sp.csc_matrix, sp.csc_matrix, sp.dia_matrix]:
-    """``S K S``, ``S M S`` with ``S = diag(K)^{-1/2}`` (zero or negative diagonal entries: the mass's scale)."""
+    """``S K S``, ``S M S`` with ``S = diag(K)^{-1/2}`` (zero or negative diagonal entries: the mass's scale), CSC."""
     d = np.asarray(K.diagonal()).copy()
     dm = np.asarray(M.diagonal())
     bad = d <= 0
     d[bad] = dm[bad] * max(1.0, float(np.median(d[~bad] / dm[~bad])) if np.any(~bad) else 1.0)
-    S = sp.diags(1.0 / np.sqrt(d))
-    return (S @ K @ S).tocsc(), (S @ M @ S).tocsc(), S
+    s = 1.0 / np.sqrt(d)
+    return _scale(K, s), _scale(M, s), sp.diags(s)
+
+
+def _scale(A: sp.spmatrix, s: np.ndarray) -> sp.csc_matrix:
+    """``diag(s) A diag(s)`` of a symmetric ``A`` as CSC, entry by entry (a CSR A's arrays are its CSC arrays)."""
+    B = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape) if A.format == "csr" else A.tocsc()
+    major = np.repeat(np.arange(B.shape[1]), np.diff(B.indptr))
+    return sp.csc_matrix((B.data * s[B.indices] * s[major], B.indices.copy(), B.indptr.copy()), shape=B.shape)
 
 
 def _legacy_modes(
