@@ -720,3 +720,53 @@ def test_too_large_for_hill_skips_the_fourier_data(monkeypatch):
     direct = floquet_spectrum(split, settings.with_(method=HILL_SPECTRUM_FALLBACK))
     assert spec.method == direct.method == "shooting"
     assert np.array_equal(spec.exponents, direct.exponents)
+
+
+def _two_modes(w2_offset: float, weak: float) -> PeriodicSystem:
+    """Two modes under a strong harmonic 5 (symmetric coupling, 3.5e-7 of the mean) and a weak circulatory
+    harmonic 1 (``weak`` times w1^2); the damped frequencies ``w2_offset`` Omega apart (1: harmonic 1 resonant)."""
+    Omega = 2 * math.pi * 10.0
+    w1 = 2 * math.pi * 1000.0
+    c = 2e-3 * w1  # equal decay rates c / 2
+    w2 = math.sqrt((math.sqrt(w1**2 - c**2 / 4) + w2_offset * Omega) ** 2 + c**2 / 4)
+    off = np.array([[0.0, 1.0], [1.0, 0.0]])
+    circ = np.array([[0.0, 1.0], [-1.0, 0.0]])  # circulatory (friction-like): moves the decay rates at resonance
+    Kc = np.stack([np.diag([w1**2, w2**2]), weak * w1**2 * circ, 5e-7 * w1**2 * off])
+    Cc = np.stack([c * np.eye(2), np.zeros((2, 2)), np.zeros((2, 2))])
+    return PeriodicSystem(period=2 * math.pi / Omega, harmonics=np.array([0, 1, 5]), K_cos=Kc, K_sin=np.zeros_like(Kc),
+                          C_cos=Cc, C_sin=np.zeros_like(Cc), frequency_scale=w1, reference_frequency=w1)
+
+
+def test_weak_harmonics_off_the_fundamental_are_dropped_and_bounded(monkeypatch):
+    """Harmonics between DROP_RTOL and FUNDAMENTAL_RTOL of the mean that are not multiples of the strong ones
+    (an FE model's near-degenerate doublets carry them at 3e-12 to 2e-10, as the eigensolver's round-off falls)
+    do not set the fundamental; their effect is inside the error estimate, first order where resonant.  Oracle:
+    the same systems with nothing dropped (fundamental Omega, K = 24)."""
+    from discsqueal.floquet.hill import active_fourier
+    from discsqueal.floquet.spectrum import hill_spectrum
+
+    def reference(ps):  # noqa: ANN001, ANN202
+        with monkeypatch.context() as mp:
+            mp.setattr(hill_module, "FUNDAMENTAL_RTOL", 0.0)
+            assert active_fourier(ps, [])[2] == pytest.approx(2 * math.pi / ps.period)
+            ref = hill_exponents(ps, 24, frame=[])
+        assert np.all(ref.errors < 1e-9)
+        return np.sort(ref.exponents.real)
+
+    ps = _two_modes(1.5, 1.4e-9)  # not resonant: a second-order effect, Hill resolves at 5 Omega
+    k, B, omega, (w, nrm) = active_fourier(ps, [])
+    B0 = np.linalg.norm(B[int(np.flatnonzero(k == 0)[0])])
+    assert omega == pytest.approx(5 * 2 * math.pi / ps.period)
+    weak = np.isclose(np.abs(w) * ps.period / (2 * math.pi), 1.0)
+    assert np.all(nrm[weak] > hill_module.DROP_RTOL * B0) and np.sum(nrm[weak]) <= hill_module.FUNDAMENTAL_RTOL * B0
+    spec = hill_spectrum(ps, FloquetSettings(method="hill"))
+    assert spec.method == "hill" and np.all(spec.resolved)
+    assert np.all(np.abs(np.sort(spec.exponents) - reference(ps)) <= spec.error.max())
+
+    ps = _two_modes(1.0, 1.4e-9)  # resonant: the weak harmonic moves the decay rates at first order
+    h = hill_exponents(ps, 4, frame=[])
+    got, r = np.sort(h.exponents.real), reference(ps)
+    assert np.max(np.abs(got - r)) > 1e-7  # visibly
+    assert np.all(np.abs(got - r) <= h.errors.max()), np.c_[got, r, h.errors]
+    # above the spectrum's tolerance: not a Hill answer, time stepping instead
+    assert hill_spectrum(ps, FloquetSettings(method="hill")).method == "shooting"

@@ -97,6 +97,13 @@ NOISE = 1e-14
 #: (the FE projection's round-off, 7e-12 per harmonic on the five-bolt disc); the bound of their
 #: effect (:func:`_dropped_shift`) is added to the error estimate.
 DROP_RTOL = 1e-10
+#: Harmonics that would lower the fundamental (not multiples of the common divisor of the harmonics above
+#: this times the norm of the mean matrix) are dropped too while their norms sum to at most this: an FE mode
+#: set's near-degenerate doublets (splits at the solver's 1e-10 floor, their basis set by round-off) carry
+#: harmonics of every order at 3e-12 to 2e-10 of the mean (the five-bolt test disc, two eigensolvers), which
+#: would set the fundamental to Omega where the holes' harmonics are at 5 Omega and need five times the
+#: harmonics; their effect enters the error estimate as the others' (:func:`_dropped_shift`).
+FUNDAMENTAL_RTOL = 1e-8
 #: Batch entries per eigen-decomposition call (memory of the complex Hill matrices).
 CHUNK_BYTES = 64 * 2**20
 #: Fast path (:func:`_fast_solve`) for systems whose Hill matrix has at most this many rows per band block
@@ -290,7 +297,9 @@ def _fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]], drop
     harmonics of every order at the round-off level of the projection (3e-12
     of the mean for the five-bolt disc, at 1 Omega where the holes' own are
     at 5 Omega); kept, they would set the fundamental to Omega and need five
-    times the harmonics.  Returns also the dropped harmonics: their
+    times the harmonics.  Then those that would lower the fundamental below the common divisor of the
+    harmonics above :data:`FUNDAMENTAL_RTOL` are dropped while their norms sum to at most that (times the
+    norm of the mean).  Returns also the dropped harmonics: their
     frequencies :math:`k\Omega` (rad/s) and the Frobenius norms of their
     :math:`B_k`, shape ``batch + (n_dropped,)``, whose effect
     :func:`hill_exponents` adds to the error estimate (:func:`_dropped_shift`).
@@ -318,6 +327,13 @@ def _fourier(system: PeriodicSystem, pairs: Sequence[tuple[int, int, int]], drop
                 break
             total += w
             active &= ~both
+        strong = {abs(int(x)) for x in k[active] if x != 0
+                  and float(np.sum(worst[np.abs(k) == abs(int(x))])) > FUNDAMENTAL_RTOL * level / drop}
+        ps = math.gcd(*strong) if strong else 0
+        weak = [a for a in {abs(int(x)) for x in k[active] if x != 0} if ps and a % ps]
+        if weak and float(sum(np.sum(worst[np.abs(k) == a]) for a in weak)) <= FUNDAMENTAL_RTOL * level / drop:
+            for a in weak:
+                active &= ~(np.abs(k) == a)
     off = ~active
     dropped = (k[off] * Omega, fro[..., off])  # frequencies (rad/s) and norms, batch + (n_dropped,)
     # harmonics at the Nyquist edge cannot be told from aliasing: none are expected (N covers all)
