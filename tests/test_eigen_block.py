@@ -123,3 +123,69 @@ def test_scaling_and_norm_entry_by_entry_against_sparse_products():
         x = np.random.default_rng(1).standard_normal(B.shape[0])
         np.testing.assert_allclose(C @ x, B @ x, rtol=0, atol=1e-13 * np.abs(B @ x).max())
     assert np.allclose(np.asarray(Ks.diagonal()), 1.0)
+
+
+def test_grown_symmetric_lu_is_refused():
+    """The LDL^T without pivoting of [[d, 1], [1, d]] has the pivot d - 1/d after d: for d = 2e-8 a solve's
+    residual is 3.4e-9 of the right-hand side (the earlier check, 1e-8, let it pass; the coarse Mindlin disc's
+    grown LU had 7.6e-9).  The check refuses it: the partially pivoted LU (no inertia) solves to round-off."""
+    from discsqueal.fem import eigen
+
+    A = sp.csc_matrix(np.array([[2e-8, 1.0, 0.0], [1.0, 2e-8, 0.0], [0.0, 0.0, 2.0]]))
+    assert eigen._symmetric_lu(A, 0, rtol=1e-8) is not None  # the growth the looser check missed
+    assert eigen._symmetric_lu(A, 0) is None
+    lu = eigen._factorise(A, 0)
+    b = np.array([1.0, 2.0, 3.0])
+    assert np.linalg.norm(A @ lu.solve(b) - b) <= 1e-14 * np.linalg.norm(b)
+    assert negative_pivots(lu) is None
+
+
+def test_band_shift_moves_off_a_grown_lu(monkeypatch):
+    """Where the symmetric-mode LU at the band's centre fails its check (a tiny pivot: the coarse Mindlin five-bolt
+    disc's 186-mode band, whose solve then stalled), the shift moves by 2 % of the band and keeps its inertia."""
+    from discsqueal.fem import eigen
+
+    K, M = _plate()
+    band = (0.0, 2 * math.pi * 12000.0)
+    old = shift_invert_modes(K, M, band=band, method="legacy")
+    real = eigen._symmetric_lu
+    tried = []
+
+    def first_fails(A, seed, rtol=eigen.LU_RTOL):  # noqa: ANN001, ANN202
+        tried.append(A)
+        return None if len(tried) == 1 else real(A, seed, rtol)
+
+    monkeypatch.setattr(eigen, "_symmetric_lu", first_fails)
+    _no_fallback(monkeypatch)
+    new = shift_invert_modes(K, M, band=band)
+    assert len(tried) == 2
+    lo2, hi2 = band[0] ** 2, band[1] ** 2
+    assert new.sigma == pytest.approx(0.5 * (lo2 + hi2) + 0.02 * (hi2 - lo2), rel=1e-12)
+    np.testing.assert_allclose(new.omega, old.omega, rtol=1e-9)
+
+
+def test_block_solver_gives_up_when_the_backward_error_stalls():
+    """An unattainable tolerance: the solver returns None after STALL_CHECKS exact checks without progress
+    instead of growing its space to the limit (the caller then falls back)."""
+    from discsqueal.fem import eigen
+
+    K, M = _plate()
+    Ks, Ms, S = eigen._scaled(K, M)
+    hi2 = (2 * math.pi * 12000.0) ** 2
+    lu, s = eigen._shifted_lu(Ks, Ms, 0.5 * hi2, hi2, 0)
+
+    class Counting:
+        solves = 0
+
+        def solve(self, b):  # noqa: ANN001, ANN202
+            Counting.solves += 1
+            return lu.solve(b)
+
+    out = eigen._block_krylov(Ks, Ms, Counting(), s, count=None, lowest=None, seed=0, tol=1e-30,
+                              below=eigen.negative_pivots(lu), band=(0.0, hi2))
+    assert out is None
+    converged = Counting.solves
+    Counting.solves = 0
+    assert eigen._block_krylov(Ks, Ms, Counting(), s, count=None, lowest=None, seed=0,
+                               below=eigen.negative_pivots(lu), band=(0.0, hi2)) is not None
+    assert converged <= Counting.solves + eigen.STALL_CHECKS + 3

@@ -135,18 +135,51 @@ def _start_vector(n: int, seed: int) -> np.ndarray:
 LU_OPTIONS: dict[str, Any] = {"permc_spec": "MMD_AT_PLUS_A", "diag_pivot_thresh": 0.0, "options": {"SymmetricMode": True}}
 
 
-def _factorise(A: sp.csc_matrix, seed: int, rtol: float = 1e-8) -> Any:
-    """Sparse LU of the shifted matrix; falls back to SuperLU defaults if the
+#: Largest relative residual ``|A x - b| / |b|`` of a solve with the symmetric-mode LU (a fixed random b).
+#: The LDL^T without pivoting of an indefinite ``K - sigma M`` can meet a tiny pivot and grow: 7.6e-9 (smallest
+#: pivot 5.7e-9 of the largest) for the coarse Mindlin five-bolt disc at the centre of its 186-mode band, where
+#: the Krylov solver's backward error stalled at 4e-12 and ARPACK's frequencies were 1.4e-7 off; 4e-12 to
+#: 3.5e-11 for the same matrices 1-5 % of the band away and the Kirchhoff disc's shifts.
+LU_RTOL = 1e-10
+
+
+def _factorise(A: sp.csc_matrix, seed: int, rtol: float = LU_RTOL) -> Any:
+    """Sparse LU of the shifted matrix; falls back to SuperLU defaults (partial pivoting: no inertia) if the
     symmetric-mode factors fail a residual check on a fixed random vector."""
+    lu = _symmetric_lu(A, seed, rtol)
+    return lu if lu is not None else sla.splu(A)
+
+
+def _symmetric_lu(A: sp.csc_matrix, seed: int, rtol: float = LU_RTOL) -> Any | None:
+    """The symmetric-mode LU of ``A`` (:data:`LU_OPTIONS`) if a solve with it passes the residual check, else None."""
     b = _start_vector(A.shape[0], seed + 1)
     try:
         lu = sla.splu(A, **LU_OPTIONS)
-        x = lu.solve(b)
-        if np.all(np.isfinite(x)) and np.linalg.norm(A @ x - b) <= rtol * np.linalg.norm(b):
-            return lu
     except RuntimeError:
-        pass
-    return sla.splu(A)
+        return None
+    x = lu.solve(b)
+    if np.all(np.isfinite(x)) and np.linalg.norm(A @ x - b) <= rtol * np.linalg.norm(b):
+        return lu
+    return None
+
+
+#: Moves of a shift whose symmetric-mode LU failed its check (:func:`_shifted_lu`), in units of the band's
+#: width in eigenvalue (upwards only from a band top).
+SHIFT_MOVES = (0.02, -0.02, 0.05, -0.05)
+
+
+def _shifted_lu(Ks: sp.csc_matrix, Ms: sp.csc_matrix, shift: float, width: float, seed: int, *,
+                upwards: bool = False) -> tuple[Any, float]:
+    """An LU of ``Ks - s Ms`` with inertia at ``s = shift`` or, where that one grew (:data:`LU_RTOL`), at a
+    shift moved by :data:`SHIFT_MOVES` times ``width``; the partially pivoted LU at ``shift`` (no inertia) if
+    none passes.  Returns (LU, s)."""
+    moves = (0.0,) + tuple(m for m in SHIFT_MOVES if m > 0 or not upwards)
+    for m in moves:
+        s = shift + m * width
+        lu = _symmetric_lu((Ks - s * Ms).tocsc(), seed)
+        if lu is not None:
+            return lu, s
+    return sla.splu((Ks - shift * Ms).tocsc()), shift
 
 
 #: Eigensolvers of :func:`shift_invert_modes`: ``"block"`` (default) and ``"legacy"`` (the
@@ -178,6 +211,11 @@ def negative_pivots(lu: Any) -> int | None:
         return None
     return int(np.count_nonzero(lu.U.diagonal() < 0.0))
 
+
+#: :func:`_block_krylov` gives up when the largest backward error of this many exact checks in a row has not
+#: come within half of its best before (a round-off floor above the tolerance), instead of growing the space
+#: to its limit (285 s for the 186-mode coarse Mindlin disc whose LU had grown).
+STALL_CHECKS = 6
 
 #: Band solves (:func:`_block_krylov` with ``band``): Ritz pairs within this fraction of the band's width beyond
 #: either end must have converged too before the band's are taken, so that a mode just inside an edge whose Ritz
@@ -240,6 +278,7 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
     km = 0  # columns T has been applied to; Y = T Q[:, km - p:km] unless Y is fresh
     fresh = True
     previous = None
+    etas: list[float] = []  # largest backward error at each exact check
     while k + p <= max_dim:
         C = np.zeros((k, p))
         for _ in range(2):  # classical Gram-Schmidt, twice, in the M inner product
@@ -280,6 +319,9 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
                     Vw = V()
                     R = Kc @ Vw - (Mc @ Vw) * lam
                     eta = np.linalg.norm(R, axis=0) / ((knorm + np.abs(lam) * mnorm) * np.linalg.norm(Vw, axis=0))
+                    etas.append(float(eta.max()))
+                    if len(etas) > STALL_CHECKS and min(etas[-STALL_CHECKS:]) > 0.5 * min(etas[:-STALL_CHECKS]):
+                        return None  # no progress: a round-off floor above tol (the caller falls back)
                     if np.all(eta < tol):
                         if band is not None:
                             if below is not None and m > below:  # interlacing violated: not to be trusted
@@ -435,7 +477,10 @@ def shift_invert_modes(
         shift = 0.0 if sigma is None else float(sigma)
     Ks, Ms, S = _scaled(K, M)
     stage("factorisation")
-    lu = _factorise((Ks - shift * Ms).tocsc(), seed)
+    if band is not None:
+        lu, shift = _shifted_lu(Ks, Ms, shift, hi**2 - lo**2, seed, upwards=start is not None)
+    else:
+        lu = _factorise((Ks - shift * Ms).tocsc(), seed)
     stage("eigensolve")
     if band is not None and start is not None:
         count = negative_pivots(lu)
