@@ -309,3 +309,21 @@ def test_high_orders_scan_without_floating_point_warnings():
     for r in roots:
         assert r.size == 6 and np.all(np.isfinite(r)) and np.all(np.diff(r) > 0)
     assert np.all(roots[0] < roots[1]) and np.all(roots[1] < roots[2])
+
+
+def test_refine_roots_all_cells_at_once_against_known_zeros():
+    """refine_roots against the tabulated zeros of J0 (one call for many cells), an exact zero at a cell end,
+    and an empty list."""
+    from scipy import special
+
+    from discsqueal.fem.analytic import refine_roots
+
+    grid = np.linspace(0.5, 40.0, 200)
+    f = special.j0(grid)
+    cells = [(grid[i], grid[i + 1]) for i in np.flatnonzero(f[:-1] * f[1:] < 0)]
+    x = refine_roots(special.j0, cells)
+    np.testing.assert_allclose(x, special.jn_zeros(0, len(cells)), rtol=4e-15)
+    assert len(cells) == 12
+    np.testing.assert_array_equal(refine_roots(lambda t: (t - 2.0) * (t - 7.5), [(2.0, 3.0), (7.0, 7.5), (4.0, 9.0)]),
+                                  [2.0, 7.5, 7.5])
+    assert refine_roots(special.j0, []).size == 0

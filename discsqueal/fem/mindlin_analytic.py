@@ -64,11 +64,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import optimize
 
 from ..errors import ParameterError, check_choice, check_int, check_range
 from ..parameters import AnnularDisc
-from .analytic import bessel_basis, gauss_legendre, memoised_roots
+from .analytic import bessel_basis, gauss_legendre, memoised_roots, refine_roots
 
 __all__ = ["SHEAR_FACTOR", "MindlinMode", "cutoff_frequency", "mindlin_frequency_roots", "mindlin_mode", "mindlin_modes"]
 
@@ -242,12 +241,8 @@ def _scan_lam_roots(p: _Params, edges: tuple[str, str], n: int, count: int, per_
             fine = np.linspace(grid[i - 1], grid[i + 1], 201)
             ff = det(fine)
             cells += [(fine[j], fine[j + 1]) for j in np.nonzero(ff[:-1] * ff[1:] < 0.0)[0]]
-        for x0, x1 in sorted(cells):
-            if x0 < cut < x1:  # the basis switches between J/Y and I/K: no root, a sign flip
-                continue
-            d0, d1 = det(np.array([x0, x1]))
-            x = x0 if d0 == 0.0 else x1 if d1 == 0.0 else optimize.brentq(
-                lambda t: float(det(t)), x0, x1, xtol=1e-14 * x1, rtol=1e-15)
+        # a cell across the cut-off: the basis switches between J/Y and I/K, a sign flip without a root
+        for x in refine_roots(det, sorted(c for c in cells if not c[0] < cut < c[1])):
             if is_root(x) and (not roots or x > roots[-1] * (1 + 1e-9)):
                 roots.append(x)
         lo = float(grid[-1])
