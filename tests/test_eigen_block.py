@@ -189,3 +189,12 @@ def test_block_solver_gives_up_when_the_backward_error_stalls():
     assert eigen._block_krylov(Ks, Ms, Counting(), s, count=None, lowest=None, seed=0,
                                below=eigen.negative_pivots(lu), band=(0.0, hi2)) is not None
     assert converged <= Counting.solves + eigen.STALL_CHECKS + 3
+
+
+def test_band_without_modes_is_empty(monkeypatch):
+    """A band below the first mode: no modes, from the block solver itself (its backward-error bookkeeping of an
+    empty Ritz set once raised on the empty maximum)."""
+    K, M = _plate()
+    _no_fallback(monkeypatch)
+    new = shift_invert_modes(K, M, band=(2 * math.pi * 10.0, 2 * math.pi * 20.0))
+    assert new.omega.size == 0 and new.vectors.shape == (K.shape[0], 0)

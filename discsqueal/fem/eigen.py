@@ -319,7 +319,7 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
                     Vw = V()
                     R = Kc @ Vw - (Mc @ Vw) * lam
                     eta = np.linalg.norm(R, axis=0) / ((knorm + np.abs(lam) * mnorm) * np.linalg.norm(Vw, axis=0))
-                    etas.append(float(eta.max()))
+                    etas.append(float(eta.max(initial=0.0)))
                     if len(etas) > STALL_CHECKS and min(etas[-STALL_CHECKS:]) > 0.5 * min(etas[:-STALL_CHECKS]):
                         return None  # no progress: a round-off floor above tol (the caller falls back)
                     if np.all(eta < tol):
