@@ -198,3 +198,26 @@ def test_band_without_modes_is_empty(monkeypatch):
     _no_fallback(monkeypatch)
     new = shift_invert_modes(K, M, band=(2 * math.pi * 10.0, 2 * math.pi * 20.0))
     assert new.omega.size == 0 and new.vectors.shape == (K.shape[0], 0)
+
+
+def test_band_counts_match_the_inertia_on_a_mindlin_plate(monkeypatch):
+    """Bands from 0 and inside the spectrum of a Mindlin plate (shear modes among the bending ones): the centre
+    shift finds exactly the modes that the inertia at the band's two ends counts, at ARPACK's frequencies."""
+    from discsqueal.fem import eigen
+    from discsqueal.fem.mindlin import assemble_mindlin
+
+    g = DiscGeometry(seo_kang_disc(), bolt_patterns=(BoltHolePattern(count=3, hole_radius=0.008, pitch_radius=0.11),))
+    K, M = assemble_mindlin(mesh_disc(g, MeshSettings(size=0.04, boundary_size=0.008, grading=0.5))).reduced()
+    Ks, Ms, _ = eigen._scaled(K, M)
+
+    def below(w):  # noqa: ANN001, ANN202 - eigenvalues below w^2, by the inertia
+        return 0 if w == 0.0 else negative_pivots(sla.splu((Ks - w**2 * Ms).tocsc(), **LU_OPTIONS))
+
+    bands = [(2 * math.pi * lo, 2 * math.pi * hi) for lo, hi in ((0.0, 9000.0), (0.0, 21000.0), (3000.0, 14000.0),
+                                                                    (11000.0, 23000.0))]
+    old = [shift_invert_modes(K, M, band=band, method="legacy").omega for band in bands]
+    _no_fallback(monkeypatch)
+    for band, ref in zip(bands, old):
+        new = shift_invert_modes(K, M, band=band)
+        assert new.omega.size == below(band[1]) - below(band[0]) > 3
+        np.testing.assert_allclose(new.omega, ref, rtol=1e-9)
