@@ -261,8 +261,8 @@ def _block_krylov(Ks: sp.csc_matrix, Ms: sp.csc_matrix, lu: Any, sigma: float, *
     Kc, Mc = _as_csr(Ks), _as_csr(Ms)
     knorm, mnorm = _norm1(Ks), _norm1(Ms)
     p = int(min(BLOCK_SIZE, max(1, n // 4))) if start is None else int(min(max(1, start.shape[1]), max(1, n // 4)))
-    if band is not None:  # about 1.4x as many modes below the top as below the centre (plate: N ~ omega)
-        want = 2 * below + 4 if below is not None else 40
+    if band is not None:  # about 1.4x as many modes below the top as below the centre (plate: N ~ omega);
+        want = 2 * below + 4 if below is not None else 200  # no inertia (a pivoted LU): room for 200
     max_dim = int(min(n - 1, max(10 * want + 4 * p, 12 * p)))
     Q = np.empty((n, max_dim), order="F")  # column blocks contiguous: the skinny products read Q[:, :k] in place
     MQ = np.empty((n, max_dim), order="F")
