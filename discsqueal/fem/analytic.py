@@ -172,9 +172,9 @@ def refine_roots(f: Callable[[np.ndarray], np.ndarray], cells: list[tuple[float,
 
     An end where ``f`` is exactly zero is its cell's root; a cell the vectorised iteration does not converge in
     (a non-finite value inside it) is refined alone by Brent's method.  One evaluation of ``f`` per iteration
-    for every cell: the frequency determinants' Bessel bases cost about as much for one point as for ten, so
-    this takes a fifth of the per-cell Brent iterations' time (0.22 of 0.43 s of the five-bolt disc's Mindlin
-    roots n = 0..8).
+    for every cell: the frequency determinants' Bessel bases cost about as much for one point as for ten (the
+    five-bolt disc's Mindlin roots n = 0..8, four each: 0.22 s against 0.32 s with Brent per cell, under
+    cProfile; n = 0..40, eight each: 1.8 against 2.5-2.7 s).
     """
     if not cells:
         return np.zeros(0)

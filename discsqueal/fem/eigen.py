@@ -173,13 +173,13 @@ def _shifted_lu(Ks: sp.csc_matrix, Ms: sp.csc_matrix, shift: float, width: float
     """An LU of ``Ks - s Ms`` with inertia at ``s = shift`` or, where that one grew (:data:`LU_RTOL`), at a
     shift moved by :data:`SHIFT_MOVES` times ``width``; the partially pivoted LU at ``shift`` (no inertia) if
     none passes.  Returns (LU, s)."""
-    moves = (0.0,) + tuple(m for m in SHIFT_MOVES if m > 0 or not upwards)
-    for m in moves:
+    A0 = (Ks - shift * Ms).tocsc()
+    for m in (0.0,) + tuple(m for m in SHIFT_MOVES if m > 0 or not upwards):
         s = shift + m * width
-        lu = _symmetric_lu((Ks - s * Ms).tocsc(), seed)
+        lu = _symmetric_lu(A0 if m == 0.0 else (Ks - s * Ms).tocsc(), seed)
         if lu is not None:
             return lu, s
-    return sla.splu((Ks - shift * Ms).tocsc()), shift
+    return sla.splu(A0), shift
 
 
 #: Eigensolvers of :func:`shift_invert_modes`: ``"block"`` (default) and ``"legacy"`` (the
